@@ -1,0 +1,2 @@
+//! Numeric robot dynamics for sdem.
+#![deny(missing_docs)]

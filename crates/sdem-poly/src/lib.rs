@@ -1,0 +1,2 @@
+//! Sparse multivariate polynomials in `cos q_i`, `sin q_i` and plain variables.
+#![deny(missing_docs)]
