@@ -2,49 +2,87 @@
 
 use std::collections::BTreeMap;
 
+use std::sync::Arc;
+
+use crate::kernel::{self, by_stride};
+use crate::layout::{bit_len, Layout};
 use crate::monomial::Monomial;
-use crate::poly::{push_reduced, Poly};
+use crate::poly::Poly;
 use crate::var::Var;
 
 impl Poly {
     /// `d/dq_i` where `c_i = cos q_i`, `s_i = sin q_i`: `dc_i = -s_i dq_i`,
     /// `ds_i = c_i dq_i`, re-canonicalised.
     pub fn diff_trig(&self, i: u16) -> Poly {
+        let l = &*self.layout;
         let (cv, sv) = (Var::Cos(i), Var::Sin(i));
-        let mut raw = Vec::with_capacity(2 * self.len());
-        for (c, m) in self.terms() {
-            let (a, b) = (m.exponent(cv), m.exponent(sv));
+        if l.index(cv).is_none() && l.index(sv).is_none() {
+            return Poly::zero();
+        }
+        // Working layout: room for one more cosine; the sine stays <= 1
+        // because s^2 is rewritten on the spot.
+        let cap_c = l.index(cv).map_or(0, |k| l.capacity(k));
+        let pair = Layout::new(vec![cv, sv], vec![bit_len(cap_c + 1), 1]);
+        let w = l.merged(&pair, |x, y| x.max(y));
+        let keys = l.repack(&self.keys, &w);
+        let (kc, ks) = (w.index(cv).unwrap(), w.index(sv).unwrap());
+        let n = w.stride;
+        let mut out_keys = Vec::with_capacity(2 * keys.len());
+        let mut out_coefs = Vec::with_capacity(2 * self.len());
+        for (key, &c) in keys.chunks_exact(n).zip(&self.coefs) {
+            let (a, b) = (w.get(key, kc), w.get(key, ks));
             if a == 0 && b == 0 {
                 continue;
             }
-            let rest: Vec<(Var, u32)> =
-                m.exponents().filter(|&(v, _)| v != cv && v != sv).collect();
+            let mut base = key.to_vec();
+            w.clear(&mut base, kc);
+            w.clear(&mut base, ks);
+            let mut emit = |cos: u64, sin: u64, coef: f64| {
+                let start = out_keys.len();
+                out_keys.extend_from_slice(&base);
+                w.add(&mut out_keys[start..], kc, cos);
+                w.add(&mut out_keys[start..], ks, sin);
+                out_coefs.push(coef);
+            };
+            let af = a as f64;
             if a > 0 {
-                // -a c^(a-1) s^(b+1)
-                let f = rest.iter().copied().chain([(cv, a - 1), (sv, b + 1)]);
-                push_reduced(&mut raw, -(a as f64) * c, Monomial::from_exponents(f));
+                // -a c^(a-1) s^(b+1), with s^2 = 1 - c^2 when b = 1
+                if b == 0 {
+                    emit(a - 1, 1, -af * c);
+                } else {
+                    emit(a - 1, 0, -af * c);
+                    emit(a + 1, 0, af * c);
+                }
             }
-            if b > 0 {
-                // b c^(a+1) s^(b-1)
-                let f = rest.iter().copied().chain([(cv, a + 1), (sv, b - 1)]);
-                push_reduced(&mut raw, b as f64 * c, Monomial::from_exponents(f));
+            if b == 1 {
+                // c^(a+1)
+                emit(a + 1, 0, c);
             }
         }
-        Poly::from_terms(raw.into_iter().map(|(m, c)| (c, m)))
+        let flat = by_stride!(n, kernel::collect(&out_keys, &out_coefs));
+        Poly::from_flat(Arc::new(w), flat)
     }
 
     /// `d/dx_i` of plain variable `i` (power rule).
     pub fn diff_plain(&self, i: u16) -> Poly {
-        let v = Var::Plain(i);
-        Poly::from_terms(self.terms().filter_map(|(c, m)| {
-            let e = m.exponent(v);
-            (e > 0).then(|| {
-                let f = m
-                    .exponents()
-                    .map(|(w, we)| (w, if w == v { we - 1 } else { we }));
-                (e as f64 * c, Monomial::from_exponents(f))
-            })
-        }))
+        let l = &self.layout;
+        let Some(k) = l.index(Var::Plain(i)) else {
+            return Poly::zero();
+        };
+        let n = l.stride;
+        let mut out_keys = Vec::with_capacity(self.keys.len());
+        let mut out_coefs = Vec::with_capacity(self.len());
+        for (key, &c) in self.keys.chunks_exact(n).zip(&self.coefs) {
+            let e = l.get(key, k);
+            if e > 0 {
+                let start = out_keys.len();
+                out_keys.extend_from_slice(key);
+                out_keys[start + l.word[k]] -= 1 << l.shift[k];
+                out_coefs.push(e as f64 * c);
+            }
+        }
+        let flat = by_stride!(n, kernel::collect(&out_keys, &out_coefs));
+        Poly::from_flat(l.clone(), flat)
     }
 
     /// The derivative along `v`: `Cos(i)` or `Sin(i)` mean `d/dq_i`

@@ -41,10 +41,28 @@ impl Point {
 impl Poly {
     /// The value at `p`. A variable the point gives no value makes the result NaN.
     pub fn eval(&self, p: &Point) -> f64 {
-        self.terms()
-            .map(|(c, m)| {
-                m.exponents()
-                    .fold(c, |acc, (v, e)| acc * p.value(v).powi(e as i32))
+        let l = &*self.layout;
+        // Powers of each variable up to the largest exponent its field holds.
+        let tables: Vec<Vec<f64>> = (0..l.vars.len())
+            .map(|k| {
+                let x = p.value(l.vars[k]);
+                let mut t = Vec::with_capacity(l.capacity(k) as usize + 1);
+                let mut acc = 1.0;
+                for _ in 0..=l.capacity(k) {
+                    t.push(acc);
+                    acc *= x;
+                }
+                t
+            })
+            .collect();
+        self.keys
+            .chunks_exact(l.stride)
+            .zip(&self.coefs)
+            .map(|(key, &c)| {
+                tables
+                    .iter()
+                    .enumerate()
+                    .fold(c, |acc, (k, t)| acc * t[l.get(key, k) as usize])
             })
             .sum()
     }

@@ -18,6 +18,32 @@
 //! Merged coefficients are subject to the relative [`ZERO_TOLERANCE`]: a sum
 //! of like terms `r = Σ c_k` is dropped when `|r| <= ZERO_TOLERANCE · Σ|c_k|`.
 //!
+//! # Representation
+//!
+//! Each polynomial owns a *layout*: the variables that occur in it, sorted,
+//! each with a bit field just wide enough for its largest exponent (a sine
+//! needs one bit). Fields are packed from the top bit of the first 64-bit
+//! word down and never straddle a word, so a monomial is a key of one or a
+//! few words (7 revolute joints: one word; 14: two), and comparing keys as
+//! unsigned integers is the monomial order. Terms are stored as a flat array
+//! of keys plus an array of coefficients, sorted by decreasing key.
+//!
+//! * `a * b`: the operands are repacked into a product layout whose fields
+//!   hold the sum of both operands' largest exponents (plus 2 for a cosine
+//!   whose sine occurs in both), so multiplying monomials is word-wise
+//!   addition with no overflow; a set high bit of a sine field flags
+//!   `s_i^2`, which is rewritten on the spot. Products are summed in an
+//!   open-addressing hash table and sorted once at the end.
+//! * `a + b`: both in the union layout, one linear merge.
+//! * Results are repacked into the tightest layout, which is therefore
+//!   canonical as well.
+//!
+//! Kernels are compiled for keys of 1, 2, 3, 4, 6, 8, 16, 32 and 64 words; a
+//! single polynomial may use at most 64 words (4096 bits) of exponent fields,
+//! e.g. every one of 64 trig pairs and 192 plain variables with exponents up
+//! to 2^14 - 1. Exponents are limited to [`MAX_EXPONENT`]; operations that
+//! would exceed either limit panic, like integer overflow.
+//!
 //! # Example
 //!
 //! ```
@@ -40,6 +66,8 @@
 mod calculus;
 mod display;
 mod eval;
+mod kernel;
+mod layout;
 mod monomial;
 mod names;
 mod ops;

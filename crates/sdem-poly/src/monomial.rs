@@ -79,6 +79,12 @@ impl Monomial {
         Monomial::from_exponents(self.exponents().chain(other.exponents()))
     }
 
+    /// From factors already sorted by variable with nonzero exponents.
+    pub(crate) fn from_sorted(factors: Vec<(Var, u32)>) -> Monomial {
+        debug_assert!(factors.windows(2).all(|w| w[0].0 < w[1].0));
+        Monomial { factors }
+    }
+
     pub(crate) fn factors(&self) -> &[(Var, u32)] {
         &self.factors
     }

@@ -1,5 +1,11 @@
-//! The polynomial type and its canonical form.
+//! The polynomial type, its packed representation and canonical form.
 
+use std::collections::BTreeMap;
+use std::fmt;
+use std::sync::Arc;
+
+use crate::kernel::{self, by_stride, Flat, Rewrite};
+use crate::layout::{bit_len, Layout};
 use crate::monomial::{checked_exponent, Monomial};
 use crate::var::Var;
 
@@ -10,10 +16,10 @@ use crate::var::Var;
 /// `|r| <= ZERO_TOLERANCE · Σ |c_k|`. The rule is relative to the summands
 /// of that one sum, so a genuinely small coefficient (say `1e-20` standing
 /// alone, or `1e-9` from `1 - 0.999999999`) survives, while the rounding
-/// residue of a symbolic cancellation (`0.1·0.3 - 0.3·0.1` computed along two
-/// paths, off by a few ulps) vanishes. The bound is 64 ulps so residue of
-/// coefficients that each went through a few dozen rounded operations is
-/// caught.
+/// residue of a symbolic cancellation (`0.1·3 - 0.3`, off by an ulp, or
+/// products of rounded constants summed along different paths) vanishes.
+/// The bound is 64 ulps so that residue of coefficients that each went
+/// through a few dozen rounded operations is caught.
 pub const ZERO_TOLERANCE: f64 = 64.0 * f64::EPSILON;
 
 /// A sparse polynomial in trig pairs `c_i, s_i` and plain variables `x_i`, with
@@ -21,16 +27,38 @@ pub const ZERO_TOLERANCE: f64 = 64.0 * f64::EPSILON;
 /// [`Monomial`], equal monomials merged, no zero coefficients and no
 /// `Sin(i)^2` (rewritten as `1 - Cos(i)^2`). Each value has exactly one
 /// representation, so `==` is value equality.
-#[derive(Clone, PartialEq, Debug, Default)]
+///
+/// Internally the terms are packed keys in a per-polynomial layout (see the
+/// crate documentation); the layout is canonical too (exactly the variables
+/// that occur, each field exactly as wide as its largest exponent needs).
+#[derive(Clone, PartialEq)]
 pub struct Poly {
-    /// Terms in decreasing monomial order.
-    terms: Vec<(Monomial, f64)>,
+    pub(crate) layout: Arc<Layout>,
+    /// Packed keys, `layout.stride` words per term, decreasing.
+    pub(crate) keys: Vec<u64>,
+    pub(crate) coefs: Vec<f64>,
+}
+
+impl Default for Poly {
+    fn default() -> Poly {
+        Poly::zero()
+    }
+}
+
+impl fmt::Debug for Poly {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "Poly({self})")
+    }
 }
 
 impl Poly {
     /// The zero polynomial.
     pub fn zero() -> Poly {
-        Poly::default()
+        Poly {
+            layout: Layout::empty(),
+            keys: Vec::new(),
+            coefs: Vec::new(),
+        }
     }
 
     /// The constant `1`.
@@ -40,12 +68,26 @@ impl Poly {
 
     /// The constant `c` (zero when `c == 0`).
     pub fn constant(c: f64) -> Poly {
-        Poly::term(c, Monomial::one())
+        if c == 0.0 {
+            return Poly::zero();
+        }
+        Poly {
+            layout: Layout::empty(),
+            keys: vec![0],
+            coefs: vec![c],
+        }
     }
 
     /// The polynomial consisting of variable `v`.
     pub fn var(v: Var) -> Poly {
-        Poly::term(1.0, Monomial::var_pow(v, 1))
+        let layout = Layout::new(vec![v], vec![1]);
+        let mut key = vec![0; layout.stride];
+        layout.add(&mut key, 0, 1);
+        Poly {
+            layout: Arc::new(layout),
+            keys: key,
+            coefs: vec![1.0],
+        }
     }
 
     /// `cos q_i`.
@@ -74,46 +116,78 @@ impl Poly {
         for (c, m) in terms {
             push_reduced(&mut raw, c, m);
         }
-        Poly::from_raw(raw)
+        let mut max: BTreeMap<Var, u32> = BTreeMap::new();
+        for (m, _) in &raw {
+            for (v, e) in m.exponents() {
+                let slot = max.entry(v).or_insert(0);
+                *slot = (*slot).max(e);
+            }
+        }
+        let layout = Layout::new(
+            max.keys().copied().collect(),
+            max.values().map(|&e| bit_len(e as u64)).collect(),
+        );
+        let mut keys = vec![0u64; raw.len() * layout.stride];
+        let mut coefs = Vec::with_capacity(raw.len());
+        for ((m, c), key) in raw.iter().zip(keys.chunks_exact_mut(layout.stride)) {
+            for (v, e) in m.exponents() {
+                let k = layout.index(v).expect("layout covers every variable");
+                layout.add(key, k, e as u64);
+            }
+            coefs.push(*c);
+        }
+        let flat = by_stride!(layout.stride, kernel::collect(&keys, &coefs));
+        Poly::from_flat(Arc::new(layout), flat)
     }
 
     /// Whether this is the zero polynomial.
     pub fn is_zero(&self) -> bool {
-        self.terms.is_empty()
+        self.coefs.is_empty()
     }
 
     /// Number of terms.
     pub fn len(&self) -> usize {
-        self.terms.len()
+        self.coefs.len()
     }
 
     /// Whether there are no terms (the zero polynomial).
     pub fn is_empty(&self) -> bool {
-        self.terms.is_empty()
+        self.coefs.is_empty()
     }
 
     /// `Some(c)` when the polynomial is the constant `c` (`Some(0.0)` for zero).
     pub fn as_constant(&self) -> Option<f64> {
-        match self.terms.as_slice() {
+        match self.coefs.as_slice() {
             [] => Some(0.0),
-            [(m, c)] if m.is_one() => Some(*c),
+            [c] if self.layout.vars.is_empty() => Some(*c),
             _ => None,
         }
     }
 
     /// `k · self`.
     pub fn scale(&self, k: f64) -> Poly {
-        if k == 0.0 {
+        if k == 0.0 || self.is_zero() {
             return Poly::zero();
         }
-        Poly {
-            terms: self
-                .terms
-                .iter()
-                .map(|(m, c)| (m.clone(), c * k))
-                .filter(|&(_, c)| c != 0.0)
-                .collect(),
+        let coefs: Vec<f64> = self.coefs.iter().map(|c| c * k).collect();
+        if coefs.iter().all(|&c| c != 0.0) {
+            return Poly {
+                layout: self.layout.clone(),
+                keys: self.keys.clone(),
+                coefs,
+            };
         }
+        // Some products underflowed to zero: drop them.
+        let stride = self.layout.stride;
+        let mut keys = Vec::with_capacity(self.keys.len());
+        let mut kept = Vec::with_capacity(coefs.len());
+        for (key, c) in self.keys.chunks_exact(stride).zip(coefs) {
+            if c != 0.0 {
+                keys.extend_from_slice(key);
+                kept.push(c);
+            }
+        }
+        Poly::from_flat(self.layout.clone(), (keys, kept))
     }
 
     /// `self^e` by repeated squaring (`self^0 = 1`).
@@ -133,15 +207,11 @@ impl Poly {
         result
     }
 
-    /// `self += a · b`, without materialising `a · b` separately.
+    /// `self += a · b`: the product is formed in a hash table and merged into
+    /// `self` in one linear pass.
     pub fn add_product(&mut self, a: &Poly, b: &Poly) {
-        let mut raw: Vec<(Monomial, f64)> = self.terms.drain(..).collect();
-        for (ma, ca) in &a.terms {
-            for (mb, cb) in &b.terms {
-                push_reduced(&mut raw, ca * cb, ma.mul(mb));
-            }
-        }
-        *self = Poly::from_raw(raw);
+        let p = Poly::product(a, b);
+        *self = Poly::combine(self, 1.0, &p, 1.0);
     }
 
     /// `self += k · a`.
@@ -151,97 +221,146 @@ impl Poly {
 
     /// The terms as `(coefficient, monomial)`, in canonical (decreasing) order.
     pub fn terms(&self) -> impl Iterator<Item = (f64, Monomial)> + '_ {
-        self.terms.iter().map(|(m, c)| (*c, m.clone()))
+        let layout = &*self.layout;
+        self.keys
+            .chunks_exact(layout.stride)
+            .zip(&self.coefs)
+            .map(move |(key, &c)| {
+                let factors = (0..layout.vars.len())
+                    .filter_map(|k| {
+                        let e = layout.get(key, k);
+                        (e > 0).then_some((layout.vars[k], e as u32))
+                    })
+                    .collect();
+                (c, Monomial::from_sorted(factors))
+            })
     }
 
     /// The variables that occur, sorted.
     pub fn vars(&self) -> Vec<Var> {
-        let mut vars: Vec<Var> = self
-            .terms
-            .iter()
-            .flat_map(|(m, _)| m.exponents().map(|(v, _)| v))
-            .collect();
-        vars.sort_unstable();
-        vars.dedup();
-        vars
+        self.layout.vars.clone()
     }
 
     /// `ka · a + kb · b`.
     pub(crate) fn combine(a: &Poly, ka: f64, b: &Poly, kb: f64) -> Poly {
-        let (x, y) = (&a.terms, &b.terms);
-        let mut out = Vec::with_capacity(x.len() + y.len());
-        let (mut i, mut j) = (0, 0);
-        while i < x.len() && j < y.len() {
-            match x[i].0.cmp(&y[j].0) {
-                std::cmp::Ordering::Greater => {
-                    push_nonzero(&mut out, x[i].0.clone(), ka * x[i].1);
-                    i += 1;
-                }
-                std::cmp::Ordering::Less => {
-                    push_nonzero(&mut out, y[j].0.clone(), kb * y[j].1);
-                    j += 1;
-                }
-                std::cmp::Ordering::Equal => {
-                    let (p, q) = (ka * x[i].1, kb * y[j].1);
-                    if let Some(c) = settle(p + q, p.abs() + q.abs()) {
-                        out.push((x[i].0.clone(), c));
-                    }
-                    i += 1;
-                    j += 1;
-                }
-            }
+        if b.is_zero() || kb == 0.0 {
+            return a.scale(ka);
         }
-        for (m, c) in &x[i..] {
-            push_nonzero(&mut out, m.clone(), ka * c);
+        if a.is_zero() || ka == 0.0 {
+            return b.scale(kb);
         }
-        for (m, c) in &y[j..] {
-            push_nonzero(&mut out, m.clone(), kb * c);
-        }
-        Poly { terms: out }
+        let (layout, xa, xb);
+        let (ra, rb): (&[u64], &[u64]) = if a.layout == b.layout {
+            layout = a.layout.clone();
+            (&a.keys, &b.keys)
+        } else {
+            layout = Arc::new(a.layout.union(&b.layout));
+            xa = a.layout.repack(&a.keys, &layout);
+            xb = b.layout.repack(&b.keys, &layout);
+            (&xa, &xb)
+        };
+        let flat = by_stride!(
+            layout.stride,
+            kernel::merge(ra, &a.coefs, ka, rb, &b.coefs, kb)
+        );
+        Poly::from_flat(layout, flat)
     }
 
     /// The product `a · b`.
     pub(crate) fn product(a: &Poly, b: &Poly) -> Poly {
-        let mut raw = Vec::with_capacity(a.len() * b.len());
-        for (ma, ca) in &a.terms {
-            for (mb, cb) in &b.terms {
-                push_reduced(&mut raw, ca * cb, ma.mul(mb));
+        if a.is_zero() || b.is_zero() {
+            return Poly::zero();
+        }
+        if let Some(c) = a.as_constant() {
+            return b.scale(c);
+        }
+        if let Some(c) = b.as_constant() {
+            return a.scale(c);
+        }
+        let (la, lb) = (&*a.layout, &*b.layout);
+        // Field bounds: the sum of the factors' capacities; a pair whose sine
+        // occurs in both may also gain c^2 from s^2 = 1 - c^2.
+        let mut bound: BTreeMap<Var, u64> = BTreeMap::new();
+        for l in [la, lb] {
+            for k in 0..l.vars.len() {
+                *bound.entry(l.vars[k]).or_insert(0) += l.capacity(k);
             }
         }
-        Poly::from_raw(raw)
+        let shared: Vec<u16> = la
+            .vars
+            .iter()
+            .filter_map(|&v| match v {
+                Var::Sin(i) if lb.index(v).is_some() => Some(i),
+                _ => None,
+            })
+            .collect();
+        for &i in &shared {
+            *bound.entry(Var::Cos(i)).or_insert(0) += 2;
+        }
+        let layout = Layout::new(
+            bound.keys().copied().collect(),
+            bound.values().map(|&e| bit_len(e)).collect(),
+        );
+        let rw: Vec<Rewrite> = shared
+            .iter()
+            .map(|&i| {
+                let ks = layout.index(Var::Sin(i)).expect("sine in layout");
+                let kc = layout.index(Var::Cos(i)).expect("cosine in layout");
+                Rewrite {
+                    sin_word: layout.word[ks],
+                    sin_hi: 2 << layout.shift[ks],
+                    cos_word: layout.word[kc],
+                    cos_two: 2 << layout.shift[kc],
+                }
+            })
+            .collect();
+        let ka = la.repack(&a.keys, &layout);
+        let kb = lb.repack(&b.keys, &layout);
+        let flat = by_stride!(
+            layout.stride,
+            kernel::product(&ka, &a.coefs, &kb, &b.coefs, &rw)
+        );
+        Poly::from_flat(Arc::new(layout), flat)
     }
 
-    /// Sorts and merges terms whose monomials are already reduced.
-    fn from_raw(mut raw: Vec<(Monomial, f64)>) -> Poly {
-        raw.sort_by(|x, y| y.0.cmp(&x.0));
-        let mut terms: Vec<(Monomial, f64)> = Vec::with_capacity(raw.len());
-        let mut iter = raw.into_iter().peekable();
-        while let Some((m, c)) = iter.next() {
-            let (mut sum, mut mag) = (c, c.abs());
-            while let Some((_, c2)) = iter.next_if(|(m2, _)| *m2 == m) {
-                sum += c2;
-                mag += c2.abs();
-            }
-            if let Some(c) = settle(sum, mag) {
-                terms.push((m, c));
+    /// Wraps sorted, merged terms in `layout`, tightening the layout to the
+    /// variables and exponents that remain.
+    pub(crate) fn from_flat(layout: Arc<Layout>, (keys, coefs): Flat) -> Poly {
+        if coefs.is_empty() {
+            return Poly::zero();
+        }
+        let stride = layout.stride;
+        let mut or = vec![0u64; stride];
+        for key in keys.chunks_exact(stride) {
+            for (o, w) in or.iter_mut().zip(key) {
+                *o |= w;
             }
         }
-        Poly { terms }
+        match layout.tightened(&or) {
+            None => Poly {
+                layout,
+                keys,
+                coefs,
+            },
+            Some(tight) => {
+                let keys = layout.repack(&keys, &tight);
+                Poly {
+                    layout: Arc::new(tight),
+                    keys,
+                    coefs,
+                }
+            }
+        }
     }
 }
 
 /// Applies the zero tolerance to a sum `sum` of summands with `Σ|c| = mag`.
+#[inline(always)]
 pub(crate) fn settle(sum: f64, mag: f64) -> Option<f64> {
     if sum == 0.0 || sum.abs() <= ZERO_TOLERANCE * mag {
         None
     } else {
         Some(sum)
-    }
-}
-
-fn push_nonzero(out: &mut Vec<(Monomial, f64)>, m: Monomial, c: f64) {
-    if c != 0.0 {
-        out.push((m, c));
     }
 }
 
@@ -258,26 +377,29 @@ pub(crate) fn push_reduced(out: &mut Vec<(Monomial, f64)>, c: f64, m: Monomial) 
         out.push((m, c));
         return;
     }
+    let factors = m.factors();
+    let cos_of = |i: u16| {
+        factors
+            .iter()
+            .find(|&&(w, _)| w == Var::Cos(i))
+            .map_or(0, |&(_, e)| e)
+    };
+    let rewritten = |i: u16| factors.iter().any(|&(w, e)| w == Var::Sin(i) && e >= 2);
     // Expand pair by pair.
     let mut partial: Vec<(Vec<(Var, u32)>, f64)> = vec![(Vec::new(), c)];
-    let factors = m.factors();
-    let mut k = 0;
-    while k < factors.len() {
-        let (v, e) = factors[k];
-        if let Var::Sin(i) = v {
-            if e >= 2 {
+    for &(v, e) in factors {
+        match v {
+            Var::Sin(i) if e >= 2 => {
                 let half = e / 2;
-                let cos_e = factors
-                    .iter()
-                    .find(|&&(w, _)| w == Var::Cos(i))
-                    .map_or(0, |&(_, e)| e);
                 let mut next = Vec::with_capacity(partial.len() * (half as usize + 1));
                 for (base, coef) in &partial {
                     let mut binom = 1.0f64;
                     for j in 0..=half {
                         let mut f = base.clone();
-                        let ce = checked_exponent(cos_e as u64 + 2 * j as u64);
-                        f.push((Var::Cos(i), ce));
+                        f.push((
+                            Var::Cos(i),
+                            checked_exponent(cos_of(i) as u64 + 2 * j as u64),
+                        ));
                         if e % 2 == 1 {
                             f.push((v, 1));
                         }
@@ -287,21 +409,15 @@ pub(crate) fn push_reduced(out: &mut Vec<(Monomial, f64)>, c: f64, m: Monomial) 
                     }
                 }
                 partial = next;
-                k += 1;
-                continue;
+            }
+            // The cosine of a pair whose sine is rewritten is folded in there.
+            Var::Cos(i) if rewritten(i) => {}
+            _ => {
+                for (base, _) in partial.iter_mut() {
+                    base.push((v, e));
+                }
             }
         }
-        // Cos(i) of a pair whose Sin(i)^2 gets rewritten is folded in there.
-        let rewritten_later = match v {
-            Var::Cos(i) => factors.iter().any(|&(w, we)| w == Var::Sin(i) && we >= 2),
-            _ => false,
-        };
-        if !rewritten_later {
-            for (base, _) in partial.iter_mut() {
-                base.push((v, e));
-            }
-        }
-        k += 1;
     }
     for (f, coef) in partial {
         if coef != 0.0 {

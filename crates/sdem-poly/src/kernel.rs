@@ -1,0 +1,273 @@
+//! The hot loops on packed keys, compiled once per key size `N` (in words).
+//!
+//! Keys arrive as flat `&[u64]` slices of stride `N` and are viewed as
+//! `[u64; N]` arrays, so comparisons, hashing and the word-wise addition that
+//! multiplies monomials unroll completely.
+
+use crate::poly::settle;
+
+/// Calls `$f::<N>(args)` with `N` the given stride (one of `layout::STRIDES`).
+macro_rules! by_stride {
+    ($stride:expr, $($f:ident)::+($($arg:expr),* $(,)?)) => {
+        match $stride {
+            1 => $($f)::+::<1>($($arg),*),
+            2 => $($f)::+::<2>($($arg),*),
+            3 => $($f)::+::<3>($($arg),*),
+            4 => $($f)::+::<4>($($arg),*),
+            6 => $($f)::+::<6>($($arg),*),
+            8 => $($f)::+::<8>($($arg),*),
+            16 => $($f)::+::<16>($($arg),*),
+            32 => $($f)::+::<32>($($arg),*),
+            64 => $($f)::+::<64>($($arg),*),
+            other => unreachable!("stride {other} is not one of layout::STRIDES"),
+        }
+    };
+}
+pub(crate) use by_stride;
+
+/// Flat keys and their coefficients.
+pub(crate) type Flat = (Vec<u64>, Vec<f64>);
+
+/// How to rewrite `Sin(i)^2` of one pair in a product layout: when the high
+/// bit `sin_hi` of the sine field is set (exponent 2), clear it (`s^0`) and
+/// emit the term again with `cos_two` (`c^2`) added and the sign flipped.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Rewrite {
+    pub sin_word: usize,
+    pub sin_hi: u64,
+    pub cos_word: usize,
+    pub cos_two: u64,
+}
+
+#[derive(Clone, Copy)]
+struct Slot<const N: usize> {
+    key: [u64; N],
+    sum: f64,
+    /// Σ|c| of the summands; negative marks an empty slot.
+    mag: f64,
+}
+
+impl<const N: usize> Slot<N> {
+    #[inline(always)]
+    fn is_empty(&self) -> bool {
+        self.mag < 0.0
+    }
+}
+
+/// Open-addressing hash table summing coefficients by key.
+struct Accumulator<const N: usize> {
+    slots: Vec<Slot<N>>,
+    len: usize,
+    bits: u32,
+}
+
+const EMPTY_MAG: f64 = -1.0;
+
+#[inline(always)]
+fn hash<const N: usize>(key: &[u64; N]) -> u64 {
+    let mut h = 0x243F_6A88_85A3_08D3u64;
+    for &w in key {
+        h = (h ^ w).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+    }
+    h ^ (h >> 32)
+}
+
+impl<const N: usize> Accumulator<N> {
+    fn with_capacity(entries: usize) -> Self {
+        let bits = (2 * entries.max(8)).next_power_of_two().trailing_zeros();
+        Accumulator {
+            slots: vec![Self::empty_slot(); 1 << bits],
+            len: 0,
+            bits,
+        }
+    }
+
+    fn empty_slot() -> Slot<N> {
+        Slot {
+            key: [0; N],
+            sum: 0.0,
+            mag: EMPTY_MAG,
+        }
+    }
+
+    #[inline(always)]
+    fn add(&mut self, key: [u64; N], c: f64) {
+        let mask = (1usize << self.bits) - 1;
+        let mut s = (hash(&key) >> (64 - self.bits)) as usize;
+        loop {
+            let slot = &mut self.slots[s];
+            if slot.is_empty() {
+                *slot = Slot {
+                    key,
+                    sum: c,
+                    mag: c.abs(),
+                };
+                self.len += 1;
+                if 2 * self.len > self.slots.len() {
+                    self.grow();
+                }
+                return;
+            }
+            if slot.key == key {
+                slot.sum += c;
+                slot.mag += c.abs();
+                return;
+            }
+            s = (s + 1) & mask;
+        }
+    }
+
+    #[cold]
+    fn grow(&mut self) {
+        let old = std::mem::replace(&mut self.slots, vec![Self::empty_slot(); 2 << self.bits]);
+        self.bits += 1;
+        let mask = (1usize << self.bits) - 1;
+        for slot in old.into_iter().filter(|s| !s.is_empty()) {
+            let mut s = (hash(&slot.key) >> (64 - self.bits)) as usize;
+            while !self.slots[s].is_empty() {
+                s = (s + 1) & mask;
+            }
+            self.slots[s] = slot;
+        }
+    }
+
+    /// The surviving terms, sorted by decreasing key.
+    fn finish(self) -> Flat {
+        let mut terms: Vec<([u64; N], f64)> = self
+            .slots
+            .into_iter()
+            .filter(|s| !s.is_empty())
+            .filter_map(|s| settle(s.sum, s.mag).map(|c| (s.key, c)))
+            .collect();
+        terms.sort_unstable_by_key(|t| std::cmp::Reverse(t.0));
+        unzip(terms)
+    }
+}
+
+fn unzip<const N: usize>(terms: Vec<([u64; N], f64)>) -> Flat {
+    let mut keys = Vec::with_capacity(terms.len() * N);
+    let mut coefs = Vec::with_capacity(terms.len());
+    for (k, c) in terms {
+        keys.extend_from_slice(&k);
+        coefs.push(c);
+    }
+    (keys, coefs)
+}
+
+fn view<const N: usize>(keys: &[u64]) -> &[[u64; N]] {
+    let (chunks, rest) = keys.as_chunks::<N>();
+    debug_assert!(rest.is_empty());
+    chunks
+}
+
+/// Emits `c · key` with every flagged `Sin^2` rewritten as `1 - Cos^2`.
+fn expand<const N: usize>(acc: &mut Accumulator<N>, key: [u64; N], c: f64, rw: &[Rewrite]) {
+    for (k, r) in rw.iter().enumerate() {
+        if key[r.sin_word] & r.sin_hi != 0 {
+            let mut without = key;
+            without[r.sin_word] ^= r.sin_hi;
+            let mut with_cos = without;
+            with_cos[r.cos_word] += r.cos_two;
+            expand(acc, without, c, &rw[k + 1..]);
+            expand(acc, with_cos, -c, &rw[k + 1..]);
+            return;
+        }
+    }
+    acc.add(key, c);
+}
+
+/// `Σ_ij ca_i cb_j · (ka_i + kb_j)`: both operands already in the product
+/// layout, whose fields have room for every sum; `rw` lists the pairs whose
+/// sine may reach exponent 2.
+pub(crate) fn product<const N: usize>(
+    ka: &[u64],
+    ca: &[f64],
+    kb: &[u64],
+    cb: &[f64],
+    rw: &[Rewrite],
+) -> Flat {
+    let (ka, kb) = (view::<N>(ka), view::<N>(kb));
+    let mut sin_hi = [0u64; N];
+    for r in rw {
+        sin_hi[r.sin_word] |= r.sin_hi;
+    }
+    let estimate = (ka.len() * kb.len()).min(4 * (ka.len() + kb.len()) + 1024);
+    let mut acc = Accumulator::<N>::with_capacity(estimate);
+    for (x, &cx) in ka.iter().zip(ca) {
+        for (y, &cy) in kb.iter().zip(cb) {
+            let mut key = [0u64; N];
+            let mut hit = 0u64;
+            for w in 0..N {
+                key[w] = x[w] + y[w];
+                hit |= key[w] & sin_hi[w];
+            }
+            let c = cx * cy;
+            if hit == 0 {
+                acc.add(key, c);
+            } else {
+                expand(&mut acc, key, c, rw);
+            }
+        }
+    }
+    acc.finish()
+}
+
+/// Sums unsorted terms with equal keys; sorted result.
+pub(crate) fn collect<const N: usize>(keys: &[u64], coefs: &[f64]) -> Flat {
+    let keys = view::<N>(keys);
+    let mut acc = Accumulator::<N>::with_capacity(keys.len());
+    for (k, &c) in keys.iter().zip(coefs) {
+        if c != 0.0 {
+            acc.add(*k, c);
+        }
+    }
+    acc.finish()
+}
+
+/// `xa · a + xb · b` for sorted `a`, `b` in one layout; sorted result.
+pub(crate) fn merge<const N: usize>(
+    ka: &[u64],
+    ca: &[f64],
+    xa: f64,
+    kb: &[u64],
+    cb: &[f64],
+    xb: f64,
+) -> Flat {
+    let (ka, kb) = (view::<N>(ka), view::<N>(kb));
+    let mut keys = Vec::with_capacity((ka.len() + kb.len()) * N);
+    let mut coefs = Vec::with_capacity(ka.len() + kb.len());
+    let mut push = |k: &[u64; N], c: f64| {
+        if c != 0.0 {
+            keys.extend_from_slice(k);
+            coefs.push(c);
+        }
+    };
+    let (mut i, mut j) = (0, 0);
+    while i < ka.len() && j < kb.len() {
+        match ka[i].cmp(&kb[j]) {
+            std::cmp::Ordering::Greater => {
+                push(&ka[i], xa * ca[i]);
+                i += 1;
+            }
+            std::cmp::Ordering::Less => {
+                push(&kb[j], xb * cb[j]);
+                j += 1;
+            }
+            std::cmp::Ordering::Equal => {
+                let (p, q) = (xa * ca[i], xb * cb[j]);
+                if let Some(c) = settle(p + q, p.abs() + q.abs()) {
+                    push(&ka[i], c);
+                }
+                i += 1;
+                j += 1;
+            }
+        }
+    }
+    for k in i..ka.len() {
+        push(&ka[k], xa * ca[k]);
+    }
+    for k in j..kb.len() {
+        push(&kb[k], xb * cb[k]);
+    }
+    (keys, coefs)
+}
