@@ -1,2 +1,11 @@
 //! Numeric robot dynamics for sdem.
+//!
+//! - [`reference`]: the independent spatial-algebra reference ([`Oracle`]): RNEA, CRBA,
+//!   gravity and bias, poses, frame Jacobians, loop-closure equations.
+//! - [`fixtures`]: robots built in code (textbook arms, random trees) for tests and benches.
 #![deny(missing_docs)]
+
+pub mod fixtures;
+pub mod reference;
+
+pub use reference::{Alignment, Oracle, OracleError};

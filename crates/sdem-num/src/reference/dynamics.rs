@@ -1,0 +1,213 @@
+//! Inverse dynamics (RNEA), the mass matrix (CRBA), gravity, bias and energies.
+
+use nalgebra::{DMatrix, DVector, Vector3};
+use sdem_dynamics::JointKind;
+
+use super::error::Result;
+use super::oracle::{check_len, check_shape, Oracle};
+use super::spatial::{rotation, Force, Motion, Placement};
+
+impl Oracle {
+    /// Joint transforms and world placements of every body for the loaded `ws.q`.
+    pub(super) fn update_placements(&mut self) {
+        for (j, joint) in self.joints.iter().enumerate() {
+            let q = self.ws.q[j];
+            let moved = match joint.kind {
+                JointKind::Revolute => {
+                    let r = rotation(&joint.axis, q);
+                    Placement {
+                        r: joint.origin.r * r * joint.post.r,
+                        p: joint.origin.r * (r * joint.post.p) + joint.origin.p,
+                    }
+                }
+                JointKind::Prismatic => Placement {
+                    r: joint.origin.r * joint.post.r,
+                    p: joint.origin.r * (joint.axis * q + joint.post.p) + joint.origin.p,
+                },
+            };
+            let body = j + 1;
+            self.ws.local[body] = moved;
+            self.ws.world[body] = self.ws.world[joint.parent].compose(&moved);
+        }
+    }
+
+    /// Velocities (and, if `acc`, accelerations including `gravity_on`) of every body in
+    /// its own frame, from the loaded workspace. Placements must be current.
+    fn forward_motion(&mut self, acc: bool, gravity_on: bool) {
+        let ws = &mut self.ws;
+        ws.vel[0] = Motion::ZERO;
+        // Gravity enters as an upward acceleration of the root (world) frame.
+        ws.acc[0] = Motion {
+            w: Vector3::zeros(),
+            v: if gravity_on {
+                -self.gravity
+            } else {
+                Vector3::zeros()
+            },
+        };
+        for (j, joint) in self.joints.iter().enumerate() {
+            let body = j + 1;
+            let x = &ws.local[body];
+            let sqd = joint.s.scaled(ws.qd[j]);
+            let v = x.motion_to_child(&ws.vel[joint.parent]) + sqd;
+            ws.vel[body] = v;
+            if acc {
+                ws.acc[body] = x.motion_to_child(&ws.acc[joint.parent])
+                    + joint.s.scaled(ws.qdd[j])
+                    + v.cross_motion(&sqd);
+            }
+        }
+    }
+
+    /// The recursive Newton–Euler pass on the loaded workspace; leaves `ws.tau` (full tree).
+    fn rnea_full(&mut self, gravity_on: bool) {
+        self.update_placements();
+        self.forward_motion(true, gravity_on);
+        let ws = &mut self.ws;
+        for body in 0..ws.force.len() {
+            let inertia = &self.inertia[body];
+            let v = &ws.vel[body];
+            ws.force[body] = inertia.apply(&ws.acc[body]) + v.cross_force(&inertia.apply(v));
+        }
+        for (j, joint) in self.joints.iter().enumerate().rev() {
+            let body = j + 1;
+            let f = ws.force[body];
+            ws.tau[j] = joint.s.dot(&f);
+            let fp = ws.local[body].force_to_parent(&f);
+            ws.force[joint.parent] += fp;
+        }
+    }
+
+    /// Projects the full-tree `ws.tau` onto the independent coordinates: `Gᵀ τ_full`.
+    fn project_tau(&self, out: &mut [f64]) {
+        out.iter_mut().for_each(|t| *t = 0.0);
+        for (j, c) in self.coords.iter().enumerate() {
+            out[c.column] += c.gain * self.ws.tau[j];
+        }
+    }
+
+    /// Inverse dynamics `τ = M(q) q̈ + h(q, q̇) + g(q)` by the recursive Newton–Euler algorithm,
+    /// written into `tau` (length [`Oracle::dof`]). Allocates nothing.
+    pub fn inverse_dynamics_into(
+        &mut self,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+        tau: &mut [f64],
+    ) -> Result<()> {
+        check_len("tau", tau, self.dof)?;
+        self.load(q, Some(qd), Some(qdd))?;
+        self.rnea_full(true);
+        self.project_tau(tau);
+        Ok(())
+    }
+
+    /// Inverse dynamics `τ = M(q) q̈ + h(q, q̇) + g(q)` (RNEA, gravity included).
+    pub fn inverse_dynamics(&mut self, q: &[f64], qd: &[f64], qdd: &[f64]) -> Result<DVector<f64>> {
+        let mut tau = DVector::zeros(self.dof);
+        self.inverse_dynamics_into(q, qd, qdd, tau.as_mut_slice())?;
+        Ok(tau)
+    }
+
+    /// The gravity torques `g(q)`: inverse dynamics at rest (`q̇ = q̈ = 0`).
+    pub fn gravity(&mut self, q: &[f64]) -> Result<DVector<f64>> {
+        self.load(q, None, None)?;
+        self.rnea_full(true);
+        let mut tau = DVector::zeros(self.dof);
+        self.project_tau(tau.as_mut_slice());
+        Ok(tau)
+    }
+
+    /// The velocity-product (Coriolis and centrifugal) torques `h(q, q̇)`: inverse dynamics
+    /// with `q̈ = 0` and gravity off.
+    pub fn coriolis(&mut self, q: &[f64], qd: &[f64]) -> Result<DVector<f64>> {
+        self.load(q, Some(qd), None)?;
+        self.rnea_full(false);
+        let mut tau = DVector::zeros(self.dof);
+        self.project_tau(tau.as_mut_slice());
+        Ok(tau)
+    }
+
+    /// The bias torques `h(q, q̇) + g(q)`: inverse dynamics with `q̈ = 0`.
+    pub fn bias(&mut self, q: &[f64], qd: &[f64]) -> Result<DVector<f64>> {
+        self.load(q, Some(qd), None)?;
+        self.rnea_full(true);
+        let mut tau = DVector::zeros(self.dof);
+        self.project_tau(tau.as_mut_slice());
+        Ok(tau)
+    }
+
+    /// The joint-space mass matrix `M(q)` by the composite-rigid-body algorithm, written into
+    /// `out` (`dof × dof`). Allocates nothing.
+    pub fn mass_matrix_into(&mut self, q: &[f64], out: &mut DMatrix<f64>) -> Result<()> {
+        check_shape("mass matrix", out, (self.dof, self.dof))?;
+        self.load(q, None, None)?;
+        self.update_placements();
+        let ws = &mut self.ws;
+        ws.composite.copy_from_slice(&self.inertia);
+        for (j, joint) in self.joints.iter().enumerate().rev() {
+            let body = j + 1;
+            if joint.parent != 0 {
+                let moved = ws.local[body].inertia_to_parent(&ws.composite[body]);
+                ws.composite[joint.parent] += moved;
+            }
+        }
+        ws.mass.fill(0.0);
+        for (i, joint) in self.joints.iter().enumerate() {
+            let mut f: Force = ws.composite[i + 1].apply(&joint.s);
+            ws.mass[(i, i)] = joint.s.dot(&f);
+            let mut body = i + 1;
+            while self.joints[body - 1].parent != 0 {
+                f = ws.local[body].force_to_parent(&f);
+                body = self.joints[body - 1].parent;
+                let k = body - 1;
+                let value = self.joints[k].s.dot(&f);
+                ws.mass[(i, k)] = value;
+                ws.mass[(k, i)] = value;
+            }
+        }
+        out.fill(0.0);
+        for (i, ci) in self.coords.iter().enumerate() {
+            for (k, ck) in self.coords.iter().enumerate() {
+                out[(ci.column, ck.column)] += ci.gain * ck.gain * ws.mass[(i, k)];
+            }
+        }
+        Ok(())
+    }
+
+    /// The joint-space mass matrix `M(q)` (CRBA), symmetric positive (semi-)definite.
+    pub fn mass_matrix(&mut self, q: &[f64]) -> Result<DMatrix<f64>> {
+        let mut m = DMatrix::zeros(self.dof, self.dof);
+        self.mass_matrix_into(q, &mut m)?;
+        Ok(m)
+    }
+
+    /// The kinetic energy `½ Σ_b v_bᵀ I_b v_b`, summed over bodies from their spatial
+    /// velocities (equal to `½ q̇ᵀ M q̇`).
+    pub fn kinetic_energy(&mut self, q: &[f64], qd: &[f64]) -> Result<f64> {
+        self.load(q, Some(qd), None)?;
+        self.update_placements();
+        self.forward_motion(false, false);
+        let ws = &self.ws;
+        Ok(0.5
+            * ws.vel
+                .iter()
+                .zip(&self.inertia)
+                .map(|(v, i)| v.dot(&i.apply(v)))
+                .sum::<f64>())
+    }
+
+    /// The potential energy `−Σ_b m_b gᵀ c_b` of gravity, `c_b` the world position of body b's
+    /// centre of mass (zero at the world origin).
+    pub fn potential_energy(&mut self, q: &[f64]) -> Result<f64> {
+        self.load(q, None, None)?;
+        self.update_placements();
+        let ws = &self.ws;
+        Ok(-ws
+            .world
+            .iter()
+            .zip(&self.inertia)
+            .map(|(x, i)| self.gravity.dot(&(x.p * i.m + x.r * i.h)))
+            .sum::<f64>())
+    }
+}
