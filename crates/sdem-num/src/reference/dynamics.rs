@@ -137,12 +137,9 @@ impl Oracle {
         Ok(tau)
     }
 
-    /// The joint-space mass matrix `M(q)` by the composite-rigid-body algorithm, written into
-    /// `out` (`dof × dof`). Allocates nothing.
-    pub fn mass_matrix_into(&mut self, q: &[f64], out: &mut DMatrix<f64>) -> Result<()> {
-        check_shape("mass matrix", out, (self.dof, self.dof))?;
-        self.load(q, None, None)?;
-        self.update_placements();
+    /// The composite-rigid-body algorithm on the full tree for the current placements,
+    /// into `m` (tree joints × tree joints).
+    fn crba_full(&mut self, m: &mut DMatrix<f64>) {
         let ws = &mut self.ws;
         ws.composite.copy_from_slice(&self.inertia);
         for (j, joint) in self.joints.iter().enumerate().rev() {
@@ -152,26 +149,41 @@ impl Oracle {
                 ws.composite[joint.parent] += moved;
             }
         }
-        ws.mass.fill(0.0);
+        m.fill(0.0);
         for (i, joint) in self.joints.iter().enumerate() {
             let mut f: Force = ws.composite[i + 1].apply(&joint.s);
-            ws.mass[(i, i)] = joint.s.dot(&f);
+            m[(i, i)] = joint.s.dot(&f);
             let mut body = i + 1;
             while self.joints[body - 1].parent != 0 {
                 f = ws.local[body].force_to_parent(&f);
                 body = self.joints[body - 1].parent;
                 let k = body - 1;
                 let value = self.joints[k].s.dot(&f);
-                ws.mass[(i, k)] = value;
-                ws.mass[(k, i)] = value;
+                m[(i, k)] = value;
+                m[(k, i)] = value;
             }
         }
+    }
+
+    /// The joint-space mass matrix `M(q)` by the composite-rigid-body algorithm, written into
+    /// `out` (`dof × dof`). Allocates nothing.
+    pub fn mass_matrix_into(&mut self, q: &[f64], out: &mut DMatrix<f64>) -> Result<()> {
+        check_shape("mass matrix", out, (self.dof, self.dof))?;
+        self.load(q, None, None)?;
+        self.update_placements();
+        if self.uncoupled {
+            self.crba_full(out);
+            return Ok(());
+        }
+        let mut full = std::mem::take(&mut self.ws.mass);
+        self.crba_full(&mut full);
         out.fill(0.0);
         for (i, ci) in self.coords.iter().enumerate() {
             for (k, ck) in self.coords.iter().enumerate() {
-                out[(ci.column, ck.column)] += ci.gain * ck.gain * ws.mass[(i, k)];
+                out[(ci.column, ck.column)] += ci.gain * ck.gain * full[(i, k)];
             }
         }
+        self.ws.mass = full;
         Ok(())
     }
 

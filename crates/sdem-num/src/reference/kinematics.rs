@@ -93,10 +93,14 @@ impl Oracle {
         check_shape("frame jacobian", out, (6, self.dof))?;
         self.load(q, None, None)?;
         self.update_placements();
-        let mut full = std::mem::take(&mut self.ws.jac_a);
-        self.frame_jacobian_full(k, &mut full);
-        self.project_columns(&full, out);
-        self.ws.jac_a = full;
+        if self.uncoupled {
+            self.frame_jacobian_full(k, out);
+        } else {
+            let mut full = std::mem::take(&mut self.ws.jac_a);
+            self.frame_jacobian_full(k, &mut full);
+            self.project_columns(&full, out);
+            self.ws.jac_a = full;
+        }
         if alignment == Alignment::Body {
             let rt = self.frame_world(k).r.transpose();
             for c in 0..out.ncols() {

@@ -103,6 +103,8 @@ pub struct Oracle {
     pub(super) inertia: Vec<RigidInertia>,
     pub(super) gravity: Vector3<f64>,
     pub(super) coords: Vec<CoordinateMap>,
+    /// Whether there are no couplings (`G` is the identity).
+    pub(super) uncoupled: bool,
     pub(super) dof: usize,
     pub(super) frames: Vec<FrameModel>,
     pub(super) loops: Vec<LoopModel>,
@@ -231,6 +233,7 @@ impl Oracle {
             joints,
             inertia,
             gravity: robot.gravity,
+            uncoupled: robot.couplings.is_empty(),
             coords,
             dof,
             frames,

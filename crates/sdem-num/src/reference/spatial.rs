@@ -198,14 +198,21 @@ impl Placement {
 
     /// A child-frame inertia re-expressed in the parent frame (about the parent origin).
     pub fn inertia_to_parent(&self, a: &RigidInertia) -> RigidInertia {
-        let h_rot = self.r * a.h;
-        let i_rot = self.r * a.i * self.r.transpose();
-        let px = skew(&self.p);
-        let hx = skew(&h_rot);
+        // I' = R I Rᵀ − [y]×[p]× − [p]×[y]× − m [p]×² with y = R h; expanded with
+        // [a]×[b]× = b aᵀ − (a·b) 1.
+        let y = self.r * a.h;
+        let p = &self.p;
+        let cross_terms = p * y.transpose() + y * p.transpose();
+        let shift = p * p.transpose() * a.m;
+        let diag = 2.0 * y.dot(p) + a.m * p.norm_squared();
+        let mut i = self.r * a.i * self.r.transpose() - cross_terms - shift;
+        for k in 0..3 {
+            i[(k, k)] += diag;
+        }
         RigidInertia {
             m: a.m,
-            h: h_rot + self.p * a.m,
-            i: i_rot - hx * px - px * hx - px * px * a.m,
+            h: y + p * a.m,
+            i,
         }
     }
 }
