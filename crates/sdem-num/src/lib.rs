@@ -1,6 +1,6 @@
 //! Numeric robot dynamics for sdem.
 //!
-//! - [`reference`]: the independent spatial-algebra reference ([`Oracle`]): RNEA, CRBA,
+//! - [`reference`](mod@reference): the independent spatial-algebra reference ([`Oracle`]): RNEA, CRBA,
 //!   gravity and bias, poses, frame Jacobians, loop-closure equations.
 //! - [`fixtures`]: robots built in code (textbook arms, random trees) for tests and benches.
 #![deny(missing_docs)]
