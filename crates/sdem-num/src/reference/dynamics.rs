@@ -33,7 +33,7 @@ impl Oracle {
 
     /// Velocities (and, if `acc`, accelerations including `gravity_on`) of every body in
     /// its own frame, from the loaded workspace. Placements must be current.
-    fn forward_motion(&mut self, acc: bool, gravity_on: bool) {
+    pub(super) fn forward_motion(&mut self, acc: bool, gravity_on: bool) {
         let ws = &mut self.ws;
         ws.vel[0] = Motion::ZERO;
         // Gravity enters as an upward acceleration of the root (world) frame.

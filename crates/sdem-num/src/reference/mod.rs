@@ -13,6 +13,8 @@
 //!   `origin · motion(axis, q_k) · post` in its parent; the root's frame is the world frame.
 //! - Gravity is `Robot::gravity` in world axes; `τ = M(q) q̈ + h(q, q̇) + g(q)` with
 //!   [`Oracle::mass_matrix`], [`Oracle::coriolis`] and [`Oracle::gravity`].
+//! - Frame velocities and accelerations ([`Oracle::frame_velocity`],
+//!   [`Oracle::frame_acceleration`]) stack the origin's over the angular part, like Jacobians.
 //! - Jacobians have the linear velocity of the frame origin in rows 0–2 and the angular
 //!   velocity in rows 3–5 ([`Alignment`] says in which axes).
 //!
@@ -40,11 +42,16 @@
 //! - position rows: `J_v,a − J_v,b`;
 //! - revolute rows: `(x_b × z_a)ᵀ (J_ω,b − J_ω,a)` and `(y_b × z_a)ᵀ (J_ω,b − J_ω,a)`;
 //! - weld rows: `½ (tr(R)·1 − R) R_aᵀ (J_ω,b − J_ω,a)`.
+//!
+//! [`Oracle::loop_gamma`] gives `γ = −(Φ_q q̇)_q q̇`, so that `Φ_q q̈ = γ` along motions
+//! that keep `Φ = 0`; it is computed as `−Φ̈` at `q̈ = 0` from the frames' classical
+//! accelerations ([`Oracle::frame_acceleration`]).
 
 mod dynamics;
 mod error;
 mod kinematics;
 mod loops;
+mod motion;
 mod oracle;
 mod spatial;
 

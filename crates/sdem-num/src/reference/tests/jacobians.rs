@@ -93,3 +93,56 @@ fn frame_jacobians_match_finite_differences() {
         }
     }
 }
+
+#[test]
+fn frame_velocity_and_acceleration_match_the_jacobian_and_its_derivative() {
+    let mut rng = SplitMix64::new(42);
+    for robot in sample_robots() {
+        let mut oracle = Oracle::new(&robot).unwrap();
+        let n = oracle.dof();
+        let (q, qd, qdd) = state(&mut rng, n);
+        let v = nalgebra::DVector::from_column_slice(&qd);
+        for f in robot.frames.iter().take(3) {
+            for alignment in [Alignment::World, Alignment::Body] {
+                let jv = oracle.frame_jacobian(&q, &f.name, alignment).unwrap() * &v;
+                let got = oracle.frame_velocity(&q, &qd, &f.name, alignment).unwrap();
+                let got = nalgebra::DVector::from_column_slice(got.as_slice());
+                assert_close(
+                    &DMatrix::from_column_slice(6, 1, got.as_slice()),
+                    &DMatrix::from_column_slice(6, 1, jv.as_slice()),
+                    1e-12,
+                    "velocity",
+                );
+            }
+            // World acceleration = d/dt (J q̇) along q(t) = q + t q̇ + ½ t² q̈.
+            let fd = super::d5(
+                |t| {
+                    let qt: Vec<f64> = (0..n)
+                        .map(|i| q[i] + t * qd[i] + 0.5 * t * t * qdd[i])
+                        .collect();
+                    let vt: Vec<f64> = (0..n).map(|i| qd[i] + t * qdd[i]).collect();
+                    let w = oracle
+                        .frame_velocity(&qt, &vt, &f.name, Alignment::World)
+                        .unwrap();
+                    nalgebra::DVector::from_column_slice(w.as_slice())
+                },
+                1e-3,
+            );
+            let acc = oracle
+                .frame_acceleration(&q, &qd, &qdd, &f.name, Alignment::World)
+                .unwrap();
+            assert_close(
+                &DMatrix::from_column_slice(6, 1, acc.as_slice()),
+                &DMatrix::from_column_slice(6, 1, fd.as_slice()),
+                1e-8,
+                "acceleration",
+            );
+            let body = oracle
+                .frame_acceleration(&q, &qd, &qdd, &f.name, Alignment::Body)
+                .unwrap();
+            let r = rotation(&oracle.frame_pose(&q, &f.name).unwrap());
+            let lin = r.transpose() * acc.fixed_rows::<3>(0);
+            assert!((body.fixed_rows::<3>(0) - lin).norm() < 1e-12 * (1.0 + lin.norm()));
+        }
+    }
+}

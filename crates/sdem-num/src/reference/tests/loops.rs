@@ -110,3 +110,43 @@ fn weld_error_is_the_relative_rotation_vector_for_small_rotations() {
     assert!(phi.rows(0, 3).norm() < 1e-15);
     assert!((phi.rows(3, 3) - theta).norm() < 1e-10);
 }
+
+#[test]
+fn loop_gamma_matches_finite_differences() {
+    // γ = −d/dt (Φ_q q̇) along q + t q̇, and Φ̈ = Φ_q q̈ − γ along q + t q̇ + ½ t² q̈.
+    let mut rng = SplitMix64::new(65);
+    let robots = vec![
+        random_tree_with_loops(66, 7),
+        with_loops(random_coupled_tree(11, 10), &mut rng),
+        with_loops(random_floating_tree(67, 2), &mut rng),
+    ];
+    for robot in robots {
+        let mut oracle = Oracle::new(&robot).unwrap();
+        let n = oracle.dof();
+        for _ in 0..2 {
+            let (q, qd, qdd) = state(&mut rng, n);
+            let v = DVector::from_column_slice(&qd);
+            let gamma = oracle.loop_gamma(&q, &qd).unwrap();
+            let fd = -d5(
+                |t| oracle.loop_jacobian(&along(&q, &qd, t)).unwrap() * &v,
+                1e-3,
+            );
+            assert_close_v(&gamma, &fd, 1e-8, &robot.name);
+            let h = 1e-2;
+            let phi = |o: &mut Oracle, t: f64| {
+                let qt: Vec<f64> = (0..n)
+                    .map(|i| q[i] + t * qd[i] + 0.5 * t * t * qdd[i])
+                    .collect();
+                o.loop_residual(&qt).unwrap()
+            };
+            let second = (phi(&mut oracle, 2.0 * h) * -1.0 + phi(&mut oracle, h) * 16.0
+                - phi(&mut oracle, 0.0) * 30.0
+                + phi(&mut oracle, -h) * 16.0
+                - phi(&mut oracle, -2.0 * h))
+                / (12.0 * h * h);
+            let expected =
+                oracle.loop_jacobian(&q).unwrap() * DVector::from_column_slice(&qdd) - &gamma;
+            assert_close_v(&second, &expected, 1e-6, &robot.name);
+        }
+    }
+}
