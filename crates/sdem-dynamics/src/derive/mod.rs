@@ -1,0 +1,654 @@
+//! The symbolic tree Lagrange–Euler deriver: `Robot` in, [`Model`] out.
+//!
+//! Every output is a polynomial (or a vector/matrix of them) in the ring of
+//! [`crate::symbols`], expressed in the independent coordinates. The
+//! derivation runs in the full coordinates (every joint of the tree, coupling
+//! followers included); with couplings `q_full = S q + o` (constant `S`) the
+//! outputs are then projected (`D ← SᵀDS`, `g ← Sᵀg`, `J ← JS`, …) and the
+//! follower variables substituted through their leaders.
+//!
+//! ```
+//! use nalgebra::{Matrix3, Vector3};
+//! use sdem_dynamics::{Base, Body, DeriveOptions, Inertia, Joint, JointKind, Limits, Model, Robot, Transform};
+//!
+//! // A pendulum: one revolute joint about y, a point mass 2 kg at 0.5 m along -z.
+//! let robot = Robot {
+//!     name: "pendulum".into(),
+//!     gravity: Vector3::new(0.0, 0.0, -9.81),
+//!     base: Base::Fixed,
+//!     bodies: vec![
+//!         Body { name: "base".into(), inertia: Inertia::zero() },
+//!         Body {
+//!             name: "bob".into(),
+//!             inertia: Inertia { mass: 2.0, com: Vector3::new(0.0, 0.0, -0.5), inertia_com: Matrix3::zeros() },
+//!         },
+//!     ],
+//!     joints: vec![Joint {
+//!         name: "swing".into(),
+//!         kind: JointKind::Revolute,
+//!         parent: 0,
+//!         child: 1,
+//!         origin: Transform::identity(),
+//!         axis: Vector3::y(),
+//!         post: Transform::identity(),
+//!         limits: Limits::default(),
+//!         actuated: true,
+//!     }],
+//!     frames: vec![],
+//!     couplings: vec![],
+//!     loops: vec![],
+//! };
+//! let model = Model::derive(&robot, &DeriveOptions::default()).unwrap();
+//! let names = model.symbols.names();
+//! // D = m l² = 0.5; g = m g l sin q.
+//! assert_eq!(model.mass_matrix.as_ref().unwrap()[(0, 0)].to_string(), "0.5");
+//! assert_eq!(model.gravity.as_ref().unwrap()[0].display_with(&names).to_string(), "9.81*s1");
+//! let at = model.symbols.point(&[0.3], &[0.0], &[1.0]).unwrap();
+//! let tau = model.inverse_dynamics.as_ref().unwrap()[0].eval(&at);
+//! assert!((tau - (0.5 + 9.81 * 0.3f64.sin())).abs() < 1e-12);
+//! ```
+
+mod coriolis;
+mod frames;
+mod gravity;
+mod loops;
+mod mass;
+mod regressor;
+
+use std::time::Instant;
+
+use sdem_poly::{Poly, Var};
+
+pub use coriolis::Christoffel;
+pub use regressor::PARAMETERS_PER_BODY;
+
+use crate::kinematics::{Kinematics, PolyTransform};
+use crate::poly_matrix::PolyMatrix;
+use crate::report::{DeriveReport, OutputGroup, Progress};
+use crate::robot::{BodyId, LoopKind, Robot, Transform};
+use crate::symbols::{SymbolError, Symbols};
+
+/// Errors of the derivation.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum DeriveError {
+    /// The symbol layout cannot be built.
+    #[error(transparent)]
+    Symbols(#[from] SymbolError),
+    /// A requested frame is neither a frame nor a body of the robot.
+    #[error("no frame or body named `{0}`")]
+    UnknownFrame(String),
+    /// The robot violates an invariant of the IR.
+    #[error("invalid robot: {0}")]
+    InvalidRobot(String),
+}
+
+/// Result alias of the deriver.
+pub type Result<T, E = DeriveError> = std::result::Result<T, E>;
+
+/// How the velocity terms `h_ikm` are computed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum CoriolisMethod {
+    /// Christoffel symbols of the mass matrix (the cheaper; default).
+    #[default]
+    Christoffel,
+    /// Directly by eq. (3), from the second derivatives of the body transforms.
+    Direct,
+}
+
+/// Which frames get forward kinematics (and Jacobians).
+#[derive(Clone, Debug, PartialEq, Eq, Default)]
+pub enum FrameSelection {
+    /// Every named frame of the robot.
+    #[default]
+    All,
+    /// These names: robot frames, or body names (the body's own frame).
+    Named(Vec<String>),
+}
+
+/// What to derive.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DeriveOptions {
+    /// The mass matrix `D`.
+    pub mass_matrix: bool,
+    /// The velocity vector `h(q, q̇)`.
+    pub coriolis: bool,
+    /// The tensor `h_ikm` (kept in the model).
+    pub christoffel_tensor: bool,
+    /// How `h_ikm` is computed.
+    pub coriolis_method: CoriolisMethod,
+    /// The gravity vector `g`.
+    pub gravity: bool,
+    /// `τ = D q̈ + h + g`.
+    pub inverse_dynamics: bool,
+    /// Frames for forward kinematics.
+    pub frames: FrameSelection,
+    /// Jacobians of those frames (world- and body-aligned).
+    pub jacobians: bool,
+    /// The regressor `Y`.
+    pub regressor: bool,
+    /// Loop-closure equations.
+    pub loops: bool,
+}
+
+impl Default for DeriveOptions {
+    /// Everything except the `h_ikm` tensor.
+    fn default() -> Self {
+        DeriveOptions {
+            mass_matrix: true,
+            coriolis: true,
+            christoffel_tensor: false,
+            coriolis_method: CoriolisMethod::Christoffel,
+            gravity: true,
+            inverse_dynamics: true,
+            frames: FrameSelection::All,
+            jacobians: true,
+            regressor: true,
+            loops: true,
+        }
+    }
+}
+
+impl DeriveOptions {
+    /// Nothing selected; enable fields one by one.
+    pub fn none() -> Self {
+        DeriveOptions {
+            mass_matrix: false,
+            coriolis: false,
+            christoffel_tensor: false,
+            coriolis_method: CoriolisMethod::Christoffel,
+            gravity: false,
+            inverse_dynamics: false,
+            frames: FrameSelection::Named(Vec::new()),
+            jacobians: false,
+            regressor: false,
+            loops: false,
+        }
+    }
+
+    /// `D`, `h`, `g` and `τ` only.
+    pub fn dynamics() -> Self {
+        DeriveOptions {
+            mass_matrix: true,
+            coriolis: true,
+            gravity: true,
+            inverse_dynamics: true,
+            ..DeriveOptions::none()
+        }
+    }
+}
+
+/// Forward kinematics of one frame.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FrameKinematics {
+    /// The frame's (or body's) name.
+    pub name: String,
+    /// The body it is fixed on.
+    pub body: BodyId,
+    /// Its world pose, 4×4 homogeneous.
+    pub pose: PolyMatrix,
+    /// World-aligned Jacobian, 6 × dof (rows: linear velocity, angular velocity).
+    pub jacobian_world: Option<PolyMatrix>,
+    /// Body-aligned Jacobian, 6 × dof.
+    pub jacobian_body: Option<PolyMatrix>,
+}
+
+/// Equations of one loop closure.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LoopEquations {
+    /// The closure's name.
+    pub name: String,
+    /// Its kind.
+    pub kind: LoopKind,
+    /// `Φ(q)`.
+    pub residual: Vec<Poly>,
+    /// `Φ_q`, equations × dof.
+    pub jacobian: PolyMatrix,
+    /// `γ(q, q̇) = −(Φ_q q̇)_q q̇`.
+    pub gamma: Vec<Poly>,
+}
+
+/// The derived symbolic model. `None` / empty marks a group not asked for.
+#[derive(Clone, Debug)]
+pub struct Model {
+    /// The robot's name.
+    pub name: String,
+    /// What each ring variable means.
+    pub symbols: Symbols,
+    /// `D(q)`, dof × dof, symmetric.
+    pub mass_matrix: Option<PolyMatrix>,
+    /// `h(q, q̇) = Σ h_ikm q̇_k q̇_m`, length dof.
+    pub coriolis: Option<Vec<Poly>>,
+    /// `h_ikm` (if [`DeriveOptions::christoffel_tensor`]).
+    pub christoffel: Option<Christoffel>,
+    /// `g(q)`, length dof.
+    pub gravity: Option<Vec<Poly>>,
+    /// `τ(q, q̇, q̈) = D q̈ + h + g`, length dof.
+    pub inverse_dynamics: Option<Vec<Poly>>,
+    /// Forward kinematics of the selected frames, in selection order.
+    pub frames: Vec<FrameKinematics>,
+    /// `Y(q, q̇, q̈)`, dof × 10·(bodies − 1); see [`PARAMETERS_PER_BODY`].
+    pub regressor: Option<PolyMatrix>,
+    /// Loop-closure equations, in the robot's order.
+    pub loops: Vec<LoopEquations>,
+    /// Term counts and timings.
+    pub report: DeriveReport,
+}
+
+impl Model {
+    /// Derives the selected outputs.
+    pub fn derive(robot: &Robot, options: &DeriveOptions) -> Result<Model> {
+        Self::derive_with_progress(robot, options, &mut |_| {})
+    }
+
+    /// Derives the selected outputs, reporting progress to `progress`.
+    pub fn derive_with_progress(
+        robot: &Robot,
+        options: &DeriveOptions,
+        progress: &mut dyn FnMut(&Progress),
+    ) -> Result<Model> {
+        validate(robot)?;
+        let symbols = Symbols::new(robot)?;
+        let frames_wanted = resolve_frames(robot, &options.frames)?;
+        let reducer = Reducer::new(&symbols);
+        let mut report = DeriveReport::default();
+        let mut tick = |group: OutputGroup, done: usize, total: usize| {
+            progress(&Progress { group, done, total });
+        };
+
+        let start = Instant::now();
+        tick(OutputGroup::Kinematics, 0, 1);
+        let kin = Kinematics::new(robot, &symbols);
+        let needs_d = options.mass_matrix
+            || options.coriolis
+            || options.inverse_dynamics
+            || options.christoffel_tensor;
+        let needs_h = options.coriolis || options.inverse_dynamics || options.christoffel_tensor;
+        let needs_g = options.gravity || options.inverse_dynamics;
+        let comps = (needs_d || needs_g).then(|| mass::composites(robot, &kin));
+        let needs_poses = !frames_wanted.is_empty() || (options.loops && !robot.loops.is_empty());
+        let poses = needs_poses.then(|| kin.body_poses(robot));
+        tick(OutputGroup::Kinematics, 1, 1);
+        let kin_terms: usize = kin.joint_transforms.iter().map(PolyTransform::term_count).sum();
+        report.push(OutputGroup::Kinematics, 12 * kin.joint_transforms.len(), kin_terms, start.elapsed());
+
+        let mut d_full = None;
+        if let (true, Some(comps)) = (needs_d, comps.as_ref()) {
+            let start = Instant::now();
+            let d = mass::mass_matrix(robot, &kin, comps, |a, b| tick(OutputGroup::MassMatrix, a, b));
+            report.push(OutputGroup::MassMatrix, d.rows() * d.cols(), d.term_count(), start.elapsed());
+            d_full = Some(d);
+        }
+
+        let mut h_full = None;
+        let mut christoffel = None;
+        if let (true, Some(d)) = (needs_h, d_full.as_ref()) {
+            let start = Instant::now();
+            let mut tick_h = |a, b| tick(OutputGroup::Coriolis, a, b);
+            let tensor = match options.coriolis_method {
+                CoriolisMethod::Christoffel => coriolis::christoffel(&symbols, d, &mut tick_h),
+                CoriolisMethod::Direct => {
+                    coriolis::direct(robot, &kin, comps.as_ref().expect("composites"), &mut tick_h)
+                }
+            };
+            let h = coriolis::velocity_vector(&symbols, &tensor);
+            let terms = h.iter().map(Poly::len).sum::<usize>();
+            report.push(OutputGroup::Coriolis, h.len(), terms, start.elapsed());
+            if options.christoffel_tensor {
+                christoffel = Some(reducer.tensor(&tensor));
+            }
+            h_full = Some(h);
+        }
+
+        let mut g_full = None;
+        if let (true, Some(comps)) = (needs_g, comps.as_ref()) {
+            let start = Instant::now();
+            tick(OutputGroup::Gravity, 0, 1);
+            let g = gravity::gravity(robot, &kin, comps);
+            tick(OutputGroup::Gravity, 1, 1);
+            let terms = g.iter().map(Poly::len).sum::<usize>();
+            report.push(OutputGroup::Gravity, g.len(), terms, start.elapsed());
+            g_full = Some(g);
+        }
+
+        let mut inverse_dynamics = None;
+        if let (true, Some(d), Some(h), Some(g)) =
+            (options.inverse_dynamics, d_full.as_ref(), h_full.as_ref(), g_full.as_ref())
+        {
+            let start = Instant::now();
+            let n = robot.joints.len();
+            let tau_full: Vec<Poly> = (0..n)
+                .map(|i| {
+                    let mut parts = vec![h[i].clone(), g[i].clone()];
+                    for k in 0..n {
+                        if !d.get(i, k).is_zero() {
+                            parts.push(d.get(i, k) * &Poly::var(symbols.qdd(k)));
+                        }
+                    }
+                    sum_tree(parts)
+                })
+                .collect();
+            tick(OutputGroup::InverseDynamics, 1, 1);
+            let tau = reducer.vector(&tau_full);
+            let terms = tau.iter().map(Poly::len).sum::<usize>();
+            report.push(OutputGroup::InverseDynamics, tau.len(), terms, start.elapsed());
+            inverse_dynamics = Some(tau);
+        }
+        let mass_matrix = if options.mass_matrix {
+            d_full.as_ref().map(|d| reducer.matrix_both(d))
+        } else {
+            None
+        };
+        let coriolis = if options.coriolis {
+            h_full.as_ref().map(|h| reducer.vector(h))
+        } else {
+            None
+        };
+        let gravity = if options.gravity {
+            g_full.as_ref().map(|g| reducer.vector(g))
+        } else {
+            None
+        };
+
+        let mut frames_out = Vec::new();
+        if let (false, Some(poses)) = (frames_wanted.is_empty(), poses.as_ref()) {
+            let start = Instant::now();
+            let world = options.jacobians.then(|| frames::world_twists(robot, &kin, poses));
+            let n = robot.joints.len();
+            for (idx, (name, body, local)) in frames_wanted.iter().enumerate() {
+                let pose = frames::frame_pose(poses, *body, local);
+                let jacobian_world = world.as_ref().map(|w| {
+                    reducer.matrix_cols(&frames::jacobian_world(n, &kin, w, *body, &pose))
+                });
+                let jacobian_body = options
+                    .jacobians
+                    .then(|| reducer.matrix_cols(&frames::jacobian_body(n, &kin, *body, local)));
+                frames_out.push(FrameKinematics {
+                    name: name.clone(),
+                    body: *body,
+                    pose: pose.to_matrix().map(|p| reducer.poly(p)),
+                    jacobian_world,
+                    jacobian_body,
+                });
+                tick(OutputGroup::Frames, idx + 1, frames_wanted.len());
+            }
+            let (mut outputs, mut terms) = (0, 0);
+            for f in &frames_out {
+                for m in [Some(&f.pose), f.jacobian_world.as_ref(), f.jacobian_body.as_ref()]
+                    .into_iter()
+                    .flatten()
+                {
+                    outputs += m.rows() * m.cols();
+                    terms += m.term_count();
+                }
+            }
+            report.push(OutputGroup::Frames, outputs, terms, start.elapsed());
+        }
+
+        let mut regressor_out = None;
+        if options.regressor {
+            let start = Instant::now();
+            let y = regressor::regressor(robot, &symbols, &kin, |a, b| tick(OutputGroup::Regressor, a, b));
+            let y = reducer.matrix_rows(&y);
+            report.push(OutputGroup::Regressor, y.rows() * y.cols(), y.term_count(), start.elapsed());
+            regressor_out = Some(y);
+        }
+
+        let mut loops_out = Vec::new();
+        if let (true, Some(poses)) = (options.loops && !robot.loops.is_empty(), poses.as_ref()) {
+            let start = Instant::now();
+            for (idx, lc) in robot.loops.iter().enumerate() {
+                let (fa, fb) = (&robot.frames[lc.frame_a], &robot.frames[lc.frame_b]);
+                let ta = frames::frame_pose(poses, fa.body, &fa.transform);
+                let tb = frames::frame_pose(poses, fb.body, &fb.transform);
+                let phi = loops::residual(lc.kind, &ta, &tb);
+                let phi_q = loops::jacobian(&symbols, &phi);
+                let gamma = loops::gamma(&symbols, &phi_q);
+                loops_out.push(LoopEquations {
+                    name: lc.name.clone(),
+                    kind: lc.kind,
+                    residual: reducer.vector_plain(&phi),
+                    jacobian: reducer.matrix_cols(&phi_q),
+                    gamma: reducer.vector_plain(&gamma),
+                });
+                tick(OutputGroup::Loops, idx + 1, robot.loops.len());
+            }
+            let (mut outputs, mut terms) = (0, 0);
+            for l in &loops_out {
+                outputs += l.residual.len() + l.gamma.len() + l.jacobian.rows() * l.jacobian.cols();
+                terms += l.residual.iter().chain(&l.gamma).map(Poly::len).sum::<usize>()
+                    + l.jacobian.term_count();
+            }
+            report.push(OutputGroup::Loops, outputs, terms, start.elapsed());
+        }
+
+        Ok(Model {
+            name: robot.name.clone(),
+            symbols,
+            mass_matrix,
+            coriolis,
+            christoffel,
+            gravity,
+            inverse_dynamics,
+            frames: frames_out,
+            regressor: regressor_out,
+            loops: loops_out,
+            report,
+        })
+    }
+
+    /// The frame outputs named `name`.
+    pub fn frame(&self, name: &str) -> Option<&FrameKinematics> {
+        self.frames.iter().find(|f| f.name == name)
+    }
+
+    /// The loop equations named `name`.
+    pub fn loop_equations(&self, name: &str) -> Option<&LoopEquations> {
+        self.loops.iter().find(|l| l.name == name)
+    }
+
+    /// Degrees of freedom (independent coordinates).
+    pub fn dof(&self) -> usize {
+        self.symbols.dof()
+    }
+}
+
+/// Checks the structural invariants the deriver relies on.
+fn validate(robot: &Robot) -> Result<()> {
+    let bad = |m: String| Err(DeriveError::InvalidRobot(m));
+    if robot.bodies.len() != robot.joints.len() + 1 {
+        return bad(format!(
+            "{} bodies for {} joints (expected one more body than joints)",
+            robot.bodies.len(),
+            robot.joints.len()
+        ));
+    }
+    for (k, j) in robot.joints.iter().enumerate() {
+        if j.child != k + 1 || j.parent > k {
+            return bad(format!(
+                "joint `{}` must carry body {} from a body before it (has parent {}, child {})",
+                j.name,
+                k + 1,
+                j.parent,
+                j.child
+            ));
+        }
+    }
+    for f in &robot.frames {
+        if f.body >= robot.bodies.len() {
+            return bad(format!("frame `{}` is on body {}, which does not exist", f.name, f.body));
+        }
+    }
+    for l in &robot.loops {
+        if l.frame_a >= robot.frames.len() || l.frame_b >= robot.frames.len() {
+            return bad(format!("loop `{}` refers to a frame that does not exist", l.name));
+        }
+    }
+    Ok(())
+}
+
+fn resolve_frames(robot: &Robot, sel: &FrameSelection) -> Result<Vec<(String, BodyId, Transform)>> {
+    match sel {
+        FrameSelection::All => Ok(robot
+            .frames
+            .iter()
+            .map(|f| (f.name.clone(), f.body, f.transform))
+            .collect()),
+        FrameSelection::Named(names) => names
+            .iter()
+            .map(|name| {
+                if let Some(f) = robot.frames.iter().find(|f| &f.name == name) {
+                    Ok((f.name.clone(), f.body, f.transform))
+                } else if let Some(b) = robot.bodies.iter().position(|b| &b.name == name) {
+                    Ok((name.clone(), b, Transform::identity()))
+                } else {
+                    Err(DeriveError::UnknownFrame(name.clone()))
+                }
+            })
+            .collect(),
+    }
+}
+
+/// Sums polynomials pairwise, so that large sums merge in balanced steps.
+pub(crate) fn sum_tree(mut parts: Vec<Poly>) -> Poly {
+    parts.retain(|p| !p.is_zero());
+    while parts.len() > 1 {
+        let mut next = Vec::with_capacity(parts.len().div_ceil(2));
+        let mut it = parts.into_iter();
+        while let Some(a) = it.next() {
+            match it.next() {
+                Some(b) => next.push(a + b),
+                None => next.push(a),
+            }
+        }
+        parts = next;
+    }
+    parts.pop().unwrap_or_default()
+}
+
+/// Projection onto the independent coordinates and substitution of followers.
+struct Reducer<'a> {
+    symbols: &'a Symbols,
+    subs: Vec<(Var, Poly)>,
+}
+
+impl<'a> Reducer<'a> {
+    fn new(symbols: &'a Symbols) -> Reducer<'a> {
+        Reducer {
+            symbols,
+            subs: symbols.substitutions(),
+        }
+    }
+
+    fn trivial(&self) -> bool {
+        self.symbols.dof() == self.symbols.joint_count()
+    }
+
+    /// Substitutes the follower variables.
+    fn poly(&self, p: &Poly) -> Poly {
+        if self.subs.is_empty() {
+            return p.clone();
+        }
+        let vars = p.vars();
+        let mut out = p.clone();
+        for (v, by) in &self.subs {
+            if vars.binary_search(v).is_ok() {
+                out = out.subs(*v, by);
+            }
+        }
+        out
+    }
+
+    /// `Sᵀ v` for a vector over the joints, substituted.
+    fn vector(&self, v: &[Poly]) -> Vec<Poly> {
+        if self.trivial() {
+            return v.to_vec();
+        }
+        let mut out = vec![Poly::zero(); self.symbols.dof()];
+        for (j, p) in v.iter().enumerate() {
+            let c = self.symbols.joint_coordinate(j);
+            out[c.coordinate].add_scaled(p, c.multiplier);
+        }
+        out.iter().map(|p| self.poly(p)).collect()
+    }
+
+    /// A vector not indexed by joints, substituted.
+    fn vector_plain(&self, v: &[Poly]) -> Vec<Poly> {
+        v.iter().map(|p| self.poly(p)).collect()
+    }
+
+    /// `M S` (columns over the joints).
+    fn matrix_cols(&self, m: &PolyMatrix) -> PolyMatrix {
+        if self.trivial() {
+            return m.clone();
+        }
+        let mut out = PolyMatrix::zeros(m.rows(), self.symbols.dof());
+        for r in 0..m.rows() {
+            for j in 0..m.cols() {
+                let c = self.symbols.joint_coordinate(j);
+                out.get_mut(r, c.coordinate).add_scaled(m.get(r, j), c.multiplier);
+            }
+        }
+        out.map(|p| self.poly(p))
+    }
+
+    /// `Sᵀ M` (rows over the joints).
+    fn matrix_rows(&self, m: &PolyMatrix) -> PolyMatrix {
+        if self.trivial() {
+            return m.clone();
+        }
+        let mut out = PolyMatrix::zeros(self.symbols.dof(), m.cols());
+        for j in 0..m.rows() {
+            let c = self.symbols.joint_coordinate(j);
+            for col in 0..m.cols() {
+                out.get_mut(c.coordinate, col).add_scaled(m.get(j, col), c.multiplier);
+            }
+        }
+        out.map(|p| self.poly(p))
+    }
+
+    /// `Sᵀ M S`.
+    fn matrix_both(&self, m: &PolyMatrix) -> PolyMatrix {
+        if self.trivial() {
+            return m.clone();
+        }
+        let cols = self.matrix_cols(m);
+        self.matrix_rows(&cols)
+    }
+
+    /// `h_ikm ← Σ S_ai S_bk S_cm h_abc`.
+    fn tensor(&self, t: &Christoffel) -> Christoffel {
+        if self.trivial() {
+            return t.clone();
+        }
+        let n = self.symbols.dof();
+        let mut acc: Vec<Poly> = vec![Poly::zero(); n * n * n];
+        let full = t.dim();
+        for a in 0..full {
+            for b in 0..full {
+                for c in 0..full {
+                    let p = t.get(a, b, c);
+                    if p.is_zero() {
+                        continue;
+                    }
+                    let (ca, cb, cc) = (
+                        self.symbols.joint_coordinate(a),
+                        self.symbols.joint_coordinate(b),
+                        self.symbols.joint_coordinate(c),
+                    );
+                    let idx = (ca.coordinate * n + cb.coordinate) * n + cc.coordinate;
+                    acc[idx].add_scaled(p, ca.multiplier * cb.multiplier * cc.multiplier);
+                }
+            }
+        }
+        let mut out = Christoffel::zeros(n);
+        for i in 0..n {
+            for k in 0..n {
+                for m in k..n {
+                    let p = self.poly(&acc[(i * n + k) * n + m]);
+                    out.set(i, k, m, p);
+                }
+            }
+        }
+        out
+    }
+}
