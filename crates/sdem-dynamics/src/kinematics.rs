@@ -13,6 +13,9 @@
 //! frame of a body below the joint, a twist depends only on the joints in
 //! between, which keeps the polynomials of the derivation small.
 
+// Index loops mirror the component formulas they implement.
+#![allow(clippy::needless_range_loop)]
+
 use nalgebra::{Matrix3, Vector3};
 use sdem_poly::Poly;
 

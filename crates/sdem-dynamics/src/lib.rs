@@ -10,14 +10,14 @@ pub mod report;
 pub mod robot;
 pub mod symbols;
 
-pub use robot::{
-    Base, Body, BodyId, Coupling, Frame, FrameId, Inertia, Joint, JointId, JointKind, Limits,
-    LoopClosure, LoopKind, Robot, Transform,
-};
 pub use derive::{
     Christoffel, CoriolisMethod, DeriveError, DeriveOptions, FrameKinematics, FrameSelection,
     LoopEquations, Model, PARAMETERS_PER_BODY,
 };
 pub use poly_matrix::PolyMatrix;
 pub use report::{DeriveReport, GroupReport, OutputGroup, Progress};
+pub use robot::{
+    Base, Body, BodyId, Coupling, Frame, FrameId, Inertia, Joint, JointId, JointKind, Limits,
+    LoopClosure, LoopKind, Robot, Transform,
+};
 pub use symbols::{JointCoordinate, Symbol, SymbolError, Symbols};

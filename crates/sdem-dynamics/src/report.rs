@@ -88,7 +88,13 @@ impl DeriveReport {
         self.groups.iter().map(|g| g.time).sum()
     }
 
-    pub(crate) fn push(&mut self, group: OutputGroup, outputs: usize, terms: usize, time: Duration) {
+    pub(crate) fn push(
+        &mut self,
+        group: OutputGroup,
+        outputs: usize,
+        terms: usize,
+        time: Duration,
+    ) {
         self.groups.push(GroupReport {
             group,
             outputs,
@@ -100,7 +106,11 @@ impl DeriveReport {
 
 impl fmt::Display for DeriveReport {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        writeln!(f, "{:<18} {:>9} {:>11} {:>11}", "group", "outputs", "terms", "time ms")?;
+        writeln!(
+            f,
+            "{:<18} {:>9} {:>11} {:>11}",
+            "group", "outputs", "terms", "time ms"
+        )?;
         for g in &self.groups {
             writeln!(
                 f,

@@ -105,7 +105,11 @@ pub(crate) fn christoffel(
     for a in 0..n {
         for b in a..n {
             let e = d.get(a, b);
-            let mut joints: Vec<usize> = e.vars().into_iter().filter_map(|v| joint_of(v, symbols)).collect();
+            let mut joints: Vec<usize> = e
+                .vars()
+                .into_iter()
+                .filter_map(|v| joint_of(v, symbols))
+                .collect();
             joints.sort_unstable();
             joints.dedup();
             for m in joints {

@@ -22,7 +22,11 @@ pub(crate) fn world_twists(robot: &Robot, kin: &Kinematics, poses: &[PolyTransfo
 }
 
 /// The world pose of a frame fixed on `body` at `local`.
-pub(crate) fn frame_pose(poses: &[PolyTransform], body: BodyId, local: &Transform) -> PolyTransform {
+pub(crate) fn frame_pose(
+    poses: &[PolyTransform],
+    body: BodyId,
+    local: &Transform,
+) -> PolyTransform {
     poses[body].compose(&PolyTransform::constant(local))
 }
 
@@ -47,7 +51,12 @@ pub(crate) fn jacobian_world(
 }
 
 /// Body-aligned Jacobian (6 × N) of the frame fixed on `body` at `local`.
-pub(crate) fn jacobian_body(n: usize, kin: &Kinematics, body: BodyId, local: &Transform) -> PolyMatrix {
+pub(crate) fn jacobian_body(
+    n: usize,
+    kin: &Kinematics,
+    body: BodyId,
+    local: &Transform,
+) -> PolyMatrix {
     let x = PolyTransform::constant(local);
     let mut j = PolyMatrix::zeros(6, n);
     for (pos, &k) in kin.paths[body].iter().enumerate() {

@@ -21,7 +21,9 @@ fn axis(t: &PolyTransform, c: usize) -> [Poly; 3] {
 
 /// `Φ` for frames with world poses `a`, `b`.
 pub(crate) fn residual(kind: LoopKind, a: &PolyTransform, b: &PolyTransform) -> Vec<Poly> {
-    let mut phi: Vec<Poly> = (0..3).map(|i| &a.translation[i] - &b.translation[i]).collect();
+    let mut phi: Vec<Poly> = (0..3)
+        .map(|i| &a.translation[i] - &b.translation[i])
+        .collect();
     let (xa, ya, za) = (axis(a, 0), axis(a, 1), axis(a, 2));
     let (xb, yb, zb) = (axis(b, 0), axis(b, 1), axis(b, 2));
     match kind {

@@ -13,7 +13,9 @@
 
 use sdem_poly::Poly;
 
-use crate::kinematics::{add3, cross, dot, mac, msub, zero3, Kinematics, PolyTransform, PolyVec3, Twist};
+use crate::kinematics::{
+    add3, cross, dot, mac, msub, zero3, Kinematics, PolyTransform, PolyVec3, Twist,
+};
 use crate::poly_matrix::PolyMatrix;
 use crate::robot::Robot;
 
@@ -133,7 +135,9 @@ pub(crate) fn mass_matrix(
     for k in 0..n {
         let b = robot.joints[k].child;
         let twists = &kin.body_twists[b];
-        let own = twists.last().expect("a body below a joint has that joint on its path");
+        let own = twists
+            .last()
+            .expect("a body below a joint has that joint on its path");
         let (nk, fk) = comps[b].momentum(own);
         for (pos, &i) in kin.paths[b].iter().enumerate() {
             let s = &twists[pos];

@@ -48,6 +48,9 @@
 //! assert!((tau - (0.5 + 9.81 * 0.3f64.sin())).abs() < 1e-12);
 //! ```
 
+// Index loops mirror the component formulas they implement.
+#![allow(clippy::needless_range_loop)]
+
 mod coriolis;
 mod frames;
 mod gravity;
@@ -268,14 +271,30 @@ impl Model {
         let needs_poses = !frames_wanted.is_empty() || (options.loops && !robot.loops.is_empty());
         let poses = needs_poses.then(|| kin.body_poses(robot));
         tick(OutputGroup::Kinematics, 1, 1);
-        let kin_terms: usize = kin.joint_transforms.iter().map(PolyTransform::term_count).sum();
-        report.push(OutputGroup::Kinematics, 12 * kin.joint_transforms.len(), kin_terms, start.elapsed());
+        let kin_terms: usize = kin
+            .joint_transforms
+            .iter()
+            .map(PolyTransform::term_count)
+            .sum();
+        report.push(
+            OutputGroup::Kinematics,
+            12 * kin.joint_transforms.len(),
+            kin_terms,
+            start.elapsed(),
+        );
 
         let mut d_full = None;
         if let (true, Some(comps)) = (needs_d, comps.as_ref()) {
             let start = Instant::now();
-            let d = mass::mass_matrix(robot, &kin, comps, |a, b| tick(OutputGroup::MassMatrix, a, b));
-            report.push(OutputGroup::MassMatrix, d.rows() * d.cols(), d.term_count(), start.elapsed());
+            let d = mass::mass_matrix(robot, &kin, comps, |a, b| {
+                tick(OutputGroup::MassMatrix, a, b)
+            });
+            report.push(
+                OutputGroup::MassMatrix,
+                d.rows() * d.cols(),
+                d.term_count(),
+                start.elapsed(),
+            );
             d_full = Some(d);
         }
 
@@ -286,9 +305,12 @@ impl Model {
             let mut tick_h = |a, b| tick(OutputGroup::Coriolis, a, b);
             let tensor = match options.coriolis_method {
                 CoriolisMethod::Christoffel => coriolis::christoffel(&symbols, d, &mut tick_h),
-                CoriolisMethod::Direct => {
-                    coriolis::direct(robot, &kin, comps.as_ref().expect("composites"), &mut tick_h)
-                }
+                CoriolisMethod::Direct => coriolis::direct(
+                    robot,
+                    &kin,
+                    comps.as_ref().expect("composites"),
+                    &mut tick_h,
+                ),
             };
             let h = coriolis::velocity_vector(&symbols, &tensor);
             let terms = h.iter().map(Poly::len).sum::<usize>();
@@ -311,9 +333,12 @@ impl Model {
         }
 
         let mut inverse_dynamics = None;
-        if let (true, Some(d), Some(h), Some(g)) =
-            (options.inverse_dynamics, d_full.as_ref(), h_full.as_ref(), g_full.as_ref())
-        {
+        if let (true, Some(d), Some(h), Some(g)) = (
+            options.inverse_dynamics,
+            d_full.as_ref(),
+            h_full.as_ref(),
+            g_full.as_ref(),
+        ) {
             let start = Instant::now();
             let n = robot.joints.len();
             let tau_full: Vec<Poly> = (0..n)
@@ -330,7 +355,12 @@ impl Model {
             tick(OutputGroup::InverseDynamics, 1, 1);
             let tau = reducer.vector(&tau_full);
             let terms = tau.iter().map(Poly::len).sum::<usize>();
-            report.push(OutputGroup::InverseDynamics, tau.len(), terms, start.elapsed());
+            report.push(
+                OutputGroup::InverseDynamics,
+                tau.len(),
+                terms,
+                start.elapsed(),
+            );
             inverse_dynamics = Some(tau);
         }
         let mass_matrix = if options.mass_matrix {
@@ -352,7 +382,9 @@ impl Model {
         let mut frames_out = Vec::new();
         if let (false, Some(poses)) = (frames_wanted.is_empty(), poses.as_ref()) {
             let start = Instant::now();
-            let world = options.jacobians.then(|| frames::world_twists(robot, &kin, poses));
+            let world = options
+                .jacobians
+                .then(|| frames::world_twists(robot, &kin, poses));
             let n = robot.joints.len();
             for (idx, (name, body, local)) in frames_wanted.iter().enumerate() {
                 let pose = frames::frame_pose(poses, *body, local);
@@ -373,9 +405,13 @@ impl Model {
             }
             let (mut outputs, mut terms) = (0, 0);
             for f in &frames_out {
-                for m in [Some(&f.pose), f.jacobian_world.as_ref(), f.jacobian_body.as_ref()]
-                    .into_iter()
-                    .flatten()
+                for m in [
+                    Some(&f.pose),
+                    f.jacobian_world.as_ref(),
+                    f.jacobian_body.as_ref(),
+                ]
+                .into_iter()
+                .flatten()
                 {
                     outputs += m.rows() * m.cols();
                     terms += m.term_count();
@@ -387,9 +423,16 @@ impl Model {
         let mut regressor_out = None;
         if options.regressor {
             let start = Instant::now();
-            let y = regressor::regressor(robot, &symbols, &kin, |a, b| tick(OutputGroup::Regressor, a, b));
+            let y = regressor::regressor(robot, &symbols, &kin, |a, b| {
+                tick(OutputGroup::Regressor, a, b)
+            });
             let y = reducer.matrix_rows(&y);
-            report.push(OutputGroup::Regressor, y.rows() * y.cols(), y.term_count(), start.elapsed());
+            report.push(
+                OutputGroup::Regressor,
+                y.rows() * y.cols(),
+                y.term_count(),
+                start.elapsed(),
+            );
             regressor_out = Some(y);
         }
 
@@ -415,7 +458,12 @@ impl Model {
             let (mut outputs, mut terms) = (0, 0);
             for l in &loops_out {
                 outputs += l.residual.len() + l.gamma.len() + l.jacobian.rows() * l.jacobian.cols();
-                terms += l.residual.iter().chain(&l.gamma).map(Poly::len).sum::<usize>()
+                terms += l
+                    .residual
+                    .iter()
+                    .chain(&l.gamma)
+                    .map(Poly::len)
+                    .sum::<usize>()
                     + l.jacobian.term_count();
             }
             report.push(OutputGroup::Loops, outputs, terms, start.elapsed());
@@ -475,12 +523,18 @@ fn validate(robot: &Robot) -> Result<()> {
     }
     for f in &robot.frames {
         if f.body >= robot.bodies.len() {
-            return bad(format!("frame `{}` is on body {}, which does not exist", f.name, f.body));
+            return bad(format!(
+                "frame `{}` is on body {}, which does not exist",
+                f.name, f.body
+            ));
         }
     }
     for l in &robot.loops {
         if l.frame_a >= robot.frames.len() || l.frame_b >= robot.frames.len() {
-            return bad(format!("loop `{}` refers to a frame that does not exist", l.name));
+            return bad(format!(
+                "loop `{}` refers to a frame that does not exist",
+                l.name
+            ));
         }
     }
     Ok(())
@@ -585,7 +639,8 @@ impl<'a> Reducer<'a> {
         for r in 0..m.rows() {
             for j in 0..m.cols() {
                 let c = self.symbols.joint_coordinate(j);
-                out.get_mut(r, c.coordinate).add_scaled(m.get(r, j), c.multiplier);
+                out.get_mut(r, c.coordinate)
+                    .add_scaled(m.get(r, j), c.multiplier);
             }
         }
         out.map(|p| self.poly(p))
@@ -600,7 +655,8 @@ impl<'a> Reducer<'a> {
         for j in 0..m.rows() {
             let c = self.symbols.joint_coordinate(j);
             for col in 0..m.cols() {
-                out.get_mut(c.coordinate, col).add_scaled(m.get(j, col), c.multiplier);
+                out.get_mut(c.coordinate, col)
+                    .add_scaled(m.get(j, col), c.multiplier);
             }
         }
         out.map(|p| self.poly(p))
@@ -652,3 +708,6 @@ impl<'a> Reducer<'a> {
         out
     }
 }
+
+#[cfg(test)]
+mod tests;

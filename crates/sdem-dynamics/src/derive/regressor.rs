@@ -65,7 +65,10 @@ pub(crate) fn regressor(
             for pos2 in pos + 1..path.len() {
                 let qq = &qd[pos] * &qd[pos2];
                 let (s1, s2) = (&tw[pos], &tw[pos2]);
-                add3(&mut alpha, &times_var(&cross(&s1.angular, &s2.angular), &qq));
+                add3(
+                    &mut alpha,
+                    &times_var(&cross(&s1.angular, &s2.angular), &qq),
+                );
                 let mut lin = cross(&s1.angular, &s2.linear);
                 add3(&mut lin, &cross(&s1.linear, &s2.angular));
                 add3(&mut a, &times_var(&lin, &qq));
