@@ -1,7 +1,8 @@
 //! Numeric robot dynamics for sdem.
 //!
 //! - [`reference`](mod@reference): the independent spatial-algebra reference ([`Oracle`]): RNEA, CRBA,
-//!   gravity and bias, poses, frame Jacobians, loop-closure equations.
+//!   gravity and bias, poses, frame Jacobians, velocities and accelerations, the inertial
+//!   regressor, loop-closure equations.
 //! - [`fixtures`]: robots built in code (textbook arms, random trees) for tests and benches.
 #![deny(missing_docs)]
 

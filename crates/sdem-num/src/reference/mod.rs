@@ -15,6 +15,8 @@
 //!   [`Oracle::mass_matrix`], [`Oracle::coriolis`] and [`Oracle::gravity`].
 //! - Frame velocities and accelerations ([`Oracle::frame_velocity`],
 //!   [`Oracle::frame_acceleration`]) stack the origin's over the angular part, like Jacobians.
+//! - [`Oracle::regressor`] gives `Y` with `τ = Y π`, `π` the standard parameters of bodies
+//!   `1, 2, …` ([`Oracle::parameters`]).
 //! - Jacobians have the linear velocity of the frame origin in rows 0–2 and the angular
 //!   velocity in rows 3–5 ([`Alignment`] says in which axes).
 //!
@@ -53,11 +55,13 @@ mod kinematics;
 mod loops;
 mod motion;
 mod oracle;
+mod regressor;
 mod spatial;
 
 pub use error::{OracleError, Result};
 pub use kinematics::Alignment;
 pub use oracle::Oracle;
+pub use regressor::PARAMETERS_PER_BODY;
 
 #[cfg(test)]
 mod tests;

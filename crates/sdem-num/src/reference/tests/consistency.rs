@@ -123,3 +123,31 @@ fn power_balance_along_the_motion() {
         );
     }
 }
+
+#[test]
+fn regressor_is_linear_in_the_standard_parameters() {
+    // Y(q, q̇, q̈) π' = τ of the same robot with other inertias π', for random physical π'.
+    let mut rng = SplitMix64::new(24);
+    for robot in sample_robots() {
+        let mut oracle = Oracle::new(&robot).unwrap();
+        let n = oracle.dof();
+        let (q, qd, qdd) = state(&mut rng, n);
+        let y = oracle.regressor(&q, &qd, &qdd).unwrap();
+        let tau = oracle.inverse_dynamics(&q, &qd, &qdd).unwrap();
+        assert_close_v(&(&y * oracle.parameters()), &tau, 1e-12, "Y π = τ");
+        let mut other = robot.clone();
+        for b in other.bodies.iter_mut().skip(1) {
+            b.inertia = rng.inertia();
+        }
+        let pi = DVector::from_iterator(
+            y.ncols(),
+            other.bodies[1..]
+                .iter()
+                .flat_map(|b| b.inertia.standard_parameters()),
+        );
+        let mut o2 = Oracle::new(&other).unwrap();
+        assert_close_v(&o2.parameters(), &pi, 1e-14, "parameters");
+        let tau2 = o2.inverse_dynamics(&q, &qd, &qdd).unwrap();
+        assert_close_v(&(&y * pi), &tau2, 1e-12, &robot.name);
+    }
+}
