@@ -1,11 +1,13 @@
 //! Robot models and the symbolic dynamics deriver of sdem.
 //!
-//! [`robot`] holds the `Robot` IR that every later stage reads.
+//! [`robot`] holds the `Robot` IR that every later stage reads; [`model`] holds the
+//! front ends (robot.toml) that produce it, with validation and diagnostics.
 #![deny(missing_docs)]
 
 pub mod derive;
 pub mod kinematics;
 pub mod poly_matrix;
+pub mod model;
 pub mod report;
 pub mod robot;
 pub mod symbols;

@@ -1,0 +1,907 @@
+//! Validation of a [`Description`]: everything that must hold before lowering.
+//!
+//! Checks, in order (every failure is a diagnostic; all are collected):
+//!
+//! 1. the robot has a non-empty name, finite gravity and at least one link;
+//! 2. link, joint, frame and loop names are identifiers (`[A-Za-z_][A-Za-z0-9_]*`),
+//!    unique in their kind; no frame has a link's name;
+//! 3. inertial data: finite; mass ≥ 0; the inertia about the COM positive
+//!    semi-definite with principal moments obeying the triangle inequality; a
+//!    pseudo-inertia symmetric and positive semi-definite;
+//! 4. joints: parent and child are known links and differ; geometry finite; the axes
+//!    their type needs, each non-zero and unit (normalised with a warning when clearly
+//!    meant, see [`check_axis`]); DH only on revolute, prismatic and fixed joints;
+//!    offsets and limits only on single-DOF joints, limits ordered and non-negative
+//!    where they are magnitudes; no actuated flag on fixed joints;
+//! 5. the tree: every link has at most one parent joint; no cycles; exactly one root
+//!    (skipped when the front end dropped items, see `complete`); names generated
+//!    by decomposition collide with nothing;
+//! 6. frames: on known links, finite;
+//! 7. couplings: between known single-DOF joints, a follower follows one leader,
+//!    does not lead, and is not its own leader; finite ratio and offset;
+//! 8. loop closures: join two known, distinct frames on different bodies (after
+//!    fixed joints are merged).
+
+use std::collections::{HashMap, HashSet};
+
+use nalgebra::{Matrix3, Matrix4, SymmetricEigen};
+
+use super::description::{Description, Geometry, InertialDesc, JointDesc, JointType, Located};
+use super::diagnostic::{did_you_mean, Diagnostic, Span};
+use crate::robot::Base;
+
+/// Length tolerance for an axis to count as unit.
+pub const UNIT_TOLERANCE: f64 = 1e-9;
+/// Axes whose length is this close to 1 are normalised with a warning.
+pub const NORMALISE_TOLERANCE: f64 = 1e-3;
+
+/// Validates a description; `complete` is false when the front end had to leave out
+/// links or joints (the root-count check is then skipped). Returns all diagnostics,
+/// errors and warnings, in no particular order.
+pub fn validate(desc: &Description, complete: bool) -> Vec<Diagnostic> {
+    let mut v = Validator {
+        desc,
+        out: Vec::new(),
+        link_index: HashMap::new(),
+        joint_index: HashMap::new(),
+    };
+    v.top();
+    v.names();
+    v.links();
+    v.joints();
+    let parent_joint = v.tree(complete);
+    v.generated_names();
+    v.frames();
+    v.couplings();
+    v.loops(&parent_joint);
+    v.out
+}
+
+/// Whether `name` is an identifier: an ASCII letter or `_`, then letters, digits, `_`.
+pub fn is_identifier(name: &str) -> bool {
+    let mut chars = name.chars();
+    matches!(chars.next(), Some(c) if c.is_ascii_alphabetic() || c == '_')
+        && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
+}
+
+/// The verdict on one axis.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum AxisCheck {
+    /// Unit length (within [`UNIT_TOLERANCE`]).
+    Unit,
+    /// Not unit, but clearly meant as a direction: length within
+    /// [`NORMALISE_TOLERANCE`] of 1, or integer components (`[0, 0, 2]`).
+    Normalise([f64; 3]),
+    /// Non-finite components.
+    NonFinite,
+    /// Zero (or below 1e-12).
+    Zero,
+    /// Some other length: rejected; the normalised vector is offered as help.
+    NotUnit([f64; 3]),
+}
+
+/// Classifies an axis by the documented rule.
+pub fn check_axis(axis: [f64; 3]) -> AxisCheck {
+    if axis.iter().any(|x| !x.is_finite()) {
+        return AxisCheck::NonFinite;
+    }
+    let norm = axis.iter().map(|x| x * x).sum::<f64>().sqrt();
+    if norm < 1e-12 {
+        return AxisCheck::Zero;
+    }
+    if (norm - 1.0).abs() <= UNIT_TOLERANCE {
+        return AxisCheck::Unit;
+    }
+    let unit = axis.map(|x| x / norm);
+    if (norm - 1.0).abs() <= NORMALISE_TOLERANCE || axis.iter().all(|x| x.fract() == 0.0) {
+        AxisCheck::Normalise(unit)
+    } else {
+        AxisCheck::NotUnit(unit)
+    }
+}
+
+struct Validator<'d> {
+    desc: &'d Description,
+    out: Vec<Diagnostic>,
+    link_index: HashMap<&'d str, usize>,
+    joint_index: HashMap<&'d str, usize>,
+}
+
+fn finite(values: &[f64]) -> bool {
+    values.iter().all(|x| x.is_finite())
+}
+
+fn fmt_vec(v: &[f64]) -> String {
+    let parts: Vec<String> = v.iter().map(|x| format_number(*x)).collect();
+    format!("[{}]", parts.join(", "))
+}
+
+/// A number in the shortest form that reads back exactly, at most 6 significant digits
+/// for messages.
+fn format_number(x: f64) -> String {
+    let short = format!("{x:.6}");
+    let short = short.trim_end_matches('0').trim_end_matches('.');
+    if short == "-0" {
+        "0".to_string()
+    } else {
+        short.to_string()
+    }
+}
+
+impl<'d> Validator<'d> {
+    fn push(&mut self, d: Diagnostic) {
+        self.out.push(d);
+    }
+
+    fn need_finite(&mut self, values: &[f64], span: &Option<Span>, what: &str) {
+        if !finite(values) {
+            self.push(
+                Diagnostic::error(format!("{what} is not finite"))
+                    .at(span.clone(), "NaN or infinite")
+                    .help("every number must be finite (no `nan` or `inf`)"),
+            );
+        }
+    }
+
+    fn top(&mut self) {
+        let d = self.desc;
+        if d.name.value.trim().is_empty() {
+            self.push(
+                Diagnostic::error("the robot's name is empty")
+                    .at(d.name.span.clone(), "empty name")
+                    .help("give the robot a name, e.g. `name = \"my_robot\"`"),
+            );
+        }
+        self.need_finite(&d.gravity.value, &d.gravity.span, "`gravity`");
+        if d.links.is_empty() {
+            self.push(
+                Diagnostic::error("the robot has no links")
+                    .at(Some(0..0), "no [[link]] table in this file")
+                    .help("add a `[[link]]` table with a `name` for every body"),
+            );
+        }
+    }
+
+    /// Identifier syntax and uniqueness within each kind of name.
+    fn names(&mut self) {
+        let d = self.desc;
+        let kinds: [(&str, Vec<&'d Located<String>>); 4] = [
+            ("link", d.links.iter().map(|l| &l.name).collect()),
+            ("joint", d.joints.iter().map(|j| &j.name).collect()),
+            ("frame", d.frames.iter().map(|f| &f.name).collect()),
+            ("loop closure", d.loops.iter().map(|l| &l.name).collect()),
+        ];
+        for (what, names) in kinds {
+            let mut seen: HashMap<&str, &Located<String>> = HashMap::new();
+            for name in names {
+                if !is_identifier(&name.value) {
+                    let fixed: String = name
+                        .value
+                        .chars()
+                        .map(|c| if c.is_ascii_alphanumeric() { c } else { '_' })
+                        .collect();
+                    let fixed =
+                        if fixed.starts_with(|c: char| c.is_ascii_digit()) || fixed.is_empty() {
+                            format!("_{fixed}")
+                        } else {
+                            fixed
+                        };
+                    self.push(
+                        Diagnostic::error(format!("{what} name `{}` is not an identifier", name.value))
+                            .at(name.span.clone(), "not an identifier")
+                            .help(format!(
+                                "names become identifiers in generated code: use letters, digits and `_`, not starting with a digit (e.g. `{fixed}`)"
+                            )),
+                    );
+                }
+                if let Some(first) = seen.get(name.value.as_str()) {
+                    let first_span = first.span.clone();
+                    self.push(
+                        Diagnostic::error(format!("duplicate {what} name `{}`", name.value))
+                            .at(name.span.clone(), "defined again here")
+                            .also(first_span, "first defined here")
+                            .help(format!("every {what} needs its own name")),
+                    );
+                } else {
+                    seen.insert(&name.value, name);
+                }
+            }
+        }
+        for (i, link) in d.links.iter().enumerate() {
+            self.link_index.entry(&link.name.value).or_insert(i);
+        }
+        for (i, joint) in d.joints.iter().enumerate() {
+            self.joint_index.entry(&joint.name.value).or_insert(i);
+        }
+        for frame in &d.frames {
+            if let Some(&l) = self.link_index.get(frame.name.value.as_str()) {
+                self.push(
+                    Diagnostic::error(format!("frame `{}` has the name of a link", frame.name.value))
+                        .at(frame.name.span.clone(), "frame name")
+                        .also(d.links[l].name.span.clone(), "link of that name")
+                        .help("a link merged by a fixed joint becomes a frame of its name, so frame and link names must differ"),
+                );
+            }
+        }
+    }
+
+    fn links(&mut self) {
+        for link in &self.desc.links {
+            let name = &link.name.value;
+            match &link.inertial {
+                InertialDesc::Parameters { mass, com, inertia } => {
+                    self.need_finite(
+                        &[mass.value],
+                        &mass.span,
+                        &format!("the mass of link `{name}`"),
+                    );
+                    self.need_finite(
+                        &com.value,
+                        &com.span,
+                        &format!("the centre of mass of link `{name}`"),
+                    );
+                    self.need_finite(
+                        &inertia.value,
+                        &inertia.span,
+                        &format!("the inertia of link `{name}`"),
+                    );
+                    if mass.value < 0.0 {
+                        self.push(
+                            Diagnostic::error(format!("link `{name}` has negative mass"))
+                                .at(
+                                    mass.span.clone(),
+                                    format!("{} kg", format_number(mass.value)),
+                                )
+                                .help("a mass must be zero or positive"),
+                        );
+                    }
+                    if finite(&inertia.value) {
+                        let [xx, yy, zz, xy, xz, yz] = inertia.value;
+                        let m = Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz);
+                        self.inertia_tensor(name, &m, &inertia.span);
+                    }
+                }
+                InertialDesc::PseudoInertia(j) => {
+                    let flat: Vec<f64> = j.value.iter().flatten().copied().collect();
+                    self.need_finite(
+                        &flat,
+                        &j.span,
+                        &format!("the pseudo-inertia of link `{name}`"),
+                    );
+                    if finite(&flat) {
+                        self.pseudo_inertia(name, j);
+                    }
+                }
+            }
+        }
+    }
+
+    fn inertia_tensor(&mut self, link: &str, m: &Matrix3<f64>, span: &Option<Span>) {
+        let tol = 1e-9 * m.trace().abs().max(1.0);
+        let mut moments: Vec<f64> = SymmetricEigen::new(*m)
+            .eigenvalues
+            .iter()
+            .copied()
+            .collect();
+        moments.sort_by(f64::total_cmp);
+        let shown = fmt_vec(&moments);
+        if moments[0] < -tol {
+            self.push(
+                Diagnostic::error(format!("the inertia of link `{link}` is not positive semi-definite"))
+                    .at(span.clone(), format!("principal moments {shown}"))
+                    .help("principal moments cannot be negative; note that `ixy`, `ixz`, `iyz` are tensor elements (−∫xy dm), as in URDF"),
+            );
+        } else if moments[0] + moments[1] < moments[2] - tol {
+            self.push(
+                Diagnostic::error(format!(
+                    "the inertia of link `{link}` violates the triangle inequality"
+                ))
+                .at(span.clone(), format!("principal moments {shown}"))
+                .help("no rigid body has a principal moment larger than the sum of the other two"),
+            );
+        }
+    }
+
+    fn pseudo_inertia(&mut self, link: &str, j: &Located<[[f64; 4]; 4]>) {
+        let m = Matrix4::from_fn(|r, c| j.value[r][c]);
+        let scale = m.abs().max().max(1.0);
+        if (m - m.transpose()).abs().max() > 1e-9 * scale {
+            self.push(
+                Diagnostic::error(format!(
+                    "the pseudo-inertia of link `{link}` is not symmetric"
+                ))
+                .at(j.span.clone(), "not symmetric")
+                .help("a pseudo-inertia ∫ r̄ r̄ᵀ dm is a symmetric 4×4 matrix"),
+            );
+            return;
+        }
+        if m[(3, 3)] < 0.0 {
+            self.push(
+                Diagnostic::error(format!("link `{link}` has negative mass"))
+                    .at(
+                        j.span.clone(),
+                        format!(
+                            "the last diagonal element, the mass, is {}",
+                            format_number(m[(3, 3)])
+                        ),
+                    )
+                    .help("a mass must be zero or positive"),
+            );
+            return;
+        }
+        let min = SymmetricEigen::new(m).eigenvalues.min();
+        if min < -1e-9 * scale {
+            self.push(
+                Diagnostic::error(format!(
+                    "the pseudo-inertia of link `{link}` is not positive semi-definite"
+                ))
+                .at(
+                    j.span.clone(),
+                    format!("smallest eigenvalue {}", format_number(min)),
+                )
+                .help("a physically consistent body has a positive semi-definite pseudo-inertia"),
+            );
+        }
+    }
+
+    fn resolve_link(&mut self, name: &Located<String>, role: &str) -> Option<usize> {
+        if let Some(&i) = self.link_index.get(name.value.as_str()) {
+            return Some(i);
+        }
+        let names: Vec<&str> = self
+            .desc
+            .links
+            .iter()
+            .map(|l| l.name.value.as_str())
+            .collect();
+        let help = match did_you_mean(&name.value, names.iter().copied()) {
+            Some(s) => format!("did you mean `{s}`?"),
+            None => "every link must be declared with a [[link]] table".to_string(),
+        };
+        self.push(
+            Diagnostic::error(format!("unknown {role} link `{}`", name.value))
+                .at(name.span.clone(), "no link of this name")
+                .help(help),
+        );
+        None
+    }
+
+    fn resolve_joint(&mut self, name: &Located<String>, role: &str) -> Option<usize> {
+        if let Some(&i) = self.joint_index.get(name.value.as_str()) {
+            return Some(i);
+        }
+        let names: Vec<&str> = self
+            .desc
+            .joints
+            .iter()
+            .map(|j| j.name.value.as_str())
+            .collect();
+        let help = match did_you_mean(&name.value, names.iter().copied()) {
+            Some(s) => format!("did you mean `{s}`?"),
+            None => "couplings name joints declared with [[joint]] tables".to_string(),
+        };
+        self.push(
+            Diagnostic::error(format!("unknown {role} joint `{}`", name.value))
+                .at(name.span.clone(), "no joint of this name")
+                .help(help),
+        );
+        None
+    }
+
+    fn joints(&mut self) {
+        for joint in &self.desc.joints {
+            self.joint(joint);
+        }
+    }
+
+    fn joint(&mut self, joint: &'d JointDesc) {
+        let name = &joint.name.value;
+        let kind = joint.kind.value;
+        let word = kind.keyword();
+        match &joint.geometry {
+            Geometry::Origin { xyz, rpy, axes } => {
+                self.need_finite(&xyz.value, &xyz.span, &format!("`xyz` of joint `{name}`"));
+                self.need_finite(&rpy.value, &rpy.span, &format!("`rpy` of joint `{name}`"));
+                if axes.len() != kind.axis_count() {
+                    self.push(
+                        Diagnostic::error(format!(
+                            "joint `{name}` has {} axes; {word} joints have {}",
+                            axes.len(),
+                            kind.axis_count()
+                        ))
+                        .at(joint.name.span.clone(), "this joint")
+                        .help("give the joint the axes its type needs"),
+                    );
+                }
+                for axis in axes {
+                    self.axis(name, axis);
+                }
+            }
+            Geometry::Dh(p) | Geometry::ModifiedDh(p) => {
+                let v = p.value;
+                self.need_finite(
+                    &[v.a, v.alpha, v.d, v.theta],
+                    &p.span,
+                    &format!("the DH parameters of joint `{name}`"),
+                );
+                if !matches!(
+                    kind,
+                    JointType::Revolute | JointType::Prismatic | JointType::Fixed
+                ) {
+                    self.push(
+                        Diagnostic::error(format!("{word} joints cannot use DH geometry"))
+                            .at(p.span.clone(), "DH geometry")
+                            .also(joint.kind.span.clone(), "composite joint type")
+                            .help(
+                                "place composite joints with `xyz` and `rpy`; their axes are fixed",
+                            ),
+                    );
+                }
+            }
+        }
+        if let Some(offset) = &joint.offset {
+            self.need_finite(
+                &[offset.value],
+                &offset.span,
+                &format!("the offset of joint `{name}`"),
+            );
+            if !kind.is_single_dof() && offset.value != 0.0 {
+                self.push(
+                    Diagnostic::error(format!("{word} joints take no `offset`"))
+                        .at(offset.span.clone(), "offset")
+                        .also(joint.kind.span.clone(), format!("{word} joint"))
+                        .help("offsets apply to revolute and prismatic joints; place other joints with `xyz` and `rpy`"),
+                );
+            }
+        }
+        if let Some(limits) = &joint.limits {
+            self.limits(joint, limits);
+        }
+        if let (Some(actuated), JointType::Fixed) = (&joint.actuated, kind) {
+            self.push(
+                Diagnostic::error("a fixed joint cannot be actuated")
+                    .at(actuated.span.clone(), "has no coordinate to drive")
+                    .help("remove `actuated` from fixed joints"),
+            );
+        }
+    }
+
+    fn axis(&mut self, joint: &str, axis: &Located<[f64; 3]>) {
+        let shown = fmt_vec(&axis.value);
+        match check_axis(axis.value) {
+            AxisCheck::Unit => {}
+            AxisCheck::NonFinite => self.need_finite(&axis.value, &axis.span, &format!("the axis of joint `{joint}`")),
+            AxisCheck::Zero => self.push(
+                Diagnostic::error(format!("the axis of joint `{joint}` is zero"))
+                    .at(axis.span.clone(), "zero vector")
+                    .help("an axis is a direction: write a unit vector such as `[0, 0, 1]`"),
+            ),
+            AxisCheck::Normalise(unit) => self.push(
+                Diagnostic::warning(format!("the axis of joint `{joint}` is not a unit vector; normalised"))
+                    .at(axis.span.clone(), format!("{shown} is used as {}", fmt_vec(&unit)))
+                    .help(format!("write `{}` to silence this warning", fmt_vec(&unit))),
+            ),
+            AxisCheck::NotUnit(unit) => self.push(
+                Diagnostic::error(format!("the axis of joint `{joint}` is not a unit vector"))
+                    .at(axis.span.clone(), format!("length {}", format_number(axis.value.iter().map(|x| x * x).sum::<f64>().sqrt())))
+                    .help(format!("did you mean `{}`? only integer axes and lengths within 1e-3 of 1 are normalised", fmt_vec(&unit))),
+            ),
+        }
+    }
+
+    fn limits(&mut self, joint: &JointDesc, limits: &Located<crate::robot::Limits>) {
+        let name = &joint.name.value;
+        let word = joint.kind.value.keyword();
+        if !joint.kind.value.is_single_dof() {
+            self.push(
+                Diagnostic::error(format!("{word} joints take no `limits`"))
+                    .at(limits.span.clone(), "limits")
+                    .also(joint.kind.span.clone(), format!("{word} joint"))
+                    .help("limits apply to the coordinate of a revolute or prismatic joint"),
+            );
+            return;
+        }
+        let l = limits.value;
+        let values: Vec<f64> = [l.lower, l.upper, l.velocity, l.effort]
+            .into_iter()
+            .flatten()
+            .collect();
+        self.need_finite(&values, &limits.span, &format!("a limit of joint `{name}`"));
+        if let (Some(lo), Some(hi)) = (l.lower, l.upper) {
+            if lo > hi {
+                self.push(
+                    Diagnostic::error(format!("joint `{name}` has `lower` > `upper`"))
+                        .at(
+                            limits.span.clone(),
+                            format!("{} > {}", format_number(lo), format_number(hi)),
+                        )
+                        .help("swap the bounds"),
+                );
+            }
+        }
+        for (what, value) in [("velocity", l.velocity), ("effort", l.effort)] {
+            if let Some(x) = value.filter(|x| *x < 0.0) {
+                self.push(
+                    Diagnostic::error(format!("joint `{name}` has a negative {what} limit"))
+                        .at(
+                            limits.span.clone(),
+                            format!("{what} = {}", format_number(x)),
+                        )
+                        .help(format!("the {what} limit is a magnitude: zero or positive")),
+                );
+            }
+        }
+    }
+
+    /// Resolves parents and children and checks the tree's shape. Returns, for each
+    /// link, the joint that carries it (if any).
+    fn tree(&mut self, complete: bool) -> Vec<Option<usize>> {
+        let d = self.desc;
+        let mut parent_joint: Vec<Option<usize>> = vec![None; d.links.len()];
+        let mut parent_link: Vec<Option<usize>> = vec![None; d.links.len()];
+        for (j, joint) in d.joints.iter().enumerate() {
+            let parent = self.resolve_link(&joint.parent, "parent");
+            let child = self.resolve_link(&joint.child, "child");
+            let (Some(p), Some(c)) = (parent, child) else {
+                continue;
+            };
+            if p == c {
+                self.push(
+                    Diagnostic::error(format!(
+                        "joint `{}` connects link `{}` to itself",
+                        joint.name.value, joint.child.value
+                    ))
+                    .at(joint.child.span.clone(), "the child is the parent")
+                    .also(joint.parent.span.clone(), "parent")
+                    .help("a joint moves a child link relative to a different parent link"),
+                );
+                continue;
+            }
+            if let Some(first) = parent_joint[c] {
+                self.push(
+                    Diagnostic::error(format!("link `{}` has two parent joints", joint.child.value))
+                        .at(joint.child.span.clone(), format!("second parent joint `{}`", joint.name.value))
+                        .also(d.joints[first].child.span.clone(), format!("first parent joint `{}`", d.joints[first].name.value))
+                        .help("in a tree every link has one parent; close kinematic loops with a [[loop]] closure between two frames"),
+                );
+                continue;
+            }
+            parent_joint[c] = Some(j);
+            parent_link[c] = Some(p);
+        }
+        // Cycles: walk up from every link; a walk that returns to a link on itself is a cycle.
+        let mut state = vec![0u8; d.links.len()]; // 0 unvisited, 1 on the current walk, 2 done
+        let mut in_cycle = vec![false; d.links.len()];
+        for start in 0..d.links.len() {
+            let mut walk = Vec::new();
+            let mut at = Some(start);
+            while let Some(l) = at {
+                if state[l] == 2 {
+                    break;
+                }
+                if state[l] == 1 {
+                    let pos = walk.iter().position(|&x| x == l).unwrap_or(0);
+                    let cycle: Vec<usize> = walk[pos..].to_vec();
+                    for &c in &cycle {
+                        in_cycle[c] = true;
+                    }
+                    let mut joints: Vec<usize> =
+                        cycle.iter().filter_map(|&c| parent_joint[c]).collect();
+                    joints.sort_unstable();
+                    if let Some(&last) = joints.last() {
+                        let names: Vec<String> = joints
+                            .iter()
+                            .map(|&j| format!("`{}`", d.joints[j].name.value))
+                            .collect();
+                        self.push(
+                            Diagnostic::error(format!("the joints {} form a cycle", names.join(", ")))
+                                .at(d.joints[last].child.span.clone(), "this joint closes the cycle")
+                                .help("joints must form a tree: write a closed chain as a tree plus a [[loop]] closure joining two frames"),
+                        );
+                    }
+                    break;
+                }
+                state[l] = 1;
+                walk.push(l);
+                at = parent_link[l];
+            }
+            for l in walk {
+                state[l] = 2;
+            }
+        }
+        if complete {
+            let roots: Vec<usize> = (0..d.links.len())
+                .filter(|&l| parent_joint[l].is_none())
+                .collect();
+            if let Some((&first, rest)) = roots.split_first() {
+                for &r in rest {
+                    self.push(
+                        Diagnostic::error(format!("link `{}` is a second root", d.links[r].name.value))
+                            .at(d.links[r].name.span.clone(), "no joint has this link as its child")
+                            .also(d.links[first].name.span.clone(), "the first root")
+                            .help(format!(
+                                "a robot has one root link; connect `{}` with a [[joint]] whose `child` it is",
+                                d.links[r].name.value
+                            )),
+                    );
+                }
+            } else if !d.links.is_empty() && !in_cycle.iter().any(|&c| c) {
+                self.push(
+                    Diagnostic::error("the robot has no root link")
+                        .at(Some(0..0), "every link is a child"),
+                );
+            }
+        }
+        parent_joint
+    }
+
+    /// Names that decomposition generates must not collide with declared ones.
+    fn generated_names(&mut self) {
+        let d = self.desc;
+        let mut taken: HashSet<&str> = d.joints.iter().map(|j| j.name.value.as_str()).collect();
+        taken.extend(d.links.iter().map(|l| l.name.value.as_str()));
+        let mut generated: HashMap<String, &Located<String>> = HashMap::new();
+        let mut check = |v: &mut Self, name: String, owner: &'d Located<String>| {
+            if taken.contains(name.as_str()) {
+                v.push(
+                    Diagnostic::error(format!("`{}` decomposes into `{name}`, a name already in use", owner.value))
+                        .at(owner.span.clone(), format!("generates `{name}`"))
+                        .help("composite joints name their parts `<joint>_<suffix>`; rename the joint or the link or joint it collides with"),
+                );
+            } else if let Some(other) = generated.get(&name) {
+                let other_span = other.span.clone();
+                v.push(
+                    Diagnostic::error(format!(
+                        "`{}` decomposes into `{name}`, which another joint also generates",
+                        owner.value
+                    ))
+                    .at(owner.span.clone(), format!("generates `{name}`"))
+                    .also(other_span, "also generated here")
+                    .help("rename one of the joints"),
+                );
+            } else {
+                generated.insert(name, owner);
+            }
+        };
+        for joint in &d.joints {
+            for suffix in component_suffixes(joint.kind.value) {
+                check(self, format!("{}_{suffix}", joint.name.value), &joint.name);
+            }
+        }
+        if d.base.value == Base::Floating {
+            if let Some(link) = d.links.iter().find(|l| l.name.value == WORLD) {
+                self.push(
+                    Diagnostic::error(format!(
+                        "a floating-base robot cannot have a link named `{WORLD}`"
+                    ))
+                    .at(link.name.span.clone(), "reserved with a floating base")
+                    .also(d.base.span.clone(), "floating base")
+                    .help(format!(
+                        "the world body is called `{WORLD}`; rename this link"
+                    )),
+                );
+            }
+        }
+    }
+
+    fn frames(&mut self) {
+        for frame in &self.desc.frames {
+            let name = &frame.name.value;
+            self.resolve_link(&frame.link, "frame");
+            self.need_finite(
+                &frame.xyz.value,
+                &frame.xyz.span,
+                &format!("`xyz` of frame `{name}`"),
+            );
+            self.need_finite(
+                &frame.rpy.value,
+                &frame.rpy.span,
+                &format!("`rpy` of frame `{name}`"),
+            );
+        }
+    }
+
+    fn couplings(&mut self) {
+        let d = self.desc;
+        let mut followed: HashMap<usize, &Located<String>> = HashMap::new();
+        let mut resolved = Vec::new();
+        for c in &d.couplings {
+            self.need_finite(
+                &[c.multiplier.value],
+                &c.multiplier.span,
+                "the coupling's `multiplier`",
+            );
+            self.need_finite(&[c.offset.value], &c.offset.span, "the coupling's `offset`");
+            let follower = self.resolve_joint(&c.follower, "follower");
+            let leader = self.resolve_joint(&c.leader, "leader");
+            for (index, name) in [(follower, &c.follower), (leader, &c.leader)] {
+                if let Some(j) = index {
+                    let kind = d.joints[j].kind.value;
+                    if !kind.is_single_dof() {
+                        self.push(
+                            Diagnostic::error(format!(
+                                "joint `{}` is {}, not revolute or prismatic",
+                                name.value,
+                                kind.keyword()
+                            ))
+                            .at(name.span.clone(), "cannot be coupled")
+                            .help("couplings relate the coordinates of single-DOF joints"),
+                        );
+                    }
+                }
+            }
+            let (Some(f), Some(l)) = (follower, leader) else {
+                continue;
+            };
+            if f == l {
+                self.push(
+                    Diagnostic::error(format!("joint `{}` cannot follow itself", c.follower.value))
+                        .at(c.leader.span.clone(), "same as the follower")
+                        .help("a coupling relates two different joints"),
+                );
+                continue;
+            }
+            if let Some(first) = followed.get(&f) {
+                let first_span = first.span.clone();
+                self.push(
+                    Diagnostic::error(format!("joint `{}` follows two leaders", c.follower.value))
+                        .at(c.follower.span.clone(), "second coupling")
+                        .also(first_span, "first coupling")
+                        .help("a follower's coordinate is determined by one coupling"),
+                );
+                continue;
+            }
+            followed.insert(f, &c.follower);
+            resolved.push((l, &c.leader));
+        }
+        for (l, leader) in resolved {
+            if followed.contains_key(&l) {
+                self.push(
+                    Diagnostic::error(format!(
+                        "joint `{}` leads a coupling but is itself a follower",
+                        leader.value
+                    ))
+                    .at(leader.span.clone(), "a follower")
+                    .help("couple the follower to the independent joint at the start of the chain"),
+                );
+            }
+        }
+    }
+
+    fn loops(&mut self, parent_joint: &[Option<usize>]) {
+        let d = self.desc;
+        // Frames a loop may name: declared frames and links merged by fixed joints.
+        let mut frame_link: HashMap<&str, usize> = HashMap::new();
+        for frame in &d.frames {
+            if let Some(&l) = self.link_index.get(frame.link.value.as_str()) {
+                frame_link.entry(&frame.name.value).or_insert(l);
+            }
+        }
+        for (l, pj) in parent_joint.iter().enumerate() {
+            if let Some(j) = pj {
+                if d.joints[*j].kind.value == JointType::Fixed {
+                    frame_link.entry(&d.links[l].name.value).or_insert(l);
+                }
+            }
+        }
+        let link_index = self.link_index.clone();
+        let host = |mut l: usize| {
+            for _ in 0..=d.links.len() {
+                match parent_joint[l] {
+                    Some(j) if d.joints[j].kind.value == JointType::Fixed => {
+                        match link_index.get(d.joints[j].parent.value.as_str()) {
+                            Some(&p) => l = p,
+                            None => break,
+                        }
+                    }
+                    _ => break,
+                }
+            }
+            l
+        };
+        for lp in &d.loops {
+            let mut ends = Vec::new();
+            for end in [&lp.frame_a, &lp.frame_b] {
+                match frame_link.get(end.value.as_str()) {
+                    Some(&l) => ends.push(l),
+                    None => {
+                        let help = if self.link_index.contains_key(end.value.as_str()) {
+                            format!("`{}` is a link; declare a [[frame]] on it and name that frame here", end.value)
+                        } else {
+                            let names: Vec<&str> = frame_link.keys().copied().collect();
+                            let mut names = names;
+                            names.sort_unstable();
+                            match did_you_mean(&end.value, names.iter().copied()) {
+                                Some(s) => format!("did you mean `{s}`?"),
+                                None => "loop closures join frames declared with [[frame]] tables"
+                                    .to_string(),
+                            }
+                        };
+                        self.push(
+                            Diagnostic::error(format!(
+                                "loop closure `{}` names an unknown frame `{}`",
+                                lp.name.value, end.value
+                            ))
+                            .at(end.span.clone(), "no frame of this name")
+                            .help(help),
+                        );
+                    }
+                }
+            }
+            if lp.frame_a.value == lp.frame_b.value {
+                self.push(
+                    Diagnostic::error(format!(
+                        "loop closure `{}` joins frame `{}` to itself",
+                        lp.name.value, lp.frame_a.value
+                    ))
+                    .at(lp.frame_b.span.clone(), "same frame as `frame_a`")
+                    .help("a loop closure joins two frames on different bodies"),
+                );
+                continue;
+            }
+            if let [a, b] = ends[..] {
+                let (ha, hb) = (host(a), host(b));
+                if ha == hb {
+                    self.push(
+                        Diagnostic::error(format!(
+                            "loop closure `{}` joins body `{}` to itself",
+                            lp.name.value, d.links[ha].name.value
+                        ))
+                        .at(lp.frame_b.span.clone(), format!("on body `{}`", d.links[ha].name.value))
+                        .also(lp.frame_a.span.clone(), format!("also on body `{}`", d.links[ha].name.value))
+                        .help("both frames are on one rigid body (fixed joints merge links): a loop must join two different bodies"),
+                    );
+                }
+            }
+        }
+    }
+}
+
+/// The name of the world body of a floating-base robot.
+pub const WORLD: &str = "world";
+
+/// The suffixes of a composite joint's components (empty for single-DOF and fixed joints).
+pub fn component_suffixes(kind: JointType) -> &'static [&'static str] {
+    match kind {
+        JointType::Spherical => &["x", "y", "z"],
+        JointType::Universal => &["1", "2"],
+        JointType::Cylindrical => &["p", "r"],
+        JointType::Planar => &["x", "y", "r"],
+        JointType::Free => &["px", "py", "pz", "rx", "ry", "rz"],
+        JointType::Revolute | JointType::Prismatic | JointType::Fixed => &[],
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn identifiers() {
+        assert!(is_identifier("shoulder_1"));
+        assert!(is_identifier("_x"));
+        assert!(!is_identifier("1st"));
+        assert!(!is_identifier("a-b"));
+        assert!(!is_identifier(""));
+    }
+
+    #[test]
+    fn axis_rule() {
+        assert_eq!(check_axis([0.0, 0.0, 1.0]), AxisCheck::Unit);
+        assert_eq!(
+            check_axis([0.0, 0.0, 2.0]),
+            AxisCheck::Normalise([0.0, 0.0, 1.0])
+        );
+        assert_eq!(
+            check_axis([0.0, 0.0, 1.0005]),
+            AxisCheck::Normalise([0.0, 0.0, 1.0])
+        );
+        assert!(matches!(check_axis([0.3, 0.4, 0.0]), AxisCheck::NotUnit(_)));
+        assert_eq!(check_axis([0.0, 0.0, 0.0]), AxisCheck::Zero);
+        assert_eq!(check_axis([f64::NAN, 0.0, 1.0]), AxisCheck::NonFinite);
+        match check_axis([1.0, 1.0, 0.0]) {
+            AxisCheck::Normalise(u) => assert!((u[0] - 0.5f64.sqrt()).abs() < 1e-15),
+            other => panic!("{other:?}"),
+        }
+    }
+}
