@@ -1,12 +1,28 @@
 //! `sdem`: a compiler for robot dynamics.
 
-use clap::Parser;
+mod commands;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
 
 /// A compiler for robot dynamics: robot.toml or URDF in, fast C/Rust/WGSL out.
 #[derive(Parser)]
 #[command(name = "sdem", version, about)]
-struct Cli {}
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
 
-fn main() {
-    let _cli = Cli::parse();
+#[derive(Subcommand)]
+enum Command {
+    /// Validate a robot description and print what sdem understood.
+    Check(commands::check::Args),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match cli.command {
+        Command::Check(args) => commands::check::run(&args),
+    }
 }

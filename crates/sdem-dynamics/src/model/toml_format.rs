@@ -156,10 +156,16 @@ impl Decoder {
             let help = match suggestion {
                 Some(s) if s.starts_with('[') || s.contains(' ') => format!("did you mean {s}?"),
                 Some(s) => format!("did you mean `{s}`?"),
+                None if table.what == "robot" => format!("the top-level keys are {}", list(known)),
                 None => format!("a {} has the keys {}", table.what, list(known)),
             };
+            let place = if table.what == "robot" {
+                "at the top level".to_string()
+            } else {
+                format!("in {}", table.what)
+            };
             self.push(
-                Diagnostic::error(format!("unknown key `{word}` in {}", table.what))
+                Diagnostic::error(format!("unknown key `{word}` {place}"))
                     .at(Some(key.span()), "unknown key")
                     .help(help),
             );

@@ -45,7 +45,7 @@ pub fn validate(desc: &Description, complete: bool) -> Vec<Diagnostic> {
         link_index: HashMap::new(),
         joint_index: HashMap::new(),
     };
-    v.top();
+    v.top(complete);
     v.names();
     v.links();
     v.joints();
@@ -143,9 +143,9 @@ impl<'d> Validator<'d> {
         }
     }
 
-    fn top(&mut self) {
+    fn top(&mut self, complete: bool) {
         let d = self.desc;
-        if d.name.value.trim().is_empty() {
+        if d.name.value.trim().is_empty() && d.name.span.is_some() {
             self.push(
                 Diagnostic::error("the robot's name is empty")
                     .at(d.name.span.clone(), "empty name")
@@ -153,7 +153,7 @@ impl<'d> Validator<'d> {
             );
         }
         self.need_finite(&d.gravity.value, &d.gravity.span, "`gravity`");
-        if d.links.is_empty() {
+        if d.links.is_empty() && complete {
             self.push(
                 Diagnostic::error("the robot has no links")
                     .at(Some(0..0), "no [[link]] table in this file")
@@ -344,7 +344,8 @@ impl<'d> Validator<'d> {
         }
     }
 
-    fn resolve_link(&mut self, name: &Located<String>, role: &str) -> Option<usize> {
+    /// Finds a link by name; `message` starts the error, e.g. "unknown parent link".
+    fn resolve_link(&mut self, name: &Located<String>, message: &str) -> Option<usize> {
         if let Some(&i) = self.link_index.get(name.value.as_str()) {
             return Some(i);
         }
@@ -359,7 +360,7 @@ impl<'d> Validator<'d> {
             None => "every link must be declared with a [[link]] table".to_string(),
         };
         self.push(
-            Diagnostic::error(format!("unknown {role} link `{}`", name.value))
+            Diagnostic::error(format!("{message} `{}`", name.value))
                 .at(name.span.clone(), "no link of this name")
                 .help(help),
         );
@@ -539,13 +540,15 @@ impl<'d> Validator<'d> {
         let d = self.desc;
         let mut parent_joint: Vec<Option<usize>> = vec![None; d.links.len()];
         let mut parent_link: Vec<Option<usize>> = vec![None; d.links.len()];
+        let mut references_resolved = true;
         for (j, joint) in d.joints.iter().enumerate() {
-            let parent = self.resolve_link(&joint.parent, "parent");
-            let child = self.resolve_link(&joint.child, "child");
-            let (Some(p), Some(c)) = (parent, child) else {
+            let parent = self.resolve_link(&joint.parent, "unknown parent link");
+            let child = self.resolve_link(&joint.child, "unknown child link");
+            let Some(c) = child else {
+                references_resolved = false;
                 continue;
             };
-            if p == c {
+            if parent == Some(c) {
                 self.push(
                     Diagnostic::error(format!(
                         "joint `{}` connects link `{}` to itself",
@@ -567,7 +570,7 @@ impl<'d> Validator<'d> {
                 continue;
             }
             parent_joint[c] = Some(j);
-            parent_link[c] = Some(p);
+            parent_link[c] = parent;
         }
         // Cycles: walk up from every link; a walk that returns to a link on itself is a cycle.
         let mut state = vec![0u8; d.links.len()]; // 0 unvisited, 1 on the current walk, 2 done
@@ -609,9 +612,13 @@ impl<'d> Validator<'d> {
                 state[l] = 2;
             }
         }
-        if complete {
+        if complete && references_resolved {
+            // Links declared again under a used name are reported as duplicates, not roots.
             let roots: Vec<usize> = (0..d.links.len())
-                .filter(|&l| parent_joint[l].is_none())
+                .filter(|&l| {
+                    parent_joint[l].is_none()
+                        && self.link_index.get(d.links[l].name.value.as_str()) == Some(&l)
+                })
                 .collect();
             if let Some((&first, rest)) = roots.split_first() {
                 for &r in rest {
@@ -687,7 +694,10 @@ impl<'d> Validator<'d> {
     fn frames(&mut self) {
         for frame in &self.desc.frames {
             let name = &frame.name.value;
-            self.resolve_link(&frame.link, "frame");
+            self.resolve_link(
+                &frame.link,
+                &format!("frame `{name}` is on an unknown link"),
+            );
             self.need_finite(
                 &frame.xyz.value,
                 &frame.xyz.span,

@@ -1,0 +1,3 @@
+//! One module per `sdem` subcommand.
+
+pub mod check;
