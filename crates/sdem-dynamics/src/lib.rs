@@ -6,8 +6,8 @@
 
 pub mod derive;
 pub mod kinematics;
-pub mod poly_matrix;
 pub mod model;
+pub mod poly_matrix;
 pub mod report;
 pub mod robot;
 pub mod symbols;
