@@ -1,13 +1,20 @@
 //! Snapshot tests of the robot.toml diagnostics.
 //!
 //! Every `tests/in/bad/<name>.toml` must be rejected, and its rendered diagnostics
-//! (no colour, 100 columns) must equal `tests/out/diagnostics/<name>.txt`.
-//! `SDEM_BLESS=1 cargo test -p sdem-tests --test diagnostics` rewrites the snapshots.
+//! (no colour, 100 columns) must equal `tests/out/diagnostics/<name>.txt`. Every
+//! `tests/in/warn/<name>.toml` must be accepted with warnings, rendered the same way
+//! into the same place. `SDEM_BLESS=1 cargo test -p sdem-tests --test diagnostics`
+//! rewrites the snapshots.
 
 use std::fs;
 use std::path::{Path, PathBuf};
 
 use sdem_dynamics::model::{self, RenderOptions};
+
+const OPTIONS: RenderOptions = RenderOptions {
+    color: false,
+    width: 100,
+};
 
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).to_path_buf()
@@ -23,33 +30,36 @@ fn inputs(dir: &str) -> Vec<PathBuf> {
     paths
 }
 
-fn render(path: &Path) -> Result<String, String> {
+fn load(path: &Path) -> Result<model::Loaded, model::Diagnostics> {
     let text = fs::read_to_string(path).expect("readable input");
     let name = path.file_name().expect("file name").to_string_lossy();
-    let options = RenderOptions {
-        color: false,
-        width: 100,
-    };
-    match model::from_toml_str(&name, &text) {
+    model::from_toml_str(&name, &text)
+}
+
+/// The rendered diagnostics of a rejected input (`Err` if it was accepted).
+fn render_rejected(path: &Path) -> Result<String, String> {
+    match load(path) {
         Ok(loaded) => Err(format!(
             "accepted, warnings:\n{}",
-            loaded.warnings.render(options)
+            loaded.warnings.render(OPTIONS)
         )),
-        Err(diagnostics) => Ok(diagnostics.render(options)),
+        Err(diagnostics) => Ok(diagnostics.render(OPTIONS)),
     }
 }
 
-#[test]
-fn bad_inputs_match_their_snapshots() {
+/// The rendered warnings of an accepted input (`Err` if rejected or without warnings).
+fn render_accepted(path: &Path) -> Result<String, String> {
+    match load(path) {
+        Ok(loaded) if loaded.warnings.items.is_empty() => Err("accepted without warnings".into()),
+        Ok(loaded) => Ok(loaded.warnings.render(OPTIONS)),
+        Err(diagnostics) => Err(format!("rejected:\n{}", diagnostics.render(OPTIONS))),
+    }
+}
+
+fn compare_snapshots(paths: &[PathBuf], render: fn(&Path) -> Result<String, String>) {
     let bless = std::env::var("SDEM_BLESS").is_ok_and(|v| v == "1");
-    let bad = inputs("in/bad");
-    assert!(
-        bad.len() >= 25,
-        "the corpus has only {} bad inputs",
-        bad.len()
-    );
     let mut failures = Vec::new();
-    for path in &bad {
+    for path in paths {
         let stem = path
             .file_stem()
             .expect("stem")
@@ -73,10 +83,31 @@ fn bad_inputs_match_their_snapshots() {
                 "{stem}: rendered diagnostics differ from {}\n--- expected\n{expected}\n--- got\n{rendered}",
                 snapshot.display()
             )),
-            Err(_) => failures.push(format!("{stem}: no snapshot {} (run with SDEM_BLESS=1)", snapshot.display())),
+            Err(_) => failures.push(format!(
+                "{stem}: no snapshot {} (run with SDEM_BLESS=1)",
+                snapshot.display()
+            )),
         }
     }
     assert!(failures.is_empty(), "{}", failures.join("\n\n"));
+}
+
+#[test]
+fn bad_inputs_match_their_snapshots() {
+    let bad = inputs("in/bad");
+    assert!(
+        bad.len() >= 25,
+        "the corpus has only {} bad inputs",
+        bad.len()
+    );
+    compare_snapshots(&bad, render_rejected);
+}
+
+#[test]
+fn warning_inputs_match_their_snapshots() {
+    let warn = inputs("in/warn");
+    assert!(warn.len() >= 3);
+    compare_snapshots(&warn, render_accepted);
 }
 
 #[test]

@@ -508,8 +508,10 @@ name = "c"
 name = "base"
 [[link]]
 name = "a"
+mass = 1.0
 [[link]]
 name = "b"
+mass = 1.0
 [[joint]]
 name = "ja"
 type = "revolute"

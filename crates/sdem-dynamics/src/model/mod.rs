@@ -142,6 +142,7 @@ pub fn finish(
     if diagnostics.has_errors() {
         return Err(diagnostics);
     }
+    diagnostics.extend(validate::lint(&description));
     match lower::lower(&description) {
         Ok(robot) => Ok(Loaded {
             robot,

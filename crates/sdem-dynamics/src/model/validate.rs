@@ -20,7 +20,10 @@
 //! 7. couplings: between known single-DOF joints, a follower follows one leader,
 //!    does not lead, and is not its own leader; finite ratio and offset;
 //! 8. loop closures: join two known, distinct frames on different bodies (after
-//!    fixed joints are merged).
+//!    fixed joints are merged);
+//! 9. ([`lint`], warnings on a description without errors) a joint that moves only links
+//!    without mass or inertia, which makes the mass matrix singular; a robot with no
+//!    mass at all gets one warning instead.
 
 use std::collections::{HashMap, HashSet};
 
@@ -54,6 +57,22 @@ pub fn validate(desc: &Description, complete: bool) -> Vec<Diagnostic> {
     v.frames();
     v.couplings();
     v.loops(&parent_joint);
+    v.out
+}
+
+/// Warnings about a description that has no errors (check 9 above): joints that move
+/// only massless links.
+pub fn lint(desc: &Description) -> Vec<Diagnostic> {
+    let mut v = Validator {
+        desc,
+        out: Vec::new(),
+        link_index: HashMap::new(),
+        joint_index: HashMap::new(),
+    };
+    v.names();
+    let parent_joint = v.tree(true);
+    v.out.clear();
+    v.massless(&parent_joint);
     v.out
 }
 
@@ -113,6 +132,12 @@ fn finite(values: &[f64]) -> bool {
 
 fn fmt_vec(v: &[f64]) -> String {
     let parts: Vec<String> = v.iter().map(|x| format_number(*x)).collect();
+    format!("[{}]", parts.join(", "))
+}
+
+/// A vector with every digit needed to read it back exactly.
+fn fmt_vec_exact(v: &[f64]) -> String {
+    let parts: Vec<String> = v.iter().map(|x| format!("{}", x + 0.0)).collect();
     format!("[{}]", parts.join(", "))
 }
 
@@ -480,12 +505,12 @@ impl<'d> Validator<'d> {
             AxisCheck::Normalise(unit) => self.push(
                 Diagnostic::warning(format!("the axis of joint `{joint}` is not a unit vector; normalised"))
                     .at(axis.span.clone(), format!("{shown} is used as {}", fmt_vec(&unit)))
-                    .help(format!("write `{}` to silence this warning", fmt_vec(&unit))),
+                    .help(format!("write `{}` to silence this warning", fmt_vec_exact(&unit))),
             ),
             AxisCheck::NotUnit(unit) => self.push(
                 Diagnostic::error(format!("the axis of joint `{joint}` is not a unit vector"))
                     .at(axis.span.clone(), format!("length {}", format_number(axis.value.iter().map(|x| x * x).sum::<f64>().sqrt())))
-                    .help(format!("did you mean `{}`? only integer axes and lengths within 1e-3 of 1 are normalised", fmt_vec(&unit))),
+                    .help(format!("did you mean `{}`? only integer axes and lengths within 1e-3 of 1 are normalised", fmt_vec_exact(&unit))),
             ),
         }
     }
@@ -686,6 +711,59 @@ impl<'d> Validator<'d> {
                     .help(format!(
                         "the world body is called `{WORLD}`; rename this link"
                     )),
+                );
+            }
+        }
+    }
+
+    /// Warns about joints whose whole subtree has neither mass nor inertia.
+    fn massless(&mut self, parent_joint: &[Option<usize>]) {
+        let d = self.desc;
+        let has_inertia = |l: usize| match &d.links[l].inertial {
+            InertialDesc::Parameters { mass, inertia, .. } => {
+                mass.value != 0.0 || inertia.value.iter().any(|x| *x != 0.0)
+            }
+            InertialDesc::PseudoInertia(j) => j.value.iter().flatten().any(|x| *x != 0.0),
+        };
+        let link_index = self.link_index.clone();
+        let parent_of = |l: usize| {
+            parent_joint[l].and_then(|j| link_index.get(d.joints[j].parent.value.as_str()).copied())
+        };
+        let mut heavy = vec![false; d.links.len()];
+        for l in (0..d.links.len()).filter(|&l| has_inertia(l)) {
+            let mut at = Some(l);
+            let mut steps = 0;
+            while let Some(x) = at {
+                if heavy[x] || steps > d.links.len() {
+                    break;
+                }
+                heavy[x] = true;
+                steps += 1;
+                at = parent_of(x);
+            }
+        }
+        if !heavy.iter().any(|&h| h) {
+            if !d.joints.is_empty() {
+                self.push(
+                    Diagnostic::warning("no link has mass or inertia")
+                        .at(d.name.span.clone(), "a massless robot")
+                        .help("kinematics is unaffected, but the dynamics of a massless robot are singular"),
+                );
+            }
+            return;
+        }
+        for (c, pj) in parent_joint.iter().enumerate() {
+            let Some(j) = *pj else { continue };
+            let joint = &d.joints[j];
+            let heavy_parent = parent_of(c).is_some_and(|p| heavy[p]);
+            if joint.kind.value != JointType::Fixed && !heavy[c] && heavy_parent {
+                self.push(
+                    Diagnostic::warning(format!("joint `{}` moves only massless links", joint.name.value))
+                        .at(joint.name.span.clone(), "nothing below this joint has mass or inertia")
+                        .help(format!(
+                            "the mass matrix is singular: give `{}` (or a link below it) mass and inertia, or make the joint fixed",
+                            joint.child.value
+                        )),
                 );
             }
         }
