@@ -3,7 +3,7 @@
 //! Bytes and lines of the good inputs are deleted, duplicated, flipped and swapped
 //! with a fixed-seed generator. Every mutant must give either a `Robot` that keeps
 //! the IR's invariants or diagnostics with at least one error, and rendering them
-//! must not panic either.
+//! must not panic either. `SDEM_MUTATIONS=<n>` runs n mutations instead of 400.
 
 use std::fs;
 use std::panic;
@@ -115,7 +115,11 @@ fn mutated_inputs_give_a_robot_or_a_diagnostic() {
         .collect();
     assert!(!texts.is_empty());
     let (mut accepted, mut rejected) = (0, 0);
-    for seed in 1..=400u64 {
+    let count: u64 = std::env::var("SDEM_MUTATIONS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(400);
+    for seed in 1..=count {
         let mut rng = Rng(seed.wrapping_mul(0x9e37_79b9_7f4a_7c15));
         let text = mutate(&texts[seed as usize % texts.len()], &mut rng);
         let outcome = panic::catch_unwind(|| match model::from_toml_str("mutant.toml", &text) {

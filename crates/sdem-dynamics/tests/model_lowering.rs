@@ -569,3 +569,57 @@ kind = "point"
         ("fa", "fb")
     );
 }
+
+#[test]
+fn chains_of_fixed_joints_merge_all_the_way_down() {
+    let robot = load(
+        r#"
+name = "chain"
+[[link]]
+name = "base"
+[[link]]
+name = "a"
+[[link]]
+name = "b"
+mass = 1.0
+[[link]]
+name = "c"
+mass = 3.0
+com = [0.0, 0.0, 0.1]
+[[joint]]
+name = "j"
+type = "revolute"
+parent = "base"
+child = "a"
+[[joint]]
+name = "f1"
+type = "fixed"
+parent = "a"
+child = "b"
+dh = { a = 0.5, alpha = 1.5707963267948966, d = 0.2, theta = 0.3 }
+[[joint]]
+name = "f2"
+type = "fixed"
+parent = "b"
+child = "c"
+xyz = [0.0, 0.0, 0.4]
+"#,
+    );
+    assert_eq!(robot.bodies.len(), 2);
+    let a = robot.bodies[1].inertia;
+    assert!((a.mass - 4.0).abs() < 1e-15);
+    // b sits at Rz(0.3)·Tz(0.2)·Tx(0.5)·Rx(90°): origin (0.5 cos 0.3, 0.5 sin 0.3, 0.2),
+    // its z axis is the a frame's (sin 0.3, −cos 0.3, 0). c is 0.4 along it, c's COM 0.5.
+    let (s, c) = 0.3f64.sin_cos();
+    let b_origin = Vector3::new(0.5 * c, 0.5 * s, 0.2);
+    let b_z = Vector3::new(s, -c, 0.0);
+    let frame = |name: &str| {
+        robot.frames[robot.frame(name).expect("frame")]
+            .transform
+            .translation
+    };
+    assert!((frame("b") - b_origin).norm() < 1e-14);
+    assert!((frame("c") - (b_origin + b_z * 0.4)).norm() < 1e-14);
+    let expected_com = (b_origin + (b_origin + b_z * 0.5) * 3.0) / 4.0;
+    assert!((a.com - expected_com).norm() < 1e-14);
+}
