@@ -701,6 +701,24 @@ impl<'d> Validator<'d> {
             }
         }
         if d.base.value == Base::Floating {
+            let children: HashSet<&str> = d.joints.iter().map(|j| j.child.value.as_str()).collect();
+            if let Some(root) = d
+                .links
+                .iter()
+                .find(|l| !children.contains(l.name.value.as_str()))
+            {
+                for suffix in component_suffixes(JointType::Free) {
+                    let name = format!("{}_{suffix}", root.name.value);
+                    if taken.contains(name.as_str()) || generated.contains_key(&name) {
+                        self.push(
+                            Diagnostic::error(format!("the floating base generates `{name}`, a name already in use"))
+                                .at(root.name.span.clone(), "the root link")
+                                .also(d.base.span.clone(), "floating base")
+                                .help("the floating base's joints are named `<root>_px` … `<root>_rz`; rename the root link or the colliding joint or link"),
+                        );
+                    }
+                }
+            }
             if let Some(link) = d.links.iter().find(|l| l.name.value == WORLD) {
                 self.push(
                     Diagnostic::error(format!(
