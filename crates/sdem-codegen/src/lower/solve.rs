@@ -1,0 +1,112 @@
+//! Lowering a symmetric positive-definite solve `M x = b` (forward dynamics).
+//!
+//! `M` is factored as `M = Lᵀ·D·L` (L unit lower triangular) by eliminating
+//! from the last coordinate to the first. For a kinematic tree whose joints are
+//! numbered parents first, `M_ij = 0` unless one of i, j is an ancestor of the
+//! other, and this order creates no fill-in: the zero pattern of `L` is that of
+//! `M`'s lower triangle. Entries whose polynomial is zero are *structural* zeros
+//! and generate no code at all. Each pivot is inverted once (one division per
+//! coordinate); the rest is multiplications and subtractions. Then
+//! `Lᵀ y = b`, `z = D⁻¹ y`, `L x = z`.
+
+use crate::ir::{Builder, Expr, Handle, OutputArray};
+use crate::sop::Solve;
+use crate::{Error, Result};
+
+type Entry = Option<Handle<Expr>>;
+
+/// Replaces the outputs named by `solve` with the solution output.
+pub fn lower_solve(
+    b: &mut Builder,
+    outputs: Vec<OutputArray>,
+    solve: &Solve,
+) -> Result<Vec<OutputArray>> {
+    let find = |name: &str| {
+        outputs
+            .iter()
+            .position(|o| o.name == name)
+            .ok_or_else(|| Error::Function(format!("solve names a missing output {name:?}")))
+    };
+    let (mi, ri) = (find(&solve.matrix)?, find(&solve.rhs)?);
+    let n = outputs[ri].values.len();
+    if outputs[mi].shape != [n, n] {
+        return Err(Error::Function("solve: matrix and right-hand side disagree".into()));
+    }
+    let zero_or = |b: &Builder, h: Handle<Expr>| -> Entry {
+        match b.constant_of(h) {
+            Some(c) if c == 0.0 => None,
+            _ => Some(h),
+        }
+    };
+    // h[i][j] for j <= i: the working lower triangle, read from M's lower triangle.
+    let mut h: Vec<Vec<Entry>> = (0..n)
+        .map(|i| {
+            (0..=i)
+                .map(|j| zero_or(b, outputs[mi].values[i * n + j]))
+                .collect()
+        })
+        .collect();
+    let rhs: Vec<Entry> = outputs[ri].values.iter().map(|&v| zero_or(b, v)).collect();
+    let one = b.constant(1.0);
+    let mut recip: Vec<Handle<Expr>> = vec![one; n];
+    for k in (0..n).rev() {
+        let d = h[k][k].ok_or_else(|| {
+            Error::Function(format!("solve: pivot {k} is structurally zero"))
+        })?;
+        recip[k] = b.add(Expr::Div(one, d));
+        for i in (0..k).rev() {
+            let Some(hki) = h[k][i] else { continue };
+            let a = b.product(hki, recip[k]);
+            for j in (0..=i).rev() {
+                let Some(hkj) = h[k][j] else { continue };
+                let t = b.product(hkj, a);
+                h[i][j] = Some(match h[i][j] {
+                    Some(x) => b.difference(x, t),
+                    None => b.add(Expr::Neg(t)),
+                });
+            }
+            h[k][i] = Some(a);
+        }
+    }
+    // Lᵀ y = rhs, from the last coordinate up.
+    let mut y: Vec<Entry> = rhs;
+    for i in (0..n).rev() {
+        for k in i + 1..n {
+            if let (Some(lki), Some(yk)) = (h[k][i], y[k]) {
+                let t = b.product(lki, yk);
+                y[i] = Some(match y[i] {
+                    Some(x) => b.difference(x, t),
+                    None => b.add(Expr::Neg(t)),
+                });
+            }
+        }
+    }
+    // z = D⁻¹ y, then L x = z from the first coordinate down.
+    let mut x: Vec<Entry> = (0..n).map(|i| y[i].map(|yi| b.product(yi, recip[i]))).collect();
+    for i in 0..n {
+        for j in 0..i {
+            if let (Some(lij), Some(xj)) = (h[i][j], x[j]) {
+                let t = b.product(lij, xj);
+                x[i] = Some(match x[i] {
+                    Some(v) => b.difference(v, t),
+                    None => b.add(Expr::Neg(t)),
+                });
+            }
+        }
+    }
+    let zero = b.constant(0.0);
+    let result = OutputArray {
+        name: solve.result.clone(),
+        shape: vec![n],
+        values: x.into_iter().map(|e| e.unwrap_or(zero)).collect(),
+        symmetric: false,
+    };
+    let mut rest: Vec<OutputArray> = outputs
+        .into_iter()
+        .enumerate()
+        .filter(|&(k, _)| k != mi && k != ri)
+        .map(|(_, o)| o)
+        .collect();
+    rest.push(result);
+    Ok(rest)
+}

@@ -1,0 +1,177 @@
+//! `factor`: common-factor extraction by multivariate Horner factoring, while lowering.
+//!
+//! ```text
+//! m·P + m·Q          ==  m·(P + Q)            (common monomial factor)
+//! k·x + k·a·y        ==  k·(x + a·y)          (leading coefficient, so k·P and P share P)
+//! x·P + x·Q + R      ==  x·(P + Q) + R        (Horner step on the most frequent symbol)
+//! ```
+//!
+//! Symbols of *outer* input arrays (velocities, accelerations) are factored out
+//! before any other, so that `τ_i = Σ_k q̈_k·D_ik + …` keeps each `D_ik` as one
+//! sub-polynomial, which lowers to the very expression the mass matrix uses.
+//! Then the symbol occurring in the most terms is factored, ties going to the
+//! lower symbol id. Equal sub-polynomials produce equal expressions, which
+//! hash-consing merges across all outputs.
+
+use super::{OptLevel, PassInfo};
+use crate::ir::{Expr, Handle};
+use crate::lower::Lowerer;
+use crate::sop::{Mono, SymId, Term};
+
+/// The pass's table entry.
+pub const INFO: PassInfo = PassInfo {
+    name: "factor",
+    purpose: "lower polynomials in multivariate Horner form, sharing common factors",
+    level: OptLevel::O2,
+};
+
+/// Lowers the polynomial with these terms (sorted by monomial) in Horner form.
+pub fn horner(l: &mut Lowerer, terms: &[Term]) -> Handle<Expr> {
+    match terms {
+        [] => return l.b.constant(0.0),
+        [t] => return term(l, t),
+        _ => {}
+    }
+    let g = common_factor(terms);
+    if !g.is_empty() {
+        let rest: Vec<Term> = terms
+            .iter()
+            .map(|t| Term {
+                coef: t.coef,
+                mono: divide(&t.mono, &g),
+            })
+            .collect();
+        let inner = horner(l, &sorted(rest));
+        let m = l.mono(&g).unwrap_or(inner);
+        return l.b.product(m, inner);
+    }
+    let k = terms[0].coef;
+    if k != 1.0 {
+        let rest: Vec<Term> = terms
+            .iter()
+            .map(|t| Term {
+                coef: t.coef / k,
+                mono: t.mono.clone(),
+            })
+            .collect();
+        let inner = horner(l, &rest);
+        return scale(l, k, inner);
+    }
+    match choose(l, terms) {
+        None => {
+            let mut acc: Option<Handle<Expr>> = None;
+            for t in terms {
+                let x = term(l, t);
+                acc = Some(match acc {
+                    None => x,
+                    Some(a) => l.b.sum(a, x),
+                });
+            }
+            acc.unwrap_or_else(|| l.b.constant(0.0))
+        }
+        Some(v) => {
+            let (with, without): (Vec<&Term>, Vec<&Term>) =
+                terms.iter().partition(|t| exponent(&t.mono, v) > 0);
+            let q: Vec<Term> = with
+                .iter()
+                .map(|t| Term {
+                    coef: t.coef,
+                    mono: divide(&t.mono, &[(v, 1)]),
+                })
+                .collect();
+            let q = horner(l, &sorted(q));
+            let x = l.sym(v);
+            let prod = l.b.product(x, q);
+            if without.is_empty() {
+                prod
+            } else {
+                let r: Vec<Term> = without.into_iter().cloned().collect();
+                let r = horner(l, &r);
+                l.b.sum(prod, r)
+            }
+        }
+    }
+}
+
+/// `k · x` with the cheapest form for `k = ±1`.
+fn scale(l: &mut Lowerer, k: f64, x: Handle<Expr>) -> Handle<Expr> {
+    if k == 1.0 {
+        x
+    } else if k == -1.0 {
+        l.b.add(Expr::Neg(x))
+    } else {
+        let c = l.b.constant(k);
+        l.b.product(c, x)
+    }
+}
+
+/// One term: `coef · monomial`.
+fn term(l: &mut Lowerer, t: &Term) -> Handle<Expr> {
+    match l.mono(&t.mono) {
+        None => l.b.constant(t.coef),
+        Some(m) => scale(l, t.coef, m),
+    }
+}
+
+/// The symbol to factor out next: outer symbols first (any count), then the inner
+/// symbol in the most terms (at least two); `None` if no factoring helps.
+fn choose(l: &Lowerer, terms: &[Term]) -> Option<SymId> {
+    let mut counts: Vec<(SymId, usize)> = Vec::new();
+    for t in terms {
+        for &(s, _) in &t.mono {
+            match counts.iter_mut().find(|(x, _)| *x == s) {
+                Some(c) => c.1 += 1,
+                None => counts.push((s, 1)),
+            }
+        }
+    }
+    counts.sort_unstable();
+    let best = |want_outer: bool, min: usize| {
+        counts
+            .iter()
+            .filter(|&&(s, n)| l.f.is_outer(s) == want_outer && n >= min)
+            .fold(None, |best: Option<(SymId, usize)>, &(s, n)| match best {
+                Some((_, bn)) if bn >= n => best,
+                _ => Some((s, n)),
+            })
+            .map(|(s, _)| s)
+    };
+    best(true, 1).or_else(|| best(false, 2))
+}
+
+fn exponent(m: &Mono, s: SymId) -> u32 {
+    m.iter().find(|(x, _)| *x == s).map_or(0, |&(_, e)| e)
+}
+
+/// The largest monomial dividing every term's monomial.
+fn common_factor(terms: &[Term]) -> Mono {
+    let mut g: Mono = terms[0].mono.clone();
+    for t in &terms[1..] {
+        g = g
+            .into_iter()
+            .filter_map(|(s, e)| {
+                let f = exponent(&t.mono, s).min(e);
+                (f > 0).then_some((s, f))
+            })
+            .collect();
+        if g.is_empty() {
+            break;
+        }
+    }
+    g
+}
+
+/// `m / d` for a divisor `d` of `m`.
+fn divide(m: &Mono, d: &[(SymId, u32)]) -> Mono {
+    m.iter()
+        .filter_map(|&(s, e)| {
+            let f = e - d.iter().find(|(x, _)| *x == s).map_or(0, |&(_, k)| k);
+            (f > 0).then_some((s, f))
+        })
+        .collect()
+}
+
+fn sorted(mut terms: Vec<Term>) -> Vec<Term> {
+    terms.sort_by(|a, b| a.mono.cmp(&b.mono));
+    terms
+}
