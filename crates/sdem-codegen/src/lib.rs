@@ -14,6 +14,7 @@
 //! optimiser; every pass preserves value and never makes code worse.
 #![deny(missing_docs)]
 
+pub mod function;
 pub mod ir;
 pub mod lower;
 pub mod passes;

@@ -42,12 +42,18 @@ impl Evaluator {
     /// Evaluates: `inputs[k]` is input array k, `outputs[k]` receives output array k.
     pub fn eval(&mut self, inputs: &[&[f64]], outputs: &mut [&mut [f64]]) -> Result<()> {
         if inputs.len() != self.input_lens.len()
-            || inputs.iter().zip(&self.input_lens).any(|(a, &n)| a.len() != n)
+            || inputs
+                .iter()
+                .zip(&self.input_lens)
+                .any(|(a, &n)| a.len() != n)
         {
             return Err(Error::Eval("input arrays do not match the program".into()));
         }
         if outputs.len() != self.outputs.len()
-            || outputs.iter().zip(&self.outputs).any(|(a, o)| a.len() != o.len())
+            || outputs
+                .iter()
+                .zip(&self.outputs)
+                .any(|(a, o)| a.len() != o.len())
         {
             return Err(Error::Eval("output arrays do not match the program".into()));
         }

@@ -135,13 +135,12 @@ pub fn parse(text: &str) -> Result<Program> {
                     .parse()
                     .map_err(|_| err(format!("bad expression name {w:?}")))?;
                 if k != program.exprs.len() {
-                    return Err(err(format!(
-                        "expected v{}, found {w}",
-                        program.exprs.len()
-                    )));
+                    return Err(err(format!("expected v{}, found {w}", program.exprs.len())));
                 }
                 lx.expect("=").map_err(err)?;
-                let op = lx.word().ok_or_else(|| err("expected an operation".into()))?;
+                let op = lx
+                    .word()
+                    .ok_or_else(|| err("expected an operation".into()))?;
                 let e = match op {
                     "const" => Expr::Const(lx.number::<f64>().map_err(err)?),
                     "load" => Expr::Input {

@@ -30,7 +30,9 @@ pub fn lower_solve(
     let (mi, ri) = (find(&solve.matrix)?, find(&solve.rhs)?);
     let n = outputs[ri].values.len();
     if outputs[mi].shape != [n, n] {
-        return Err(Error::Function("solve: matrix and right-hand side disagree".into()));
+        return Err(Error::Function(
+            "solve: matrix and right-hand side disagree".into(),
+        ));
     }
     let zero_or = |b: &Builder, h: Handle<Expr>| -> Entry {
         match b.constant_of(h) {
@@ -50,9 +52,8 @@ pub fn lower_solve(
     let one = b.constant(1.0);
     let mut recip: Vec<Handle<Expr>> = vec![one; n];
     for k in (0..n).rev() {
-        let d = h[k][k].ok_or_else(|| {
-            Error::Function(format!("solve: pivot {k} is structurally zero"))
-        })?;
+        let d = h[k][k]
+            .ok_or_else(|| Error::Function(format!("solve: pivot {k} is structurally zero")))?;
         recip[k] = b.add(Expr::Div(one, d));
         for i in (0..k).rev() {
             let Some(hki) = h[k][i] else { continue };
@@ -82,7 +83,9 @@ pub fn lower_solve(
         }
     }
     // z = D⁻¹ y, then L x = z from the first coordinate down.
-    let mut x: Vec<Entry> = (0..n).map(|i| y[i].map(|yi| b.product(yi, recip[i]))).collect();
+    let mut x: Vec<Entry> = (0..n)
+        .map(|i| y[i].map(|yi| b.product(yi, recip[i])))
+        .collect();
     for i in 0..n {
         for j in 0..i {
             if let (Some(lij), Some(xj)) = (h[i][j], x[j]) {
