@@ -7,9 +7,9 @@
 //!
 //! // tau = 2·cos(q0)·qd0 for a one-joint "robot"
 //! let mut vars = VarMap::new();
-//! vars.insert(Var::Cos(0), Source::cos(0, 0));
-//! vars.insert(Var::Sin(0), Source::sin(0, 0));
-//! vars.insert(Var::Plain(1), Source::value(1, 0));
+//! vars.insert(Var::Cos(0), Source::cos("q", 0));
+//! vars.insert(Var::Sin(0), Source::sin("q", 0));
+//! vars.insert(Var::Plain(1), Source::value("qd", 0));
 //! let f = Function {
 //!     name: "demo".into(),
 //!     inputs: vec![Input::new("q", 1), Input::outer("qd", 1)],
@@ -102,13 +102,14 @@ impl Output {
 }
 
 /// What a ring variable stands for: the cosine or sine of an angle
-/// `scale·x + offset`, or the value of an input element `x`.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// `scale·x + offset`, or the value of an input element `x`. Input arrays are
+/// named, so one map serves every function whatever its parameter list.
+#[derive(Clone, Debug, PartialEq)]
 pub enum Source {
-    /// `cos(scale · inputs[array][index] + offset)`.
+    /// `cos(scale · array[index] + offset)`.
     Cos {
-        /// Input array.
-        array: usize,
+        /// Input array name.
+        array: String,
         /// Element.
         index: usize,
         /// Multiplier.
@@ -116,10 +117,10 @@ pub enum Source {
         /// Offset.
         offset: f64,
     },
-    /// `sin(scale · inputs[array][index] + offset)`.
+    /// `sin(scale · array[index] + offset)`.
     Sin {
-        /// Input array.
-        array: usize,
+        /// Input array name.
+        array: String,
         /// Element.
         index: usize,
         /// Multiplier.
@@ -127,39 +128,42 @@ pub enum Source {
         /// Offset.
         offset: f64,
     },
-    /// `inputs[array][index]`.
+    /// `array[index]`.
     Value {
-        /// Input array.
-        array: usize,
+        /// Input array name.
+        array: String,
         /// Element.
         index: usize,
     },
 }
 
 impl Source {
-    /// `cos(inputs[array][index])`.
-    pub fn cos(array: usize, index: usize) -> Self {
+    /// `cos(array[index])`.
+    pub fn cos(array: &str, index: usize) -> Self {
         Source::Cos {
-            array,
+            array: array.into(),
             index,
             scale: 1.0,
             offset: 0.0,
         }
     }
 
-    /// `sin(inputs[array][index])`.
-    pub fn sin(array: usize, index: usize) -> Self {
+    /// `sin(array[index])`.
+    pub fn sin(array: &str, index: usize) -> Self {
         Source::Sin {
-            array,
+            array: array.into(),
             index,
             scale: 1.0,
             offset: 0.0,
         }
     }
 
-    /// `inputs[array][index]`.
-    pub fn value(array: usize, index: usize) -> Self {
-        Source::Value { array, index }
+    /// `array[index]`.
+    pub fn value(array: &str, index: usize) -> Self {
+        Source::Value {
+            array: array.into(),
+            index,
+        }
     }
 }
 
@@ -181,8 +185,13 @@ impl VarMap {
     }
 
     /// What `v` stands for.
-    pub fn get(&self, v: Var) -> Option<Source> {
-        self.map.get(&v).copied()
+    pub fn get(&self, v: Var) -> Option<&Source> {
+        self.map.get(&v)
+    }
+
+    /// The first variable (in `Var` order) that stands for `source`.
+    pub fn find(&self, source: &Source) -> Option<Var> {
+        self.map.iter().find(|(_, s)| *s == source).map(|(v, _)| *v)
     }
 }
 
@@ -195,7 +204,7 @@ pub struct Function {
     pub inputs: Vec<Input>,
     /// Outputs in parameter order.
     pub outputs: Vec<Output>,
-    /// Solve `matrix · x = rhs` and output `x` in their place (forward dynamics).
+    /// Solve `matrix · x = forces − bias` and output `x` in their place (forward dynamics).
     pub solve: Option<Solve>,
 }
 
@@ -204,11 +213,12 @@ impl Function {
     pub fn to_sop(&self, vars: &VarMap) -> Result<SopFunction> {
         let mut symbols = Symbols::new();
         let mut ids: BTreeMap<Var, u32> = BTreeMap::new();
-        let check = |array: usize, index: usize| -> Result<(u32, u32)> {
-            match self.inputs.get(array) {
-                Some(i) if index < i.len => Ok((array as u32, index as u32)),
+        let check = |array: &str, index: usize| -> Result<(u32, u32)> {
+            match self.inputs.iter().position(|i| i.name == array) {
+                Some(k) if index < self.inputs[k].len => Ok((k as u32, index as u32)),
                 _ => Err(Error::Function(format!(
-                    "a variable refers to missing input element {array}[{index}]"
+                    "function {:?}: a variable refers to missing input element {array}[{index}]",
+                    self.name
                 ))),
             }
         };
@@ -234,7 +244,7 @@ impl Function {
                                 })?;
                                 let sym = match source {
                                     Source::Value { array, index } => {
-                                        let (array, index) = check(array, index)?;
+                                        let (array, index) = check(array, *index)?;
                                         Sym::Value { array, index }
                                     }
                                     Source::Cos {
@@ -249,12 +259,12 @@ impl Function {
                                         scale,
                                         offset,
                                     } => {
-                                        let (array, index) = check(array, index)?;
+                                        let (array, index) = check(array, *index)?;
                                         let a = symbols.angle(Angle::Input {
                                             array,
                                             index,
-                                            scale,
-                                            offset,
+                                            scale: *scale,
+                                            offset: *offset,
                                         });
                                         if matches!(source, Source::Cos { .. }) {
                                             Sym::Cos(a)

@@ -14,10 +14,12 @@
 //! optimiser; every pass preserves value and never makes code worse.
 #![deny(missing_docs)]
 
+pub mod backend;
 pub mod function;
 pub mod ir;
 pub mod lower;
 pub mod passes;
+pub mod robot;
 pub mod sop;
 
 pub use ir::{Expr, Handle, OpCounts, Program};

@@ -193,15 +193,17 @@ pub struct SopOutput {
     pub symmetric: bool,
 }
 
-/// Solve `matrix · x = rhs` after lowering (forward dynamics): the outputs named
-/// `matrix` (symmetric positive definite, n×n) and `rhs` (n) are replaced by the
-/// output `result` (n).
+/// Solve `matrix · x = forces − bias` after lowering (forward dynamics): the
+/// outputs named `matrix` (symmetric positive definite, n×n) and `bias` (n) are
+/// replaced by the output `result` (n); `forces` is an input array (n).
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Solve {
     /// Name of the matrix output.
     pub matrix: String,
-    /// Name of the right-hand-side output.
-    pub rhs: String,
+    /// Name of the bias output (`h + g` for forward dynamics).
+    pub bias: String,
+    /// Name of the input array of generalised forces (`tau`).
+    pub forces: String,
     /// Name of the solution output.
     pub result: String,
 }

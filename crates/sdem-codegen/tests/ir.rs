@@ -52,7 +52,8 @@ fn verifier_rejects_broken_programs() {
     let ok = format!("{head}v0 = load 0 0\nv1 = load 0 1\nv2 = add v0 v1\noutput \"y\" [1] = v2\n");
     verify(&parse(&ok).unwrap()).unwrap();
     use VerifyError::*;
-    let cases: Vec<(String, fn(&VerifyError) -> bool)> = vec![
+    type Expect = fn(&VerifyError) -> bool;
+    let cases: Vec<(String, Expect)> = vec![
         (format!("{head}v0 = neg v0\noutput \"y\" [1] = v0\n"), |e| {
             matches!(e, ForwardReference { .. })
         }),
@@ -149,14 +150,19 @@ fn solve_lowers_a_sparse_spd_system() {
     let b = case.f.outputs[0].polys.clone();
     let f = Function {
         name: "fd".into(),
-        inputs: vec![Input::new("q", n), Input::outer("qd", n)],
+        inputs: vec![
+            Input::new("q", n),
+            Input::outer("qd", n),
+            Input::outer("tau", n),
+        ],
         outputs: vec![
             Output::matrix("M", n, n, m).symmetric(),
             Output::vector("b", b),
         ],
         solve: Some(Solve {
             matrix: "M".into(),
-            rhs: "b".into(),
+            bias: "b".into(),
+            forces: "tau".into(),
             result: "x".into(),
         }),
     };
@@ -173,17 +179,18 @@ fn solve_lowers_a_sparse_spd_system() {
         assert_eq!(p.outputs.len(), 1);
         let mut ev = Evaluator::new(&p).unwrap();
         for _ in 0..10 {
-            let x = random_inputs(&mut rng, n);
+            let mut x = random_inputs(&mut rng, n);
+            x.push((0..n).map(|_| rng.unit() * 5.0).collect());
             let refs: Vec<&[f64]> = x.iter().map(|v| v.as_slice()).collect();
             let sol = &ev.eval_to_vecs(&refs).unwrap()[0];
             let mb = plain.eval(&refs);
             let (mm, bb) = (&mb[0], &mb[1]);
             for i in 0..n {
                 let r: f64 = (0..n).map(|j| mm[i * n + j] * sol[j]).sum();
+                let want = x[2][i] - bb[i];
                 assert!(
-                    (r - bb[i]).abs() < 1e-9 * (1.0 + bb[i].abs()),
-                    "{r} vs {}",
-                    bb[i]
+                    (r - want).abs() < 1e-9 * (1.0 + want.abs()),
+                    "{r} vs {want}"
                 );
             }
         }

@@ -136,8 +136,8 @@ fn trig_pass_forms_angle_sums() {
     use sdem_poly::{Poly, Var};
     let mut vars = VarMap::new();
     for i in 0..3u16 {
-        vars.insert(Var::Cos(i), Source::cos(0, i as usize));
-        vars.insert(Var::Sin(i), Source::sin(0, i as usize));
+        vars.insert(Var::Cos(i), Source::cos("q", i as usize));
+        vars.insert(Var::Sin(i), Source::sin("q", i as usize));
     }
     let (c, s) = (Poly::cos, Poly::sin);
     // 0.7·(c1c2 − s1s2)·c0 + (s1c2 + c1s2) and c(1+2)·c3 − s(1+2)·s3-style chains.

@@ -64,6 +64,11 @@ impl Builder {
         }
     }
 
+    /// The input arrays.
+    pub fn inputs(&self) -> &[InputArray] {
+        &self.program.inputs
+    }
+
     /// The expression arena built so far.
     pub fn exprs(&self) -> &Arena<Expr> {
         &self.program.exprs

@@ -1,4 +1,4 @@
-//! Lowering a symmetric positive-definite solve `M x = b` (forward dynamics).
+//! Lowering a symmetric positive-definite solve `M x = τ − bias` (forward dynamics).
 //!
 //! `M` is factored as `M = Lᵀ·D·L` (L unit lower triangular) by eliminating
 //! from the last coordinate to the first. For a kinematic tree whose joints are
@@ -6,8 +6,8 @@
 //! other, and this order creates no fill-in: the zero pattern of `L` is that of
 //! `M`'s lower triangle. Entries whose polynomial is zero are *structural* zeros
 //! and generate no code at all. Each pivot is inverted once (one division per
-//! coordinate); the rest is multiplications and subtractions. Then
-//! `Lᵀ y = b`, `z = D⁻¹ y`, `L x = z`.
+//! coordinate); the rest is multiplications and subtractions. Then, with
+//! `b = forces − bias`, `Lᵀ y = b`, `z = D⁻¹ y`, `L x = z`.
 
 use crate::ir::{Builder, Expr, Handle, OutputArray};
 use crate::sop::Solve;
@@ -27,16 +27,21 @@ pub fn lower_solve(
             .position(|o| o.name == name)
             .ok_or_else(|| Error::Function(format!("solve names a missing output {name:?}")))
     };
-    let (mi, ri) = (find(&solve.matrix)?, find(&solve.rhs)?);
+    let (mi, ri) = (find(&solve.matrix)?, find(&solve.bias)?);
     let n = outputs[ri].values.len();
     if outputs[mi].shape != [n, n] {
-        return Err(Error::Function(
-            "solve: matrix and right-hand side disagree".into(),
-        ));
+        return Err(Error::Function("solve: matrix and bias disagree".into()));
     }
+    let fi = b
+        .inputs()
+        .iter()
+        .position(|i| i.name == solve.forces && i.len == n)
+        .ok_or_else(|| {
+            Error::Function(format!("solve: no input {:?} of length {n}", solve.forces))
+        })?;
     let zero_or = |b: &Builder, h: Handle<Expr>| -> Entry {
         match b.constant_of(h) {
-            Some(c) if c == 0.0 => None,
+            Some(0.0) => None,
             _ => Some(h),
         }
     };
@@ -48,7 +53,15 @@ pub fn lower_solve(
                 .collect()
         })
         .collect();
-    let rhs: Vec<Entry> = outputs[ri].values.iter().map(|&v| zero_or(b, v)).collect();
+    // rhs = forces − bias
+    let mut rhs: Vec<Entry> = Vec::with_capacity(n);
+    for (i, &v) in outputs[ri].values.iter().enumerate() {
+        let f = b.input(fi, i);
+        rhs.push(Some(match zero_or(b, v) {
+            Some(bias) => b.difference(f, bias),
+            None => f,
+        }));
+    }
     let one = b.constant(1.0);
     let mut recip: Vec<Handle<Expr>> = vec![one; n];
     for k in (0..n).rev() {

@@ -2,7 +2,7 @@
 //!
 //! ```text
 //! m·P + m·Q          ==  m·(P + Q)            (common monomial factor)
-//! k·x + k·a·y        ==  k·(x + a·y)          (leading coefficient, so k·P and P share P)
+//! k·x + k·a·y + c    ==  k·(x + a·y + c/k)    (a scale, when that costs nothing: k·P and P share P)
 //! x·P + x·Q + R      ==  x·(P + Q) + R        (Horner step on the most frequent symbol)
 //! ```
 //!
@@ -42,11 +42,12 @@ pub fn horner(l: &mut Lowerer, terms: &[Term]) -> Handle<Expr> {
             })
             .collect();
         let inner = horner(l, &sorted(rest));
-        let m = l.mono(&g).unwrap_or(inner);
-        return l.b.product(m, inner);
+        return match l.mono(&g) {
+            Some(m) => mul(l, m, inner),
+            None => inner,
+        };
     }
-    let k = terms[0].coef;
-    if k != 1.0 {
+    if let Some(k) = scale_worth_extracting(terms) {
         let rest: Vec<Term> = terms
             .iter()
             .map(|t| Term {
@@ -64,7 +65,7 @@ pub fn horner(l: &mut Lowerer, terms: &[Term]) -> Handle<Expr> {
                 let x = term(l, t);
                 acc = Some(match acc {
                     None => x,
-                    Some(a) => l.b.sum(a, x),
+                    Some(a) => add(l, a, x),
                 });
             }
             acc.unwrap_or_else(|| l.b.constant(0.0))
@@ -81,28 +82,43 @@ pub fn horner(l: &mut Lowerer, terms: &[Term]) -> Handle<Expr> {
                 .collect();
             let q = horner(l, &sorted(q));
             let x = l.sym(v);
-            let prod = l.b.product(x, q);
+            let prod = mul(l, x, q);
             if without.is_empty() {
                 prod
             } else {
                 let r: Vec<Term> = without.into_iter().cloned().collect();
                 let r = horner(l, &r);
-                l.b.sum(prod, r)
+                add(l, prod, r)
             }
         }
     }
 }
 
+/// The coefficient to factor out of a sum, if that costs no multiplication: the
+/// first non-constant term's, when at least two non-constant terms remain and it is
+/// not ±1. (`k·(m₁ + a·m₂ + …)` costs what `k·m₁ + k·a·m₂ + …` does, and lets `P`
+/// and `k·P` share `P`; a constant term's coefficient is free either way.)
+fn scale_worth_extracting(terms: &[Term]) -> Option<f64> {
+    let mut non_constant = terms.iter().filter(|t| !t.mono.is_empty());
+    let k = non_constant.next()?.coef;
+    if non_constant.next().is_none() || k.abs() == 1.0 {
+        return None;
+    }
+    Some(k)
+}
+
+fn mul(l: &mut Lowerer, a: Handle<Expr>, b: Handle<Expr>) -> Handle<Expr> {
+    super::fold::simplify(&mut l.b, Expr::Mul(a, b))
+}
+
+fn add(l: &mut Lowerer, a: Handle<Expr>, b: Handle<Expr>) -> Handle<Expr> {
+    super::fold::simplify(&mut l.b, Expr::Add(a, b))
+}
+
 /// `k · x` with the cheapest form for `k = ±1`.
 fn scale(l: &mut Lowerer, k: f64, x: Handle<Expr>) -> Handle<Expr> {
-    if k == 1.0 {
-        x
-    } else if k == -1.0 {
-        l.b.add(Expr::Neg(x))
-    } else {
-        let c = l.b.constant(k);
-        l.b.product(c, x)
-    }
+    let c = l.b.constant(k);
+    mul(l, c, x)
 }
 
 /// One term: `coef · monomial`.

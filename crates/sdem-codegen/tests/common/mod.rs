@@ -2,6 +2,8 @@
 //! random functions built from `Poly`s.
 #![allow(dead_code)]
 
+pub mod cc;
+
 use sdem_codegen::function::{Function, Input, Output, Source, VarMap};
 use sdem_poly::{Monomial, Point, Poly, Var};
 
@@ -41,11 +43,11 @@ pub fn random_case(seed: u64, n: usize, terms: usize) -> Case {
     let mut rng = Rng(seed);
     let mut vars = VarMap::new();
     for i in 0..n - 1 {
-        vars.insert(Var::Cos(i as u16), Source::cos(0, i));
-        vars.insert(Var::Sin(i as u16), Source::sin(0, i));
+        vars.insert(Var::Cos(i as u16), Source::cos("q", i));
+        vars.insert(Var::Sin(i as u16), Source::sin("q", i));
     }
     let coupled = Source::Cos {
-        array: 0,
+        array: "q".into(),
         index: 0,
         scale: 2.0,
         offset: 0.3,
@@ -54,15 +56,15 @@ pub fn random_case(seed: u64, n: usize, terms: usize) -> Case {
     vars.insert(
         Var::Sin(n as u16),
         Source::Sin {
-            array: 0,
+            array: "q".into(),
             index: 0,
             scale: 2.0,
             offset: 0.3,
         },
     );
-    vars.insert(Var::Plain((n - 1) as u16), Source::value(0, n - 1));
+    vars.insert(Var::Plain((n - 1) as u16), Source::value("q", n - 1));
     for i in 0..n {
-        vars.insert(Var::Plain((n + i) as u16), Source::value(1, i));
+        vars.insert(Var::Plain((n + i) as u16), Source::value("qd", i));
     }
     let tau: Vec<Poly> = (0..n).map(|_| random_poly(&mut rng, n, terms)).collect();
     let mut m = vec![Poly::zero(); n * n];

@@ -1,0 +1,294 @@
+//! The standard robot API: which functions exist, what they take and return,
+//! and how each is made from the symbolic results of the deriver.
+//!
+//! | function | inputs | outputs |
+//! | --- | --- | --- |
+//! | `inverse_dynamics` | q, qd, qdd | tau = M·qdd + c + g |
+//! | `mass_matrix` | q | M (n×n, symmetric) |
+//! | `coriolis` | q, qd | c = h(q, qd) |
+//! | `gravity` | q | g |
+//! | `forward_dynamics` | q, qd, tau | qdd = M⁻¹(tau − c − g) |
+//! | `fk_FRAME` | q | T (4×4) |
+//! | `jacobian_FRAME` | q | J (6×n) |
+//! | `regressor` | q, qd, qdd | Y (n×p) with tau = Y·π |
+
+use sdem_poly::{Poly, Var};
+
+use crate::backend::{Unit, UnitFunction, UnitJoint};
+use crate::function::{Function, Input, Output, Solve, Source, VarMap};
+use crate::passes::{Pipeline, Report};
+use crate::{Error, Result};
+
+/// A frame's kinematics.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FrameOutputs {
+    /// The frame's name (any text).
+    pub name: String,
+    /// Its world transform, 4×4 row-major (16 polynomials).
+    pub transform: Vec<Poly>,
+    /// Its world-aligned Jacobian, 6×n row-major (rows: linear, then angular velocity).
+    pub jacobian: Vec<Poly>,
+}
+
+/// The symbolic results for one robot.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RobotOutputs {
+    /// The robot's name (any text).
+    pub name: String,
+    /// The independent coordinates in order.
+    pub joints: Vec<UnitJoint>,
+    /// What the ring variables mean, in terms of the arrays `q`, `qd` and `qdd`.
+    pub vars: VarMap,
+    /// The mass matrix D, n×n row-major.
+    pub mass_matrix: Vec<Poly>,
+    /// The Coriolis and centrifugal terms h(q, qd), n.
+    pub coriolis: Vec<Poly>,
+    /// The gravity terms g(q), n.
+    pub gravity: Vec<Poly>,
+    /// Frames with forward kinematics and Jacobians.
+    pub frames: Vec<FrameOutputs>,
+    /// The regressor Y, n×p row-major, and p; `None` if not derived.
+    pub regressor: Option<(Vec<Poly>, usize)>,
+}
+
+/// One function of the standard API.
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+pub enum Kind {
+    /// `inverse_dynamics(q, qd, qdd, tau)`.
+    InverseDynamics,
+    /// `mass_matrix(q, M)`.
+    MassMatrix,
+    /// `coriolis(q, qd, c)`.
+    Coriolis,
+    /// `gravity(q, g)`.
+    Gravity,
+    /// `forward_dynamics(q, qd, tau, qdd)`.
+    ForwardDynamics,
+    /// `fk_FRAME(q, T)` for frame k.
+    Fk(usize),
+    /// `jacobian_FRAME(q, J)` for frame k.
+    Jacobian(usize),
+    /// `regressor(q, qd, qdd, Y)`.
+    Regressor,
+}
+
+impl RobotOutputs {
+    /// Degrees of freedom.
+    pub fn dof(&self) -> usize {
+        self.joints.len()
+    }
+
+    /// Every function this robot has, in API order.
+    pub fn kinds(&self) -> Vec<Kind> {
+        let mut k = vec![
+            Kind::InverseDynamics,
+            Kind::MassMatrix,
+            Kind::Coriolis,
+            Kind::Gravity,
+            Kind::ForwardDynamics,
+        ];
+        k.extend((0..self.frames.len()).map(Kind::Fk));
+        k.extend((0..self.frames.len()).map(Kind::Jacobian));
+        if self.regressor.is_some() {
+            k.push(Kind::Regressor);
+        }
+        k
+    }
+
+    /// The function name of a kind (`fk_` and `jacobian_` followed by the raw frame name).
+    pub fn function_name(&self, kind: &Kind) -> String {
+        match kind {
+            Kind::InverseDynamics => "inverse_dynamics".into(),
+            Kind::MassMatrix => "mass_matrix".into(),
+            Kind::Coriolis => "coriolis".into(),
+            Kind::Gravity => "gravity".into(),
+            Kind::ForwardDynamics => "forward_dynamics".into(),
+            Kind::Fk(k) => format!("fk_{}", self.frames[*k].name),
+            Kind::Jacobian(k) => format!("jacobian_{}", self.frames[*k].name),
+            Kind::Regressor => "regressor".into(),
+        }
+    }
+
+    /// Selects functions by name: `inverse_dynamics`, …, `fk` / `jacobian` (every
+    /// frame), `fk_NAME` / `jacobian_NAME` (one frame).
+    pub fn select(&self, names: &[String]) -> Result<Vec<Kind>> {
+        let all = self.kinds();
+        let mut out: Vec<Kind> = Vec::new();
+        for name in names {
+            let hits: Vec<Kind> = all
+                .iter()
+                .filter(|k| {
+                    let f = self.function_name(k);
+                    f == *name
+                        || (name == "fk" && matches!(k, Kind::Fk(_)))
+                        || (name == "jacobian" && matches!(k, Kind::Jacobian(_)))
+                })
+                .cloned()
+                .collect();
+            if hits.is_empty() {
+                let known: Vec<String> = all.iter().map(|k| self.function_name(k)).collect();
+                return Err(Error::Function(format!(
+                    "unknown function {name:?}; this robot has: {}",
+                    known.join(", ")
+                )));
+            }
+            for h in hits {
+                if !out.contains(&h) {
+                    out.push(h);
+                }
+            }
+        }
+        out.sort_by_key(|k| all.iter().position(|a| a == k));
+        Ok(out)
+    }
+
+    fn qdd_var(&self, k: usize) -> Result<Var> {
+        self.vars
+            .find(&Source::value("qdd", k))
+            .ok_or_else(|| Error::Function(format!("no ring variable stands for qdd[{k}]")))
+    }
+
+    /// The function for `kind`, and a one-line summary for documentation.
+    pub fn function(&self, kind: &Kind) -> Result<(Function, String)> {
+        let n = self.dof();
+        let q = || Input::new("q", n);
+        let qd = || Input::outer("qd", n);
+        let qdd = || Input::outer("qdd", n);
+        let check = |what: &str, polys: &[Poly], len: usize| {
+            if polys.len() == len {
+                Ok(())
+            } else {
+                Err(Error::Function(format!(
+                    "{what} has {} entries, expected {len}",
+                    polys.len()
+                )))
+            }
+        };
+        check("the mass matrix", &self.mass_matrix, n * n)?;
+        check("the Coriolis vector", &self.coriolis, n)?;
+        check("the gravity vector", &self.gravity, n)?;
+        let name = self.function_name(kind);
+        let f = |inputs: Vec<Input>, outputs: Vec<Output>| Function {
+            name: name.clone(),
+            inputs,
+            outputs,
+            solve: None,
+        };
+        let bias = || -> Vec<Poly> {
+            (0..n)
+                .map(|i| &self.coriolis[i] + &self.gravity[i])
+                .collect()
+        };
+        Ok(match kind {
+            Kind::InverseDynamics => {
+                let mut tau = bias();
+                for (k, x) in (0..n).map(|k| self.qdd_var(k).map(Poly::var)).enumerate() {
+                    let x = x?;
+                    for (i, t) in tau.iter_mut().enumerate() {
+                        t.add_product(&self.mass_matrix[i * n + k], &x);
+                    }
+                }
+                (
+                    f(vec![q(), qd(), qdd()], vec![Output::vector("tau", tau)]),
+                    "Inverse dynamics: tau = M(q) qdd + c(q, qd) + g(q).".into(),
+                )
+            }
+            Kind::MassMatrix => (
+                f(
+                    vec![q()],
+                    vec![Output::matrix("M", n, n, self.mass_matrix.clone()).symmetric()],
+                ),
+                "Mass matrix M(q), symmetric positive definite.".into(),
+            ),
+            Kind::Coriolis => (
+                f(
+                    vec![q(), qd()],
+                    vec![Output::vector("c", self.coriolis.clone())],
+                ),
+                "Coriolis and centrifugal terms c = h(q, qd).".into(),
+            ),
+            Kind::Gravity => (
+                f(vec![q()], vec![Output::vector("g", self.gravity.clone())]),
+                "Gravity terms g(q).".into(),
+            ),
+            Kind::ForwardDynamics => {
+                let mut func = f(
+                    vec![q(), qd(), Input::outer("tau", n)],
+                    vec![
+                        Output::matrix("M", n, n, self.mass_matrix.clone()).symmetric(),
+                        Output::vector("bias", bias()),
+                    ],
+                );
+                func.solve = Some(Solve {
+                    matrix: "M".into(),
+                    bias: "bias".into(),
+                    forces: "tau".into(),
+                    result: "qdd".into(),
+                });
+                (
+                    func,
+                    "Forward dynamics: qdd = M(q)^-1 (tau - c(q, qd) - g(q)), by an unrolled \
+                     sparse L^T D L factorisation."
+                        .into(),
+                )
+            }
+            Kind::Fk(k) => {
+                let fr = &self.frames[*k];
+                check("a frame transform", &fr.transform, 16)?;
+                (
+                    f(
+                        vec![q()],
+                        vec![Output::matrix("T", 4, 4, fr.transform.clone())],
+                    ),
+                    "Forward kinematics: the frame's world transform T (4x4 homogeneous).".into(),
+                )
+            }
+            Kind::Jacobian(k) => {
+                let fr = &self.frames[*k];
+                check("a frame Jacobian", &fr.jacobian, 6 * n)?;
+                (
+                    f(
+                        vec![q()],
+                        vec![Output::matrix("J", 6, n, fr.jacobian.clone())],
+                    ),
+                    "World-aligned Jacobian J (rows 0-2 linear, 3-5 angular velocity).".into(),
+                )
+            }
+            Kind::Regressor => {
+                let (y, p) = self
+                    .regressor
+                    .as_ref()
+                    .ok_or_else(|| Error::Function("no regressor was derived".into()))?;
+                check("the regressor", y, n * p)?;
+                (
+                    f(
+                        vec![q(), qd(), qdd()],
+                        vec![Output::matrix("Y", n, *p, y.clone())],
+                    ),
+                    "Identification regressor Y(q, qd, qdd): tau = Y pi.".into(),
+                )
+            }
+        })
+    }
+
+    /// Optimises every selected function and collects them into a [`Unit`].
+    pub fn compile(&self, kinds: &[Kind], pipeline: &Pipeline) -> Result<(Unit, Vec<Report>)> {
+        let mut functions = Vec::new();
+        let mut reports = Vec::new();
+        for kind in kinds {
+            let (f, summary) = self.function(kind)?;
+            let sop = f.to_sop(&self.vars)?;
+            let (program, report) = pipeline.run(&sop)?;
+            functions.push(UnitFunction { program, summary });
+            reports.push(report);
+        }
+        Ok((
+            Unit {
+                robot: self.name.clone(),
+                joints: self.joints.clone(),
+                functions,
+            },
+            reports,
+        ))
+    }
+}
