@@ -1,8 +1,10 @@
 //! Per-call timings of the numeric reference: `cargo bench -p sdem-num`.
 //!
-//! Prints a table of nanoseconds per call (the median of 15 batches) for RNEA
+//! Prints a table of nanoseconds per call (the fastest of 15 batches) for RNEA
 //! (`inverse_dynamics_into`), CRBA (`mass_matrix_into`) and a world frame Jacobian
-//! (`frame_jacobian_into`), on random robots from `sdem_num::fixtures`.
+//! (`frame_jacobian_into`), on random robots from `sdem_num::fixtures`. Set
+//! `SDEM_BENCH_CALLS=n` to run each kernel exactly `n` times instead (instruction counts), and
+//! `SDEM_BENCH_ONLY=k` to run only the k-th robot.
 
 use std::hint::black_box;
 use std::time::Instant;
@@ -12,8 +14,22 @@ use sdem_dynamics::Robot;
 use sdem_num::fixtures::{random_chain, random_floating_tree, random_tree, SplitMix64};
 use sdem_num::{Alignment, Oracle};
 
-/// Median nanoseconds per call of `f` over 15 batches of about 20 ms each.
+/// Fastest batch of 15 (about 20 ms each), in nanoseconds per call: on a shared machine the
+/// minimum is the figure least disturbed by other work.
+///
+/// With `SDEM_BENCH_CALLS=n` set, each kernel instead runs exactly `n` times (for counting
+/// instructions under `valgrind --tool=callgrind`).
 fn time_ns(mut f: impl FnMut()) -> f64 {
+    if let Some(n) = std::env::var("SDEM_BENCH_CALLS")
+        .ok()
+        .and_then(|v| v.parse::<u64>().ok())
+    {
+        let t = Instant::now();
+        for _ in 0..n {
+            f();
+        }
+        return t.elapsed().as_nanos() as f64 / n.max(1) as f64;
+    }
     let start = Instant::now();
     let mut calls = 0u64;
     while start.elapsed().as_millis() < 20 {
@@ -31,7 +47,7 @@ fn time_ns(mut f: impl FnMut()) -> f64 {
         })
         .collect();
     samples.sort_by(f64::total_cmp);
-    samples[samples.len() / 2]
+    samples[0]
 }
 
 fn row(label: &str, robot: &Robot) {
@@ -70,18 +86,29 @@ fn row(label: &str, robot: &Robot) {
 }
 
 fn main() {
+    let robots = [
+        (
+            "random 7-joint arm (`random_chain(7, 7)`)",
+            random_chain(7, 7),
+        ),
+        (
+            "random 30-joint tree (`random_tree(30, 30)`)",
+            random_tree(30, 30),
+        ),
+        (
+            "floating base + 12-joint tree (`random_floating_tree(18, 12)`)",
+            random_floating_tree(18, 12),
+        ),
+    ];
+    // `SDEM_BENCH_ONLY=k` runs only the k-th robot (0-based).
+    let only = std::env::var("SDEM_BENCH_ONLY")
+        .ok()
+        .and_then(|v| v.parse::<usize>().ok());
     println!("| robot | dof | RNEA ns | CRBA ns | frame Jacobian ns |");
     println!("|---|---|---|---|---|");
-    row(
-        "random 7-joint arm (`random_chain(7, 7)`)",
-        &random_chain(7, 7),
-    );
-    row(
-        "random 30-joint tree (`random_tree(30, 30)`)",
-        &random_tree(30, 30),
-    );
-    row(
-        "floating base + 12-joint tree (`random_floating_tree(18, 12)`)",
-        &random_floating_tree(18, 12),
-    );
+    for (k, (label, robot)) in robots.iter().enumerate() {
+        if only.is_none_or(|o| o == k) {
+            row(label, robot);
+        }
+    }
 }

@@ -8,31 +8,42 @@ use super::oracle::{check_len, check_shape, Oracle};
 use super::spatial::{rotation, Force, Motion, Placement};
 
 impl Oracle {
-    /// Joint transforms and world placements of every body for the loaded `ws.q`.
-    pub(super) fn update_placements(&mut self) {
+    /// Joint transforms (each body in its parent's frame) for the loaded `ws.q`.
+    pub(super) fn update_local(&mut self) {
         for (j, joint) in self.joints.iter().enumerate() {
             let q = self.ws.q[j];
-            let moved = match joint.kind {
+            self.ws.local[j + 1] = match joint.kind {
                 JointKind::Revolute => {
-                    let r = rotation(&joint.axis, q);
+                    // origin · Rot(a, q) · post = (R_o R_p) · Rot(R_pᵀ a, q), translation
+                    // R_o · Rot(a, q) p_post + p_o.
+                    let (s, c) = q.sin_cos();
+                    let x = &joint.post.p;
+                    let a = &joint.axis;
+                    let turned = x * c + a.cross(x) * s + a * (a.dot(x) * (1.0 - c));
                     Placement {
-                        r: joint.origin.r * r * joint.post.r,
-                        p: joint.origin.r * (r * joint.post.p) + joint.origin.p,
+                        r: joint.fixed_rotation * rotation(&joint.post_axis, q),
+                        p: joint.origin.r * turned + joint.origin.p,
                     }
                 }
                 JointKind::Prismatic => Placement {
-                    r: joint.origin.r * joint.post.r,
+                    r: joint.fixed_rotation,
                     p: joint.origin.r * (joint.axis * q + joint.post.p) + joint.origin.p,
                 },
             };
+        }
+    }
+
+    /// Joint transforms and world placements of every body for the loaded `ws.q`.
+    pub(super) fn update_placements(&mut self) {
+        self.update_local();
+        for (j, joint) in self.joints.iter().enumerate() {
             let body = j + 1;
-            self.ws.local[body] = moved;
-            self.ws.world[body] = self.ws.world[joint.parent].compose(&moved);
+            self.ws.world[body] = self.ws.world[joint.parent].compose(&self.ws.local[body]);
         }
     }
 
     /// Velocities (and, if `acc`, accelerations including `gravity_on`) of every body in
-    /// its own frame, from the loaded workspace. Placements must be current.
+    /// its own frame, from the loaded workspace. Joint transforms must be current.
     pub(super) fn forward_motion(&mut self, acc: bool, gravity_on: bool) {
         let ws = &mut self.ws;
         ws.vel[0] = Motion::ZERO;
@@ -61,7 +72,7 @@ impl Oracle {
 
     /// The recursive Newton–Euler pass on the loaded workspace; leaves `ws.tau` (full tree).
     fn rnea_full(&mut self, gravity_on: bool) {
-        self.update_placements();
+        self.update_local();
         self.forward_motion(true, gravity_on);
         let ws = &mut self.ws;
         for body in 0..ws.force.len() {
@@ -149,7 +160,7 @@ impl Oracle {
                 ws.composite[joint.parent] += moved;
             }
         }
-        m.fill(0.0);
+        m.as_mut_slice().fill(0.0);
         for (i, joint) in self.joints.iter().enumerate() {
             let mut f: Force = ws.composite[i + 1].apply(&joint.s);
             m[(i, i)] = joint.s.dot(&f);
@@ -170,14 +181,14 @@ impl Oracle {
     pub fn mass_matrix_into(&mut self, q: &[f64], out: &mut DMatrix<f64>) -> Result<()> {
         check_shape("mass matrix", out, (self.dof, self.dof))?;
         self.load(q, None, None)?;
-        self.update_placements();
+        self.update_local();
         if self.uncoupled {
             self.crba_full(out);
             return Ok(());
         }
         let mut full = std::mem::take(&mut self.ws.mass);
         self.crba_full(&mut full);
-        out.fill(0.0);
+        out.as_mut_slice().fill(0.0);
         for (i, ci) in self.coords.iter().enumerate() {
             for (k, ck) in self.coords.iter().enumerate() {
                 out[(ci.column, ck.column)] += ci.gain * ck.gain * full[(i, k)];
@@ -198,7 +209,7 @@ impl Oracle {
     /// velocities (equal to `½ q̇ᵀ M q̇`).
     pub fn kinetic_energy(&mut self, q: &[f64], qd: &[f64]) -> Result<f64> {
         self.load(q, Some(qd), None)?;
-        self.update_placements();
+        self.update_local();
         self.forward_motion(false, false);
         let ws = &self.ws;
         Ok(0.5

@@ -52,7 +52,7 @@ impl Oracle {
     /// The world-aligned geometric Jacobian of frame `frame` on the full tree, into `out`
     /// (6 × tree joints). Placements must be current.
     pub(super) fn frame_jacobian_full(&self, frame: usize, out: &mut DMatrix<f64>) {
-        out.fill(0.0);
+        out.as_mut_slice().fill(0.0);
         let origin = self.frame_world(frame).p;
         let mut body = self.frames[frame].body;
         while body != 0 {
@@ -72,7 +72,7 @@ impl Oracle {
 
     /// Maps full-tree columns onto independent coordinates: `out = full · G`.
     pub(super) fn project_columns(&self, full: &DMatrix<f64>, out: &mut DMatrix<f64>) {
-        out.fill(0.0);
+        out.as_mut_slice().fill(0.0);
         for (j, c) in self.coords.iter().enumerate() {
             for r in 0..full.nrows() {
                 out[(r, c.column)] += c.gain * full[(r, j)];

@@ -56,7 +56,7 @@ impl Oracle {
         self.update_placements();
         let mut ja = std::mem::take(&mut self.ws.jac_a);
         let mut jb = std::mem::take(&mut self.ws.jac_b);
-        out.fill(0.0);
+        out.as_mut_slice().fill(0.0);
         let mut row = 0;
         for l in &self.loops {
             self.frame_jacobian_full(l.frame_a, &mut ja);

@@ -1,6 +1,6 @@
 //! The [`Oracle`]: the precomputed model of one robot and its preallocated workspace.
 
-use nalgebra::{DMatrix, Vector3};
+use nalgebra::{DMatrix, Matrix3, Vector3};
 use sdem_dynamics::{JointKind, LoopKind, Robot};
 
 use super::error::{OracleError, Result};
@@ -20,6 +20,10 @@ pub(super) struct JointModel {
     pub s: Motion,
     /// Parent body.
     pub parent: usize,
+    /// `origin.r · post.r`.
+    pub fixed_rotation: Matrix3<f64>,
+    /// The axis in the child body frame, `post.rᵀ · axis`.
+    pub post_axis: Vector3<f64>,
 }
 
 /// How one joint of the full tree depends on the independent coordinates:
@@ -168,10 +172,13 @@ impl Oracle {
                     v: rt * j.axis,
                 },
             };
+            let origin = placement(&j.origin);
             joints.push(JointModel {
                 kind: j.kind,
                 axis: j.axis,
-                origin: placement(&j.origin),
+                fixed_rotation: origin.r * post.r,
+                post_axis: rt * j.axis,
+                origin,
                 post,
                 s,
                 parent: j.parent,

@@ -60,9 +60,9 @@ impl Oracle {
         let cols = PARAMETERS_PER_BODY * self.joints.len();
         check_shape("regressor", out, (self.dof, cols))?;
         self.load(q, Some(qd), Some(qdd))?;
-        self.update_placements();
+        self.update_local();
         self.forward_motion(true, true);
-        out.fill(0.0);
+        out.as_mut_slice().fill(0.0);
         for body in 1..=self.joints.len() {
             let v = self.ws.vel[body];
             let a = self.ws.acc[body];
