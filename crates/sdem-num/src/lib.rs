@@ -9,4 +9,4 @@
 pub mod fixtures;
 pub mod reference;
 
-pub use reference::{Alignment, Oracle, OracleError};
+pub use reference::{Alignment, Oracle, OracleError, PARAMETERS_PER_BODY};
