@@ -3,13 +3,14 @@
 //! ```text
 //! robot.toml ──toml_format::decode──┐
 //!                                   ├─▶ Description ──validate──▶ lower ──▶ Robot
-//! robot.urdf ──(URDF front end)─────┘        (diagnostics with spans at every step)
+//! robot.urdf ──urdf::read──────────┘        (diagnostics with spans at every step)
 //! ```
 //!
 //! [`load`] reads a file and dispatches on its extension; [`from_toml_str`] reads
-//! robot.toml text; [`finish`] is the shared tail every front end ends with. Errors
-//! come back as [`Diagnostics`], which the caller renders with
-//! [`Diagnostics::render`].
+//! robot.toml text and [`urdf::from_str`] URDF text; [`finish`] is the shared tail
+//! every front end ends with. Errors come back as [`Diagnostics`], which the caller
+//! renders with [`Diagnostics::render`]. [`toml_writer`] writes a description back
+//! out as robot.toml (`sdem import`).
 //!
 //! ```
 //! use sdem_dynamics::model;
@@ -37,6 +38,8 @@ pub mod description;
 pub mod diagnostic;
 pub mod lower;
 pub mod toml_format;
+pub mod toml_writer;
+pub mod urdf;
 pub mod validate;
 
 use std::path::Path;
@@ -63,6 +66,8 @@ pub struct Loaded {
 pub enum Format {
     /// sdem's own robot.toml (`.toml`).
     Toml,
+    /// URDF (`.urdf`).
+    Urdf,
 }
 
 impl Format {
@@ -70,6 +75,7 @@ impl Format {
     pub fn of(path: &Path) -> Option<Format> {
         match path.extension()?.to_str()? {
             "toml" => Some(Format::Toml),
+            "urdf" => Some(Format::Urdf),
             _ => None,
         }
     }
@@ -95,7 +101,7 @@ pub fn load_with_warnings(path: impl AsRef<Path>) -> Result<Loaded, Diagnostics>
     let Some(format) = Format::of(path) else {
         return Err(fail(
             format!("`{name}`: unknown description format"),
-            "sdem reads robot.toml files (extension `.toml`)",
+            "sdem reads robot.toml (`.toml`) and URDF (`.urdf`) files",
         ));
     };
     let text = std::fs::read_to_string(path).map_err(|e| {
@@ -106,6 +112,7 @@ pub fn load_with_warnings(path: impl AsRef<Path>) -> Result<Loaded, Diagnostics>
     })?;
     match format {
         Format::Toml => from_toml_str(&name, &text),
+        Format::Urdf => urdf::from_str(&name, &text),
     }
 }
 
