@@ -18,11 +18,14 @@ struct Cli {
 enum Command {
     /// Validate a robot description and print what sdem understood.
     Check(commands::check::Args),
+    /// Convert a URDF file to robot.toml.
+    Import(commands::import::Args),
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
         Command::Check(args) => commands::check::run(&args),
+        Command::Import(args) => commands::import::run(&args),
     }
 }

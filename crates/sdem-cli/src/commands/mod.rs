@@ -1,3 +1,4 @@
 //! One module per `sdem` subcommand.
 
 pub mod check;
+pub mod import;
