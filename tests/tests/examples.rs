@@ -129,6 +129,56 @@ fn puma560_flange_at_zero_matches_the_dh_table() {
 }
 
 #[test]
+fn serial_arms_match_their_tables_by_hand() {
+    // Stanford arm, q = 0: d1 = 0.412 up; A1's Rx(−90°) turns z1 to +y, so d2 = 0.154
+    // lies along +y; A2's Rx(90°) restores the base axes; θ3 = −90° turns about z;
+    // A4 and A5 cancel; d6 = 0.263 lies along z. Frame 6 is Rz(−90°).
+    let robot = load("stanford.toml");
+    let rz = Matrix3::new(0.0, 1.0, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0, 1.0);
+    let flange = frame_pose(&robot, "flange", &[0.0; 6]);
+    assert!((flange.translation - Vector3::new(0.0, 0.154, 0.675)).norm() < 1e-12);
+    assert!((flange.rotation - rz).norm() < 1e-12);
+    // The boom slides along z2 = z0: extending it by 0.5 lifts the flange by 0.5.
+    let out = frame_pose(&robot, "flange", &[0.0, 0.0, 0.5, 0.0, 0.0, 0.0]);
+    assert!((out.translation - Vector3::new(0.0, 0.154, 1.175)).norm() < 1e-12);
+
+    // SCARA, q = 0: d1 = 0.387 up, a1 + a2 = 0.6 along x, α2 = 180° turns the tool
+    // upside down; the quill then moves down.
+    let robot = load("scara.toml");
+    let flip = Matrix3::new(1.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, -1.0);
+    let tool = frame_pose(&robot, "tool", &[0.0; 4]);
+    assert!((tool.translation - Vector3::new(0.6, 0.0, 0.387)).norm() < 1e-12);
+    assert!((tool.rotation - flip).norm() < 1e-12);
+    let down = frame_pose(&robot, "tool", &[0.0, 0.0, 0.1, 0.0]);
+    assert!((down.translation - Vector3::new(0.6, 0.0, 0.287)).norm() < 1e-12);
+
+    // Panda, q = 0: the a4 = 0.0825 and a5 = −0.0825 offsets cancel, a7 = 0.088 remains
+    // along x; d1 + d3 + d5 = 1.033 up, and the flange's d = 0.107 points down (the
+    // tool axis is −z): the well-known zero pose at (0.088, 0, 0.926).
+    let robot = load("arm7.urdf");
+    let flange = frame_pose(&robot, "panda_link8", &[0.0; 7]);
+    assert!((flange.translation - Vector3::new(0.088, 0.0, 0.926)).norm() < 1e-12);
+    assert!((flange.rotation - flip).norm() < 1e-12);
+}
+
+#[test]
+fn human15_has_the_body_mass_and_the_standing_pose() {
+    let robot = load("human15.toml");
+    // de Leva's segment percentages sum to 100 % of the 75 kg body.
+    let mass: f64 = robot.bodies.iter().map(|b| b.inertia.mass).sum();
+    assert!((mass - 75.0).abs() < 1e-9, "{mass}");
+    // Standing (q = 0): the left hand hangs below the shoulder by the upper arm and
+    // forearm lengths; the right ankle below the hip by thigh and shank.
+    let q = vec![0.0; 15];
+    let hand = frame_pose(&robot, "hand_l", &q);
+    let z = 0.15 + 0.33465 - 0.283156 - 0.27029;
+    assert!((hand.translation - Vector3::new(0.0, 0.18, z)).norm() < 1e-12);
+    let ankle = frame_pose(&robot, "ankle_r", &q);
+    let z = -0.424383 - 0.436244;
+    assert!((ankle.translation - Vector3::new(0.0, -0.085, z)).norm() < 1e-12);
+}
+
+#[test]
 fn loop_examples_close_at_their_assembled_configurations() {
     for name in ["fourbar.toml", "slider_crank.toml", "delta.toml"] {
         let robot = load(name);
