@@ -267,9 +267,6 @@ impl Model {
             || options.christoffel_tensor;
         let needs_h = options.coriolis || options.inverse_dynamics || options.christoffel_tensor;
         let needs_g = options.gravity || options.inverse_dynamics;
-        let comps = (needs_d || needs_g).then(|| mass::composites(robot, &kin));
-        let needs_poses = !frames_wanted.is_empty() || (options.loops && !robot.loops.is_empty());
-        let poses = needs_poses.then(|| kin.body_poses(robot));
         tick(OutputGroup::Kinematics, 1, 1);
         let kin_terms: usize = kin
             .joint_transforms
@@ -282,6 +279,15 @@ impl Model {
             kin_terms,
             start.elapsed(),
         );
+        // Composite inertias are charged to the mass matrix (or to gravity without it),
+        // world poses to the frames (or to the loops without them).
+        let start = Instant::now();
+        let comps = (needs_d || needs_g).then(|| mass::composites(robot, &kin));
+        let mut comp_time = Some(start.elapsed());
+        let start = Instant::now();
+        let needs_poses = !frames_wanted.is_empty() || (options.loops && !robot.loops.is_empty());
+        let poses = needs_poses.then(|| kin.body_poses(robot));
+        let mut pose_time = Some(start.elapsed());
 
         let mut d_full = None;
         if let (true, Some(comps)) = (needs_d, comps.as_ref()) {
@@ -289,12 +295,11 @@ impl Model {
             let d = mass::mass_matrix(robot, &kin, comps, |a, b| {
                 tick(OutputGroup::MassMatrix, a, b)
             });
-            report.push(
-                OutputGroup::MassMatrix,
+            let time = start.elapsed() + comp_time.take().unwrap_or_default();
+            report.push(OutputGroup::MassMatrix,
                 d.rows() * d.cols(),
                 d.term_count(),
-                start.elapsed(),
-            );
+                 time);
             d_full = Some(d);
         }
 
@@ -328,7 +333,8 @@ impl Model {
             let g = gravity::gravity(robot, &kin, comps);
             tick(OutputGroup::Gravity, 1, 1);
             let terms = g.iter().map(Poly::len).sum::<usize>();
-            report.push(OutputGroup::Gravity, g.len(), terms, start.elapsed());
+            let time = start.elapsed() + comp_time.take().unwrap_or_default();
+            report.push(OutputGroup::Gravity, g.len(), terms,  time);
             g_full = Some(g);
         }
 
@@ -417,7 +423,8 @@ impl Model {
                     terms += m.term_count();
                 }
             }
-            report.push(OutputGroup::Frames, outputs, terms, start.elapsed());
+            let time = start.elapsed() + pose_time.take().unwrap_or_default();
+            report.push(OutputGroup::Frames, outputs, terms,  time);
         }
 
         let mut regressor_out = None;
@@ -466,7 +473,8 @@ impl Model {
                     .sum::<usize>()
                     + l.jacobian.term_count();
             }
-            report.push(OutputGroup::Loops, outputs, terms, start.elapsed());
+            let time = start.elapsed() + pose_time.take().unwrap_or_default();
+            report.push(OutputGroup::Loops, outputs, terms,  time);
         }
 
         Ok(Model {
@@ -562,6 +570,21 @@ fn resolve_frames(robot: &Robot, sel: &FrameSelection) -> Result<Vec<(String, Bo
     }
 }
 
+/// Coefficients smaller than this, relative to the largest coefficient of the
+/// same output polynomial, are rounding residue of symbolic cancellations
+/// (orthogonality of rotations computed in floating point) and are dropped.
+pub const RESIDUE: f64 = 1e-12;
+
+/// Drops the residue terms of `p` (see [`RESIDUE`]).
+pub(crate) fn chop(p: Poly) -> Poly {
+    let max = p.terms().map(|(c, _)| c.abs()).fold(0.0, f64::max);
+    let bound = RESIDUE * max;
+    if p.terms().all(|(c, _)| c.abs() >= bound) {
+        return p;
+    }
+    Poly::from_terms(p.terms().filter(|(c, _)| c.abs() >= bound))
+}
+
 /// Sums polynomials pairwise, so that large sums merge in balanced steps.
 pub(crate) fn sum_tree(mut parts: Vec<Poly>) -> Poly {
     parts.retain(|p| !p.is_zero());
@@ -600,7 +623,7 @@ impl<'a> Reducer<'a> {
     /// Substitutes the follower variables.
     fn poly(&self, p: &Poly) -> Poly {
         if self.subs.is_empty() {
-            return p.clone();
+            return chop(p.clone());
         }
         let vars = p.vars();
         let mut out = p.clone();
@@ -609,13 +632,13 @@ impl<'a> Reducer<'a> {
                 out = out.subs(*v, by);
             }
         }
-        out
+        chop(out)
     }
 
     /// `Sᵀ v` for a vector over the joints, substituted.
     fn vector(&self, v: &[Poly]) -> Vec<Poly> {
         if self.trivial() {
-            return v.to_vec();
+            return v.iter().map(|p| self.poly(p)).collect();
         }
         let mut out = vec![Poly::zero(); self.symbols.dof()];
         for (j, p) in v.iter().enumerate() {
@@ -633,7 +656,7 @@ impl<'a> Reducer<'a> {
     /// `M S` (columns over the joints).
     fn matrix_cols(&self, m: &PolyMatrix) -> PolyMatrix {
         if self.trivial() {
-            return m.clone();
+            return m.map(|p| self.poly(p));
         }
         let mut out = PolyMatrix::zeros(m.rows(), self.symbols.dof());
         for r in 0..m.rows() {
@@ -649,7 +672,7 @@ impl<'a> Reducer<'a> {
     /// `Sᵀ M` (rows over the joints).
     fn matrix_rows(&self, m: &PolyMatrix) -> PolyMatrix {
         if self.trivial() {
-            return m.clone();
+            return m.map(|p| self.poly(p));
         }
         let mut out = PolyMatrix::zeros(self.symbols.dof(), m.cols());
         for j in 0..m.rows() {
@@ -665,17 +688,20 @@ impl<'a> Reducer<'a> {
     /// `Sᵀ M S`.
     fn matrix_both(&self, m: &PolyMatrix) -> PolyMatrix {
         if self.trivial() {
-            return m.clone();
+            return m.map(|p| self.poly(p));
         }
-        let cols = self.matrix_cols(m);
-        self.matrix_rows(&cols)
+        let mut out = self.matrix_rows(&self.matrix_cols(m));
+        // The sums ran in different orders above and below the diagonal.
+        for r in 0..out.rows() {
+            for c in 0..r {
+                *out.get_mut(r, c) = out.get(c, r).clone();
+            }
+        }
+        out
     }
 
     /// `h_ikm ← Σ S_ai S_bk S_cm h_abc`.
     fn tensor(&self, t: &Christoffel) -> Christoffel {
-        if self.trivial() {
-            return t.clone();
-        }
         let n = self.symbols.dof();
         let mut acc: Vec<Poly> = vec![Poly::zero(); n * n * n];
         let full = t.dim();

@@ -2,36 +2,59 @@
 //!
 //! `π` stacks, for bodies `1, 2, …` in index order (the root carries no
 //! joint and has no columns), the ten standard parameters of
-//! [`crate::Inertia::standard_parameters`]: `m, m·c, I` about the body origin.
-//! The columns come from the Newton–Euler form, which is linear in `π`: in the
-//! frame of body `b`, with spatial velocity `(ω, v)` and spatial acceleration
-//! `(α, a)` (gravity entering as the acceleration `−g` of the root), the
-//! classical acceleration of the origin is `ã = a + ω × v` and the body's
-//! force is
+//! [`crate::Inertia::standard_parameters`]: `m, m·c_x, m·c_y, m·c_z, I_xx,
+//! I_xy, I_xz, I_yy, I_yz, I_zz`, the inertia about the body origin.
 //!
-//! - `n = I α + ω × I ω + h × ã` (moment about the origin),
-//! - `f = m ã + α × h + ω × (ω × h)`,
-//!
-//! and `τ_i = Σ_{b below i} (ω_i·n_b + v_i·f_b)` with joint `i`'s twist
-//! `(ω_i, v_i)` in body `b`'s frame. This is a different route from the
-//! Lagrange–Euler `τ`, so `Y·π = τ` is a real check.
+//! Eqs. (1)–(4) are linear in each body's pseudo-inertia, so column `(b, p)`
+//! is the Lagrange–Euler `τ` of body `b` alone with unit parameter `p`. In
+//! body `b`'s frame, with joint twists `s_i = (ω_i, v_i)`, the body's share of
+//! the mass matrix is the bilinear form
+//! `D_ik = ω_iᵀ I ω_k + (ω_i × h)·v_k + (ω_k × h)·v_i + m v_i·v_k`,
+//! linear in `(m, h, I)`; its velocity terms follow by Christoffel symbols,
+//! `h_i = Σ_k Ḋ_ik q̇_k − ½ ∂(q̇ᵀDq̇)/∂q_i`, and its gravity terms are
+//! `g_i = −g_b·(ω_i × h + m v_i)` with `g_b` gravity in the body frame. Only
+//! the joints between `i` and `b` enter each twist, so the columns are built
+//! without the large intermediate expressions of a Newton–Euler expansion.
+//! The route differs from the composite-inertia `τ` of [`super::mass`], so
+//! `Y·π = τ` is a check.
 
 use sdem_poly::Poly;
 
 use super::gravity::gravity_in_bodies;
-use crate::kinematics::{add3, cross, dot, mac, scale3, zero3, Kinematics, PolyVec3};
+use super::{chop, sum_tree};
+use crate::kinematics::{mac, msub, Kinematics, Twist};
 use crate::poly_matrix::PolyMatrix;
-use crate::robot::Robot;
+use crate::robot::{JointId, Robot};
 use crate::symbols::Symbols;
 
 /// Parameters per body.
 pub const PARAMETERS_PER_BODY: usize = 10;
 
-/// Every entry of `v` times `x`.
-fn times_var(v: &PolyVec3, x: &Poly) -> PolyVec3 {
-    let mut out = zero3();
-    for i in 0..3 {
-        mac(&mut out[i], &v[i], x);
+/// The six (r, s) pairs of the symmetric inertia, in parameter order.
+const INERTIA_PAIRS: [(usize, usize); 6] = [(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)];
+
+/// The ten bilinear forms `⟨s_a, s_c⟩_p` of the unit parameters `p`.
+fn bilinear(a: &Twist, c: &Twist) -> [Poly; PARAMETERS_PER_BODY] {
+    let (wa, va, wc, vc) = (&a.angular, &a.linear, &c.angular, &c.linear);
+    let mut out: [Poly; PARAMETERS_PER_BODY] = Default::default();
+    for r in 0..3 {
+        mac(&mut out[0], &va[r], &vc[r]);
+    }
+    for r in 0..3 {
+        // (ω × e_r)·v = ω_{r+2} v_{r+1} − ω_{r+1} v_{r+2}, for both orders.
+        let (r1, r2) = ((r + 1) % 3, (r + 2) % 3);
+        let e = &mut out[1 + r];
+        mac(e, &wa[r2], &vc[r1]);
+        msub(e, &wa[r1], &vc[r2]);
+        mac(e, &wc[r2], &va[r1]);
+        msub(e, &wc[r1], &va[r2]);
+    }
+    for (p, &(r, s)) in INERTIA_PAIRS.iter().enumerate() {
+        let e = &mut out[4 + p];
+        mac(e, &wa[r], &wc[s]);
+        if r != s {
+            mac(e, &wa[s], &wc[r]);
+        }
     }
     out
 }
@@ -46,69 +69,73 @@ pub(crate) fn regressor(
     let n = robot.joints.len();
     let nb = robot.bodies.len();
     let g_body = gravity_in_bodies(robot, kin);
+    let qd: Vec<Poly> = (0..n).map(|j| Poly::var(symbols.qd(j))).collect();
+    let qdd: Vec<Poly> = (0..n).map(|j| Poly::var(symbols.qdd(j))).collect();
     let mut y = PolyMatrix::zeros(n, PARAMETERS_PER_BODY * nb.saturating_sub(1));
     for b in 1..nb {
-        let path = &kin.paths[b];
+        let path: &[JointId] = &kin.paths[b];
         let tw = &kin.body_twists[b];
-        let qd: Vec<Poly> = path.iter().map(|&x| Poly::var(symbols.qd(x))).collect();
-        let mut w = zero3();
-        let mut v = zero3();
-        let mut alpha = zero3();
-        let mut a = scale3(&g_body[b], -1.0);
-        for (pos, &x) in path.iter().enumerate() {
-            add3(&mut w, &times_var(&tw[pos].angular, &qd[pos]));
-            add3(&mut v, &times_var(&tw[pos].linear, &qd[pos]));
-            let qdd = Poly::var(symbols.qdd(x));
-            add3(&mut alpha, &times_var(&tw[pos].angular, &qdd));
-            add3(&mut a, &times_var(&tw[pos].linear, &qdd));
-            // Σ_{x<y} (s_x × s_y) q̇_x q̇_y: ∂s_y/∂q_x = s_x × s_y for x above y.
-            for pos2 in pos + 1..path.len() {
-                let qq = &qd[pos] * &qd[pos2];
-                let (s1, s2) = (&tw[pos], &tw[pos2]);
-                add3(
-                    &mut alpha,
-                    &times_var(&cross(&s1.angular, &s2.angular), &qq),
-                );
-                let mut lin = cross(&s1.angular, &s2.linear);
-                add3(&mut lin, &cross(&s1.linear, &s2.angular));
-                add3(&mut a, &times_var(&lin, &qq));
+        let l = path.len();
+        // forms[a][c][p] for a ≤ c (positions on the path).
+        let mut forms: Vec<Vec<[Poly; PARAMETERS_PER_BODY]>> = vec![Vec::new(); l];
+        for a in 0..l {
+            for c in a..l {
+                forms[a].push(bilinear(&tw[a], &tw[c]));
             }
         }
-        let mut acc = a;
-        add3(&mut acc, &cross(&w, &v));
-        let ww = dot(&w, &w);
-        let mut columns: Vec<(PolyVec3, PolyVec3)> = Vec::with_capacity(PARAMETERS_PER_BODY);
-        columns.push((zero3(), acc.clone()));
-        for e in 0..3 {
-            let mut unit = zero3();
-            unit[e] = Poly::one();
-            let n_col = cross(&unit, &acc);
-            let mut f_col = cross(&alpha, &unit);
-            // ω × (ω × e) = ω (ω·e) − e (ω·ω)
-            add3(&mut f_col, &times_var(&w, &w[e]));
-            f_col[e] -= &ww;
-            columns.push((n_col, f_col));
-        }
-        for (r, s) in [(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)] {
-            // E = e_r e_sᵀ + e_s e_rᵀ (or e_r e_rᵀ): n = E α + ω × (E ω).
-            let mut ea = zero3();
-            let mut ew = zero3();
-            ea[r] += &alpha[s];
-            ew[r] += &w[s];
-            if r != s {
-                ea[s] += &alpha[r];
-                ew[s] += &w[r];
+        let form = |a: usize, c: usize, p: usize| -> &Poly {
+            let (a, c) = (a.min(c), a.max(c));
+            &forms[a][c - a][p]
+        };
+        for p in 0..PARAMETERS_PER_BODY {
+            let mut rows: Vec<Vec<Poly>> = vec![Vec::new(); l];
+            for a in 0..l {
+                for c in a..l {
+                    let e = form(a, c, p);
+                    if e.is_zero() {
+                        continue;
+                    }
+                    // D q̈
+                    rows[a].push(e * &qdd[path[c]]);
+                    if a != c {
+                        rows[c].push(e * &qdd[path[a]]);
+                    }
+                    for (m, &jm) in path.iter().enumerate() {
+                        let de = symbols.diff_joint(e, jm);
+                        if de.is_zero() {
+                            continue;
+                        }
+                        // Σ_k Ḋ_ik q̇_k with Ḋ_ik ∋ ∂_m D_ik q̇_m, for (i, k) = (a, c) and (c, a).
+                        rows[a].push(&de * &(&qd[jm] * &qd[path[c]]));
+                        if a != c {
+                            rows[c].push(&de * &(&qd[jm] * &qd[path[a]]));
+                        }
+                        // −½ ∂_m (q̇ᵀ D q̇): the pair (a, c) appears twice when a ≠ c.
+                        let half = if a == c { -0.5 } else { -1.0 };
+                        rows[m].push(de.scale(half) * &(&qd[path[a]] * &qd[path[c]]));
+                    }
+                }
             }
-            let mut n_col = ea;
-            add3(&mut n_col, &cross(&w, &ew));
-            columns.push((n_col, zero3()));
-        }
-        for (pos, &i) in path.iter().enumerate() {
-            let s = &tw[pos];
-            for (p, (n_col, f_col)) in columns.iter().enumerate() {
-                let mut e = dot(&s.angular, n_col);
-                e += &dot(&s.linear, f_col);
-                *y.get_mut(i, PARAMETERS_PER_BODY * (b - 1) + p) = e;
+            // Gravity: −g_b·(m v_i) or −g_b·(ω_i × e_r) = −(ω_{r+2} g_{r+1} − ω_{r+1} g_{r+2}).
+            if p < 4 {
+                let g = &g_body[b];
+                for (i, s) in tw.iter().enumerate() {
+                    let mut e = Poly::zero();
+                    if p == 0 {
+                        for r in 0..3 {
+                            msub(&mut e, &g[r], &s.linear[r]);
+                        }
+                    } else {
+                        let r = p - 1;
+                        let (r1, r2) = ((r + 1) % 3, (r + 2) % 3);
+                        msub(&mut e, &s.angular[r2], &g[r1]);
+                        mac(&mut e, &s.angular[r1], &g[r2]);
+                    }
+                    rows[i].push(e);
+                }
+            }
+            for (i, parts) in rows.into_iter().enumerate() {
+                *y.get_mut(path[i], PARAMETERS_PER_BODY * (b - 1) + p) = chop(sum_tree(parts));
             }
         }
         progress(b, nb - 1);
