@@ -296,10 +296,12 @@ impl Model {
                 tick(OutputGroup::MassMatrix, a, b)
             });
             let time = start.elapsed() + comp_time.take().unwrap_or_default();
-            report.push(OutputGroup::MassMatrix,
+            report.push(
+                OutputGroup::MassMatrix,
                 d.rows() * d.cols(),
                 d.term_count(),
-                 time);
+                time,
+            );
             d_full = Some(d);
         }
 
@@ -334,7 +336,7 @@ impl Model {
             tick(OutputGroup::Gravity, 1, 1);
             let terms = g.iter().map(Poly::len).sum::<usize>();
             let time = start.elapsed() + comp_time.take().unwrap_or_default();
-            report.push(OutputGroup::Gravity, g.len(), terms,  time);
+            report.push(OutputGroup::Gravity, g.len(), terms, time);
             g_full = Some(g);
         }
 
@@ -395,7 +397,8 @@ impl Model {
             for (idx, (name, body, local)) in frames_wanted.iter().enumerate() {
                 let pose = frames::frame_pose(poses, *body, local);
                 let jacobian_world = world.as_ref().map(|w| {
-                    reducer.matrix_cols(&frames::jacobian_world(n, &kin, w, *body, &pose))
+                    let j = frames::jacobian_world(n, &kin, w, *body, &pose);
+                    reducer.matrix_cols(&j.map(|p| chop(p.clone())))
                 });
                 let jacobian_body = options
                     .jacobians
@@ -424,7 +427,7 @@ impl Model {
                 }
             }
             let time = start.elapsed() + pose_time.take().unwrap_or_default();
-            report.push(OutputGroup::Frames, outputs, terms,  time);
+            report.push(OutputGroup::Frames, outputs, terms, time);
         }
 
         let mut regressor_out = None;
@@ -474,7 +477,7 @@ impl Model {
                     + l.jacobian.term_count();
             }
             let time = start.elapsed() + pose_time.take().unwrap_or_default();
-            report.push(OutputGroup::Loops, outputs, terms,  time);
+            report.push(OutputGroup::Loops, outputs, terms, time);
         }
 
         Ok(Model {
@@ -623,7 +626,7 @@ impl<'a> Reducer<'a> {
     /// Substitutes the follower variables.
     fn poly(&self, p: &Poly) -> Poly {
         if self.subs.is_empty() {
-            return chop(p.clone());
+            return p.clone();
         }
         let vars = p.vars();
         let mut out = p.clone();
@@ -632,7 +635,7 @@ impl<'a> Reducer<'a> {
                 out = out.subs(*v, by);
             }
         }
-        chop(out)
+        out
     }
 
     /// `Sᵀ v` for a vector over the joints, substituted.

@@ -7,22 +7,21 @@
 //!
 //! Eqs. (1)–(4) are linear in each body's pseudo-inertia, so column `(b, p)`
 //! is the Lagrange–Euler `τ` of body `b` alone with unit parameter `p`. In
-//! body `b`'s frame, with joint twists `s_i = (ω_i, v_i)`, the body's share of
-//! the mass matrix is the bilinear form
-//! `D_ik = ω_iᵀ I ω_k + (ω_i × h)·v_k + (ω_k × h)·v_i + m v_i·v_k`,
-//! linear in `(m, h, I)`; its velocity terms follow by Christoffel symbols,
-//! `h_i = Σ_k Ḋ_ik q̇_k − ½ ∂(q̇ᵀDq̇)/∂q_i`, and its gravity terms are
-//! `g_i = −g_b·(ω_i × h + m v_i)` with `g_b` gravity in the body frame. Only
-//! the joints between `i` and `b` enter each twist, so the columns are built
-//! without the large intermediate expressions of a Newton–Euler expansion.
+//! body `b`'s frame, with its velocity `V = Σ_x s_x q̇_x = (ω, v)` (joint
+//! twists `s_x` in that frame), the kinetic energy
+//! `T = ½(ωᵀ I ω + 2 (ω × h)·v + m v·v)` is linear in `(m, h, I)`; Lagrange's
+//! equations `τ_i = d/dt ∂T/∂q̇_i − ∂T/∂q_i + ∂V/∂q_i` are then exact
+//! polynomial differentiation (`d/dt = Σ_m q̇_m ∂/∂q_m + q̈_m ∂/∂q̇_m`), with
+//! the potential term `∂V/∂q_i = −g_b·(ω_i × h + m v_i)`, `g_b` gravity in the
+//! body frame.
 //! The route differs from the composite-inertia `τ` of [`super::mass`], so
 //! `Y·π = τ` is a check.
 
-use sdem_poly::Poly;
+use sdem_poly::{Poly, Var};
 
 use super::gravity::gravity_in_bodies;
 use super::{chop, sum_tree};
-use crate::kinematics::{mac, msub, Kinematics, Twist};
+use crate::kinematics::{dot, mac, msub, zero3, Kinematics};
 use crate::poly_matrix::PolyMatrix;
 use crate::robot::{JointId, Robot};
 use crate::symbols::Symbols;
@@ -32,32 +31,6 @@ pub const PARAMETERS_PER_BODY: usize = 10;
 
 /// The six (r, s) pairs of the symmetric inertia, in parameter order.
 const INERTIA_PAIRS: [(usize, usize); 6] = [(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)];
-
-/// The ten bilinear forms `⟨s_a, s_c⟩_p` of the unit parameters `p`.
-fn bilinear(a: &Twist, c: &Twist) -> [Poly; PARAMETERS_PER_BODY] {
-    let (wa, va, wc, vc) = (&a.angular, &a.linear, &c.angular, &c.linear);
-    let mut out: [Poly; PARAMETERS_PER_BODY] = Default::default();
-    for r in 0..3 {
-        mac(&mut out[0], &va[r], &vc[r]);
-    }
-    for r in 0..3 {
-        // (ω × e_r)·v = ω_{r+2} v_{r+1} − ω_{r+1} v_{r+2}, for both orders.
-        let (r1, r2) = ((r + 1) % 3, (r + 2) % 3);
-        let e = &mut out[1 + r];
-        mac(e, &wa[r2], &vc[r1]);
-        msub(e, &wa[r1], &vc[r2]);
-        mac(e, &wc[r2], &va[r1]);
-        msub(e, &wc[r1], &va[r2]);
-    }
-    for (p, &(r, s)) in INERTIA_PAIRS.iter().enumerate() {
-        let e = &mut out[4 + p];
-        mac(e, &wa[r], &wc[s]);
-        if r != s {
-            mac(e, &wa[s], &wc[r]);
-        }
-    }
-    out
-}
 
 /// The full-coordinate regressor (`N × 10·(bodies − 1)`).
 pub(crate) fn regressor(
@@ -72,73 +45,88 @@ pub(crate) fn regressor(
     let qd: Vec<Poly> = (0..n).map(|j| Poly::var(symbols.qd(j))).collect();
     let qdd: Vec<Poly> = (0..n).map(|j| Poly::var(symbols.qdd(j))).collect();
     let mut y = PolyMatrix::zeros(n, PARAMETERS_PER_BODY * nb.saturating_sub(1));
+    // Ten scratch plain variables past q, q̇, q̈ stand for one body's parameters.
+    let pi_index = (3 * n) as u16;
+    let pi: Vec<Poly> = (0..PARAMETERS_PER_BODY as u16)
+        .map(|p| Poly::plain(pi_index + p))
+        .collect();
     for b in 1..nb {
         let path: &[JointId] = &kin.paths[b];
         let tw = &kin.body_twists[b];
-        let l = path.len();
-        // forms[a][c][p] for a ≤ c (positions on the path).
-        let mut forms: Vec<Vec<[Poly; PARAMETERS_PER_BODY]>> = vec![Vec::new(); l];
-        for a in 0..l {
-            for c in a..l {
-                forms[a].push(bilinear(&tw[a], &tw[c]));
+        // The body's velocity V = Σ_x s_x q̇_x in its own frame.
+        let mut w = zero3();
+        let mut v = zero3();
+        for (pos, &x) in path.iter().enumerate() {
+            for r in 0..3 {
+                mac(&mut w[r], &tw[pos].angular[r], &qd[x]);
+                mac(&mut v[r], &tw[pos].linear[r], &qd[x]);
             }
         }
-        let form = |a: usize, c: usize, p: usize| -> &Poly {
-            let (a, c) = (a.min(c), a.max(c));
-            &forms[a][c - a][p]
-        };
-        for p in 0..PARAMETERS_PER_BODY {
-            let mut rows: Vec<Vec<Poly>> = vec![Vec::new(); l];
-            for a in 0..l {
-                for c in a..l {
-                    let e = form(a, c, p);
-                    if e.is_zero() {
-                        continue;
-                    }
-                    // D q̈
-                    rows[a].push(e * &qdd[path[c]]);
-                    if a != c {
-                        rows[c].push(e * &qdd[path[a]]);
-                    }
-                    for (m, &jm) in path.iter().enumerate() {
-                        let de = symbols.diff_joint(e, jm);
-                        if de.is_zero() {
-                            continue;
-                        }
-                        // Σ_k Ḋ_ik q̇_k with Ḋ_ik ∋ ∂_m D_ik q̇_m, for (i, k) = (a, c) and (c, a).
-                        rows[a].push(&de * &(&qd[jm] * &qd[path[c]]));
-                        if a != c {
-                            rows[c].push(&de * &(&qd[jm] * &qd[path[a]]));
-                        }
-                        // −½ ∂_m (q̇ᵀ D q̇): the pair (a, c) appears twice when a ≠ c.
-                        let half = if a == c { -0.5 } else { -1.0 };
-                        rows[m].push(de.scale(half) * &(&qd[path[a]] * &qd[path[c]]));
-                    }
+        // Twice the kinetic energy per unit parameter, ⟨V, V⟩_p.
+        let mut energy: Vec<Poly> = Vec::with_capacity(PARAMETERS_PER_BODY);
+        energy.push(dot(&v, &v));
+        for r in 0..3 {
+            // 2 (ω × e_r)·v = 2 (ω_{r+2} v_{r+1} − ω_{r+1} v_{r+2})
+            let (r1, r2) = ((r + 1) % 3, (r + 2) % 3);
+            let mut e = Poly::zero();
+            mac(&mut e, &w[r2], &v[r1]);
+            msub(&mut e, &w[r1], &v[r2]);
+            energy.push(e.scale(2.0));
+        }
+        for &(r, s) in &INERTIA_PAIRS {
+            let mut e = Poly::zero();
+            mac(&mut e, &w[r], &w[s]);
+            energy.push(if r == s { e } else { e.scale(2.0) });
+        }
+        // With symbolic parameters π_p the per-parameter work is shared: the kinetic
+        // energy T = ½ Σ_p π_p ⟨V, V⟩_p is linear in π, and Y_ip = ∂τ_i/∂π_p.
+        let mut kinetic = Poly::zero();
+        for (p, e2) in energy.iter().enumerate() {
+            mac(&mut kinetic, e2, &pi[p].scale(0.5));
+        }
+        let g = &g_body[b];
+        for (pos, &i) in path.iter().enumerate() {
+            // d/dt ∂T/∂q̇_i − ∂T/∂q_i + ∂V/∂q_i
+            let momentum = kinetic.diff_plain(plain_index(symbols.qd(i)));
+            let mut parts = vec![-symbols.diff_joint(&kinetic, i)];
+            for &m in path {
+                let dm = symbols.diff_joint(&momentum, m);
+                if !dm.is_zero() {
+                    parts.push(dm * &qd[m]);
+                }
+                let dk = momentum.diff_plain(plain_index(symbols.qd(m)));
+                if !dk.is_zero() {
+                    parts.push(dk * &qdd[m]);
                 }
             }
-            // Gravity: −g_b·(m v_i) or −g_b·(ω_i × e_r) = −(ω_{r+2} g_{r+1} − ω_{r+1} g_{r+2}).
-            if p < 4 {
-                let g = &g_body[b];
-                for (i, s) in tw.iter().enumerate() {
-                    let mut e = Poly::zero();
-                    if p == 0 {
-                        for r in 0..3 {
-                            msub(&mut e, &g[r], &s.linear[r]);
-                        }
-                    } else {
-                        let r = p - 1;
-                        let (r1, r2) = ((r + 1) % 3, (r + 2) % 3);
-                        msub(&mut e, &s.angular[r2], &g[r1]);
-                        mac(&mut e, &s.angular[r1], &g[r2]);
-                    }
-                    rows[i].push(e);
-                }
+            // ∂V/∂q_i = −g_b·(π_m v_i + ω_i × π_h), with
+            // g_b·(ω_i × e_r) = ω_{r+2} g_{r+1} − ω_{r+1} g_{r+2}.
+            let s = &tw[pos];
+            let mut gv = Poly::zero();
+            for r in 0..3 {
+                mac(&mut gv, &g[r], &s.linear[r]);
             }
-            for (i, parts) in rows.into_iter().enumerate() {
-                *y.get_mut(path[i], PARAMETERS_PER_BODY * (b - 1) + p) = chop(sum_tree(parts));
+            parts.push(-(gv * &pi[0]));
+            for r in 0..3 {
+                let (r1, r2) = ((r + 1) % 3, (r + 2) % 3);
+                let mut e = Poly::zero();
+                msub(&mut e, &s.angular[r2], &g[r1]);
+                mac(&mut e, &s.angular[r1], &g[r2]);
+                parts.push(e * &pi[1 + r]);
+            }
+            let tau = sum_tree(parts);
+            for p in 0..PARAMETERS_PER_BODY {
+                *y.get_mut(i, PARAMETERS_PER_BODY * (b - 1) + p) =
+                    chop(tau.diff_plain(pi_index + p as u16));
             }
         }
         progress(b, nb - 1);
     }
     y
+}
+
+fn plain_index(v: Var) -> u16 {
+    match v {
+        Var::Plain(i) | Var::Cos(i) | Var::Sin(i) => i,
+    }
 }
