@@ -1,0 +1,399 @@
+//! The symbolic model of every example robot (examples/*.toml, *.urdf) against
+//! the numeric oracle, the loop examples at their documented assembled
+//! configurations, the PUMA 560 against published gravity torques, and one arm
+//! described four ways (DH, modified DH, origin geometry, URDF).
+
+use std::path::{Path, PathBuf};
+
+use nalgebra::{DMatrix, DVector};
+use sdem_dynamics::{model, DeriveOptions, Model, Robot};
+use sdem_num::fixtures::SplitMix64;
+use sdem_num::{Alignment, Oracle};
+use sdem_poly::Poly;
+
+const STATES: usize = 200;
+const TOL: f64 = 1e-9;
+
+fn examples_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples")
+}
+
+fn example_files() -> Vec<PathBuf> {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(examples_dir())
+        .expect("examples/ exists")
+        .map(|e| e.unwrap().path())
+        .filter(|p| {
+            matches!(
+                p.extension().and_then(|e| e.to_str()),
+                Some("toml" | "urdf")
+            )
+        })
+        .collect();
+    files.sort();
+    files
+}
+
+fn eval(v: &[Poly], p: &sdem_poly::Point) -> DVector<f64> {
+    DVector::from_iterator(v.len(), v.iter().map(|e| e.eval(p)))
+}
+
+fn check(a: &DMatrix<f64>, b: &DMatrix<f64>, what: &str, robot: &str) {
+    assert_eq!(a.shape(), b.shape(), "{robot}: {what} shape");
+    let scale = 1.0 + a.amax().max(b.amax());
+    let err = (a - b).amax();
+    assert!(
+        err <= TOL * scale,
+        "{robot}: {what} differs by {err:e}\nsymbolic {a}\noracle {b}"
+    );
+}
+
+fn check_vec(a: &DVector<f64>, b: &DVector<f64>, what: &str, robot: &str) {
+    check(
+        &DMatrix::from_column_slice(a.len(), 1, a.as_slice()),
+        &DMatrix::from_column_slice(b.len(), 1, b.as_slice()),
+        what,
+        robot,
+    );
+}
+
+fn parameters(robot: &Robot) -> DVector<f64> {
+    DVector::from_iterator(
+        10 * (robot.bodies.len() - 1),
+        robot.bodies[1..]
+            .iter()
+            .flat_map(|b| b.inertia.standard_parameters()),
+    )
+}
+
+fn stacked_loop_jacobian(model: &Model, p: &sdem_poly::Point) -> DMatrix<f64> {
+    let rows: Vec<DMatrix<f64>> = model.loops.iter().map(|l| l.jacobian.eval(p)).collect();
+    let m = rows.iter().map(|r| r.nrows()).sum();
+    let mut out = DMatrix::zeros(m, model.dof());
+    let mut at = 0;
+    for r in &rows {
+        out.rows_mut(at, r.nrows()).copy_from(r);
+        at += r.nrows();
+    }
+    out
+}
+
+fn stacked_residual(model: &Model, p: &sdem_poly::Point) -> DVector<f64> {
+    let phi: Vec<Poly> = model
+        .loops
+        .iter()
+        .flat_map(|l| l.residual.clone())
+        .collect();
+    eval(&phi, p)
+}
+
+#[test]
+fn every_example_matches_the_oracle() {
+    let files = example_files();
+    assert!(
+        files.len() >= 5,
+        "expected the example robots, found {files:?}"
+    );
+    for file in files {
+        let robot = model::load(&file).unwrap_or_else(|e| panic!("{}: {e:?}", file.display()));
+        let model = Model::derive(&robot, &DeriveOptions::default()).unwrap();
+        let mut oracle = Oracle::new(&robot).unwrap();
+        let n = model.dof();
+        let name = file.display().to_string();
+        let pi = parameters(&robot);
+        let mut rng = SplitMix64::new(77);
+        for _ in 0..STATES {
+            let q = rng.vector(n, -3.0, 3.0);
+            let qd = rng.vector(n, -2.0, 2.0);
+            let qdd = rng.vector(n, -2.0, 2.0);
+            let p = model.symbols.point(&q, &qd, &qdd).unwrap();
+            let d = model.mass_matrix.as_ref().unwrap().eval(&p);
+            check(&d, &oracle.mass_matrix(&q).unwrap(), "D", &name);
+            assert!((&d - d.transpose()).amax() == 0.0, "{name}: D symmetric");
+            assert!(
+                d.clone().cholesky().is_some(),
+                "{name}: D positive definite"
+            );
+            let h = eval(model.coriolis.as_ref().unwrap(), &p);
+            check_vec(&h, &oracle.coriolis(&q, &qd).unwrap(), "h", &name);
+            let g = eval(model.gravity.as_ref().unwrap(), &p);
+            check_vec(&g, &oracle.gravity(&q).unwrap(), "g", &name);
+            let tau = eval(model.inverse_dynamics.as_ref().unwrap(), &p);
+            check_vec(
+                &tau,
+                &oracle.inverse_dynamics(&q, &qd, &qdd).unwrap(),
+                "τ",
+                &name,
+            );
+            let y = model.regressor.as_ref().unwrap().eval(&p);
+            check_vec(&(y * &pi), &tau, "Y·π", &name);
+            for f in &model.frames {
+                let pose = oracle.frame_pose(&q, &f.name).unwrap();
+                let pose = DMatrix::from_iterator(4, 4, pose.iter().copied());
+                check(&f.pose.eval(&p), &pose, "pose", &name);
+                let jw = oracle
+                    .frame_jacobian(&q, &f.name, Alignment::World)
+                    .unwrap();
+                check(
+                    &f.jacobian_world.as_ref().unwrap().eval(&p),
+                    &jw,
+                    "world J",
+                    &name,
+                );
+                let jb = oracle.frame_jacobian(&q, &f.name, Alignment::Body).unwrap();
+                check(
+                    &f.jacobian_body.as_ref().unwrap().eval(&p),
+                    &jb,
+                    "body J",
+                    &name,
+                );
+            }
+            if !model.loops.is_empty() {
+                check_vec(
+                    &stacked_residual(&model, &p),
+                    &oracle.loop_residual(&q).unwrap(),
+                    "Φ",
+                    &name,
+                );
+                check(
+                    &stacked_loop_jacobian(&model, &p),
+                    &oracle.loop_jacobian(&q).unwrap(),
+                    "Φ_q",
+                    &name,
+                );
+                let gamma: Vec<Poly> = model.loops.iter().flat_map(|l| l.gamma.clone()).collect();
+                check_vec(
+                    &eval(&gamma, &p),
+                    &oracle.loop_gamma(&q, &qd).unwrap(),
+                    "γ",
+                    &name,
+                );
+            }
+        }
+    }
+}
+
+/// The `assembled: q = [...]` line of an example's header comment.
+fn assembled_configuration(text: &str) -> Option<Vec<f64>> {
+    let line = text.lines().find(|l| l.contains("assembled: q = ["))?;
+    let inside = line.split('[').nth(1)?.split(']').next()?;
+    Some(
+        inside
+            .split(',')
+            .map(|x| x.trim().parse().unwrap())
+            .collect(),
+    )
+}
+
+#[test]
+fn loop_examples_close_at_their_assembled_configurations() {
+    let mut checked = 0;
+    for file in example_files() {
+        let text = std::fs::read_to_string(&file).unwrap();
+        let Some(q) = assembled_configuration(&text) else {
+            continue;
+        };
+        let robot = model::load(&file).unwrap();
+        let opts = DeriveOptions {
+            loops: true,
+            ..DeriveOptions::none()
+        };
+        let model = Model::derive(&robot, &opts).unwrap();
+        assert!(!model.loops.is_empty(), "{}: no loops", file.display());
+        let p = model.symbols.point(&q, &[], &[]).unwrap();
+        let phi = stacked_residual(&model, &p);
+        assert!(phi.amax() < 1e-9, "{}: Φ = {phi}", file.display());
+        // Φ_q against central differences of Φ.
+        let jac = stacked_loop_jacobian(&model, &p);
+        let h = 1e-6;
+        for k in 0..model.dof() {
+            let (mut qp, mut qm) = (q.clone(), q.clone());
+            qp[k] += h;
+            qm[k] -= h;
+            let fd = (stacked_residual(&model, &model.symbols.point(&qp, &[], &[]).unwrap())
+                - stacked_residual(&model, &model.symbols.point(&qm, &[], &[]).unwrap()))
+                / (2.0 * h);
+            for r in 0..fd.len() {
+                assert!(
+                    (jac[(r, k)] - fd[r]).abs() < 1e-7,
+                    "{}: Φ_q[{r},{k}]",
+                    file.display()
+                );
+            }
+        }
+        checked += 1;
+    }
+    assert!(
+        checked >= 3,
+        "expected the four-bar, slider-crank and Delta examples"
+    );
+}
+
+/// PUMA 560 gravity torques (N·m) published with P. Corke's Robotics Toolbox
+/// for MATLAB (model `mdl_puma560`, Armstrong–Khatib–Burdick 1986 masses and
+/// centres of mass; `p560.gravload(qz)` and `p560.gravload(qn)`), to the four
+/// decimals printed there. Gravity does not depend on the inertia tensors the
+/// example completes, so these are the published values.
+#[test]
+fn puma560_gravity_matches_published_values() {
+    let robot = model::load(examples_dir().join("puma560.toml")).unwrap();
+    let model = Model::derive(&robot, &DeriveOptions::dynamics()).unwrap();
+    let pi = std::f64::consts::PI;
+    let cases = [
+        ([0.0; 6], [0.0, 37.4837, 0.2489, 0.0, 0.0, 0.0]),
+        (
+            [0.0, pi / 4.0, pi, 0.0, pi / 4.0, 0.0],
+            [0.0, 31.6399, 6.0351, 0.0, 0.0283, 0.0],
+        ),
+    ];
+    for (q, published) in cases {
+        let p = model.symbols.point(&q, &[], &[]).unwrap();
+        let g = eval(model.gravity.as_ref().unwrap(), &p);
+        for i in 0..6 {
+            assert!((g[i] - published[i]).abs() < 6e-5, "q = {q:?}: g = {g}");
+        }
+    }
+}
+
+/// Standard-DH rows `(a, alpha, d)` of the PUMA 560 example, and its links'
+/// inertial data in the DH frames: mass, COM, diagonal inertia about the COM.
+const PUMA_DH: [(f64, f64, f64); 6] = [
+    (0.0, std::f64::consts::FRAC_PI_2, 0.0),
+    (0.4318, 0.0, 0.0),
+    (0.0203, -std::f64::consts::FRAC_PI_2, 0.15005),
+    (0.0, std::f64::consts::FRAC_PI_2, 0.4318),
+    (0.0, -std::f64::consts::FRAC_PI_2, 0.0),
+    (0.0, 0.0, 0.0),
+];
+
+/// A link's inertial data moved from its standard-DH frame to its modified-DH
+/// frame (`x_mdh = Tx(a)·Rx(α)·x_dh`): mass, COM, full inertia about the COM.
+fn link_in_mdh_frame(robot: &Robot, i: usize) -> (f64, [f64; 3], [[f64; 3]; 3]) {
+    let inertia = &robot.bodies[i + 1].inertia;
+    let (a, alpha, _) = PUMA_DH[i];
+    let r = nalgebra::Rotation3::from_axis_angle(&nalgebra::Vector3::x_axis(), alpha);
+    let c = r * inertia.com + nalgebra::Vector3::new(a, 0.0, 0.0);
+    let ic = r.matrix() * inertia.inertia_com * r.matrix().transpose();
+    let m = |i: usize, j: usize| {
+        let x = ic[(i, j)];
+        if x.abs() < 1e-15 {
+            0.0
+        } else {
+            x
+        }
+    };
+    (
+        inertia.mass,
+        [c.x, c.y, c.z],
+        [
+            [m(0, 0), m(0, 1), m(0, 2)],
+            [m(1, 0), m(1, 1), m(1, 2)],
+            [m(2, 0), m(2, 1), m(2, 2)],
+        ],
+    )
+}
+
+/// The PUMA as TOML with modified-DH (`mdh`) or origin (`xyz`/`rpy`) geometry,
+/// or as URDF; all three put link frames at the proximal joints.
+fn puma_variant(robot: &Robot, form: &str) -> String {
+    let mut links = Vec::new();
+    let mut joints = Vec::new();
+    for i in 0..6 {
+        let (m, c, ic) = link_in_mdh_frame(robot, i);
+        // Joint i+1 in MDH: alpha, a of the previous DH row, d of its own.
+        let (a_prev, alpha_prev) = if i == 0 {
+            (0.0, 0.0)
+        } else {
+            (PUMA_DH[i - 1].0, PUMA_DH[i - 1].1)
+        };
+        let d = PUMA_DH[i].2;
+        let parent = if i == 0 {
+            "base".to_string()
+        } else {
+            format!("link{i}")
+        };
+        let xyz = [a_prev, -d * alpha_prev.sin(), d * alpha_prev.cos()];
+        if form == "urdf" {
+            links.push(format!(
+                "<link name=\"link{n}\"><inertial><origin xyz=\"{} {} {}\" rpy=\"0 0 0\"/><mass value=\"{m}\"/>\
+                 <inertia ixx=\"{}\" ixy=\"{}\" ixz=\"{}\" iyy=\"{}\" iyz=\"{}\" izz=\"{}\"/></inertial></link>",
+                c[0], c[1], c[2], ic[0][0], ic[0][1], ic[0][2], ic[1][1], ic[1][2], ic[2][2], n = i + 1
+            ));
+            joints.push(format!(
+                "<joint name=\"j{n}\" type=\"revolute\"><parent link=\"{parent}\"/><child link=\"link{n}\"/>\
+                 <origin xyz=\"{} {} {}\" rpy=\"{alpha_prev} 0 0\"/><axis xyz=\"0 0 1\"/>\
+                 <limit lower=\"-10\" upper=\"10\" effort=\"100\" velocity=\"10\"/></joint>",
+                xyz[0], xyz[1], xyz[2], n = i + 1
+            ));
+        } else {
+            links.push(format!(
+                "[[link]]\nname = \"link{n}\"\nmass = {m:?}\ncom = [{:?}, {:?}, {:?}]\n\
+                 inertia = {{ ixx = {:?}, ixy = {:?}, ixz = {:?}, iyy = {:?}, iyz = {:?}, izz = {:?} }}\n",
+                c[0], c[1], c[2], ic[0][0], ic[0][1], ic[0][2], ic[1][1], ic[1][2], ic[2][2], n = i + 1
+            ));
+            let geometry = if form == "mdh" {
+                format!("mdh = {{ a = {a_prev:?}, alpha = {alpha_prev:?}, d = {d:?} }}")
+            } else {
+                format!("xyz = [{:?}, {:?}, {:?}]\nrpy = [{alpha_prev:?}, 0.0, 0.0]\naxis = [0.0, 0.0, 1.0]", xyz[0], xyz[1], xyz[2])
+            };
+            joints.push(format!(
+                "[[joint]]\nname = \"j{n}\"\ntype = \"revolute\"\nparent = \"{parent}\"\nchild = \"link{n}\"\n{geometry}\n",
+                n = i + 1
+            ));
+        }
+    }
+    if form == "urdf" {
+        format!(
+            "<?xml version=\"1.0\"?>\n<robot name=\"puma\"><link name=\"base\"/>{}{}</robot>\n",
+            links.join(""),
+            joints.join("")
+        )
+    } else {
+        format!(
+            "name = \"puma\"\ngravity = [0.0, 0.0, -9.81]\n\n[[link]]\nname = \"base\"\n\n{}\n{}",
+            links.join("\n"),
+            joints.join("\n")
+        )
+    }
+}
+
+#[test]
+fn one_arm_in_dh_mdh_origin_and_urdf_gives_the_same_tau() {
+    let dh = model::load(examples_dir().join("puma560.toml")).unwrap();
+    let dir = std::env::temp_dir().join(format!("sdem-derive-variants-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut models = vec![(
+        "dh".to_string(),
+        Model::derive(&dh, &DeriveOptions::dynamics()).unwrap(),
+    )];
+    for (form, ext) in [("mdh", "toml"), ("origin", "toml"), ("urdf", "urdf")] {
+        let path = dir.join(format!("puma_{form}.{ext}"));
+        std::fs::write(&path, puma_variant(&dh, form)).unwrap();
+        let robot = model::load(&path)
+            .unwrap_or_else(|e| panic!("{form}: {e:?}\n{}", puma_variant(&dh, form)));
+        models.push((
+            form.to_string(),
+            Model::derive(&robot, &DeriveOptions::dynamics()).unwrap(),
+        ));
+    }
+    std::fs::remove_dir_all(&dir).ok();
+    let mut rng = SplitMix64::new(99);
+    for _ in 0..STATES {
+        let q = rng.vector(6, -3.0, 3.0);
+        let qd = rng.vector(6, -2.0, 2.0);
+        let qdd = rng.vector(6, -2.0, 2.0);
+        let reference = {
+            let m = &models[0].1;
+            eval(
+                m.inverse_dynamics.as_ref().unwrap(),
+                &m.symbols.point(&q, &qd, &qdd).unwrap(),
+            )
+        };
+        for (form, m) in &models[1..] {
+            let tau = eval(
+                m.inverse_dynamics.as_ref().unwrap(),
+                &m.symbols.point(&q, &qd, &qdd).unwrap(),
+            );
+            check_vec(&tau, &reference, &format!("τ ({form} vs dh)"), "puma560");
+        }
+    }
+}
