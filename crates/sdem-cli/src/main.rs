@@ -16,6 +16,8 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Derive a robot's dynamics and generate code for it.
+    Build(commands::build::Args),
     /// Validate a robot description and print what sdem understood.
     Check(commands::check::Args),
     /// Convert a URDF file to robot.toml.
@@ -25,6 +27,7 @@ enum Command {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
+        Command::Build(args) => commands::build::run(&args),
         Command::Check(args) => commands::check::run(&args),
         Command::Import(args) => commands::import::run(&args),
     }

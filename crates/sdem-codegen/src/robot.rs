@@ -12,9 +12,10 @@
 //! | `jacobian_FRAME` | q | J (6×n) |
 //! | `regressor` | q, qd, qdd | Y (n×p) with tau = Y·π |
 
+use sdem_dynamics::{Model, Symbol};
 use sdem_poly::{Poly, Var};
 
-use crate::backend::{Unit, UnitFunction, UnitJoint};
+use crate::backend::{JointKind, Unit, UnitFunction, UnitJoint};
 use crate::function::{Function, Input, Output, Solve, Source, VarMap};
 use crate::passes::{Pipeline, Report};
 use crate::{Error, Result};
@@ -26,8 +27,9 @@ pub struct FrameOutputs {
     pub name: String,
     /// Its world transform, 4×4 row-major (16 polynomials).
     pub transform: Vec<Poly>,
-    /// Its world-aligned Jacobian, 6×n row-major (rows: linear, then angular velocity).
-    pub jacobian: Vec<Poly>,
+    /// Its world-aligned Jacobian, 6×n row-major (rows: linear, then angular velocity),
+    /// if derived.
+    pub jacobian: Option<Vec<Poly>>,
 }
 
 /// The symbolic results for one robot.
@@ -88,7 +90,11 @@ impl RobotOutputs {
             Kind::ForwardDynamics,
         ];
         k.extend((0..self.frames.len()).map(Kind::Fk));
-        k.extend((0..self.frames.len()).map(Kind::Jacobian));
+        k.extend(
+            (0..self.frames.len())
+                .filter(|&f| self.frames[f].jacobian.is_some())
+                .map(Kind::Jacobian),
+        );
         if self.regressor.is_some() {
             k.push(Kind::Regressor);
         }
@@ -244,13 +250,13 @@ impl RobotOutputs {
                 )
             }
             Kind::Jacobian(k) => {
-                let fr = &self.frames[*k];
-                check("a frame Jacobian", &fr.jacobian, 6 * n)?;
+                let j = self.frames[*k]
+                    .jacobian
+                    .as_ref()
+                    .ok_or_else(|| Error::Function("no Jacobian was derived".into()))?;
+                check("a frame Jacobian", j, 6 * n)?;
                 (
-                    f(
-                        vec![q()],
-                        vec![Output::matrix("J", 6, n, fr.jacobian.clone())],
-                    ),
+                    f(vec![q()], vec![Output::matrix("J", 6, n, j.clone())]),
                     "World-aligned Jacobian J (rows 0-2 linear, 3-5 angular velocity).".into(),
                 )
             }
@@ -290,5 +296,98 @@ impl RobotOutputs {
             },
             reports,
         ))
+    }
+}
+
+/// What a ring variable of the deriver means, as a [`Source`].
+fn source_of(symbol: Symbol) -> Source {
+    match symbol {
+        Symbol::Cos {
+            coordinate,
+            multiplier,
+            offset,
+        } => Source::Cos {
+            array: "q".into(),
+            index: coordinate,
+            scale: multiplier,
+            offset,
+        },
+        Symbol::Sin {
+            coordinate,
+            multiplier,
+            offset,
+        } => Source::Sin {
+            array: "q".into(),
+            index: coordinate,
+            scale: multiplier,
+            offset,
+        },
+        Symbol::Position { coordinate } => Source::value("q", coordinate),
+        Symbol::Velocity { coordinate } => Source::value("qd", coordinate),
+        Symbol::Acceleration { coordinate } => Source::value("qdd", coordinate),
+    }
+}
+
+impl RobotOutputs {
+    /// The outputs of a derived [`Model`] (which needs D, h and g; frames, Jacobians
+    /// and the regressor are taken when present).
+    pub fn from_model(model: &Model) -> Result<RobotOutputs> {
+        let s = &model.symbols;
+        let n = s.joint_count();
+        let mut vars = VarMap::new();
+        let candidates = (0..n as u16)
+            .flat_map(|i| [Var::Cos(i), Var::Sin(i)])
+            .chain((0..3 * n as u16).map(Var::Plain));
+        for v in candidates {
+            if let Some(symbol) = s.meaning(v) {
+                vars.insert(v, source_of(symbol));
+            }
+        }
+        let joints = s
+            .independent_joints()
+            .iter()
+            .zip(s.coordinate_names())
+            .map(|(&j, name)| UnitJoint {
+                name: name.to_string(),
+                kind: match s.kind(j) {
+                    sdem_dynamics::JointKind::Revolute => JointKind::Revolute,
+                    sdem_dynamics::JointKind::Prismatic => JointKind::Prismatic,
+                },
+            })
+            .collect();
+        let missing = |what: &str| Error::Function(format!("the model has no {what}"));
+        let frames = model
+            .frames
+            .iter()
+            .map(|f| FrameOutputs {
+                name: f.name.clone(),
+                transform: f.pose.entries().to_vec(),
+                jacobian: f.jacobian_world.as_ref().map(|j| j.entries().to_vec()),
+            })
+            .collect();
+        Ok(RobotOutputs {
+            name: model.name.clone(),
+            joints,
+            vars,
+            mass_matrix: model
+                .mass_matrix
+                .as_ref()
+                .ok_or_else(|| missing("mass matrix"))?
+                .entries()
+                .to_vec(),
+            coriolis: model
+                .coriolis
+                .clone()
+                .ok_or_else(|| missing("Coriolis vector"))?,
+            gravity: model
+                .gravity
+                .clone()
+                .ok_or_else(|| missing("gravity vector"))?,
+            frames,
+            regressor: model
+                .regressor
+                .as_ref()
+                .map(|y| (y.entries().to_vec(), y.cols())),
+        })
     }
 }

@@ -101,7 +101,7 @@ fn planar2() -> RobotOutputs {
         frames: vec![FrameOutputs {
             name: "tip".into(),
             transform,
-            jacobian,
+            jacobian: Some(jacobian),
         }],
         regressor: None,
     }

@@ -1,4 +1,5 @@
 //! One module per `sdem` subcommand.
 
+pub mod build;
 pub mod check;
 pub mod import;

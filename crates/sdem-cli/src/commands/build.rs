@@ -1,0 +1,199 @@
+//! `sdem build robot.toml --target c -o out/`: derive, optimise and generate code.
+//!
+//! Phases: load the description, derive the symbolic model (only what the selected
+//! functions need), run the optimiser on every function, write the files. Prints an
+//! operation-count summary at the end; `--print-pass-stats` adds the per-pass
+//! tables and `--timings` the time of each phase. Exits 1 on any error.
+
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::{Duration, Instant};
+
+use sdem_codegen::backend::namer::Namer;
+use sdem_codegen::backend::{c, write_files, File, Precision, Target};
+use sdem_codegen::ir::{text, OpCounts};
+use sdem_codegen::passes::{OptLevel, Pipeline, Report};
+use sdem_codegen::robot::{Kind, RobotOutputs};
+use sdem_dynamics::model::{self, RenderOptions};
+use sdem_dynamics::{DeriveOptions, FrameSelection, Model};
+
+/// Arguments of `sdem build`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// The robot description (robot.toml).
+    pub path: PathBuf,
+    /// The language to generate.
+    #[arg(long, default_value = "c")]
+    pub target: Target,
+    /// The output directory (created if missing).
+    #[arg(short = 'o', long = "out", default_value = "out")]
+    pub out: PathBuf,
+    /// Functions to generate, comma-separated (default: all): inverse_dynamics,
+    /// mass_matrix, coriolis, gravity, forward_dynamics, fk_FRAME, jacobian_FRAME,
+    /// regressor; `fk` and `jacobian` mean every frame.
+    #[arg(long, value_delimiter = ',')]
+    pub functions: Vec<String>,
+    /// Optimisation level: -O0 (none), -O1 (cleanups), -O2 (everything).
+    #[arg(short = 'O', default_value = "2", value_name = "LEVEL")]
+    pub opt: OptLevel,
+    /// Floating-point precision of the generated code.
+    #[arg(long, default_value = "f64")]
+    pub precision: Precision,
+    /// Symbol prefix (default: the robot's name), mangled to a safe identifier.
+    #[arg(long)]
+    pub name: Option<String>,
+    /// Also write the optimised IR of every function (`ir`): PREFIX.FUNCTION.ir.
+    #[arg(long, value_delimiter = ',')]
+    pub emit: Vec<String>,
+    /// Print the optimiser's per-pass statistics.
+    #[arg(long)]
+    pub print_pass_stats: bool,
+    /// Print the time of each phase.
+    #[arg(long)]
+    pub timings: bool,
+    /// Run the IR verifier after every pass.
+    #[arg(long)]
+    pub verify_each: bool,
+}
+
+/// Runs the command.
+pub fn run(args: &Args) -> ExitCode {
+    match build(args) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(message) => {
+            if !message.is_empty() {
+                eprintln!("error: {message}");
+            }
+            ExitCode::from(1)
+        }
+    }
+}
+
+/// What a function selection needs from the deriver.
+fn derive_options(functions: &[String]) -> DeriveOptions {
+    let all = functions.is_empty();
+    let wants = |p: &dyn Fn(&str) -> bool| all || functions.iter().any(|f| p(f));
+    let kinematics = wants(&|f| f.starts_with("fk") || f.starts_with("jacobian"));
+    DeriveOptions {
+        frames: if kinematics {
+            FrameSelection::All
+        } else {
+            FrameSelection::Named(Vec::new())
+        },
+        jacobians: wants(&|f| f.starts_with("jacobian")),
+        regressor: wants(&|f| f == "regressor"),
+        loops: false,
+        ..DeriveOptions::dynamics()
+    }
+}
+
+fn build(args: &Args) -> Result<(), String> {
+    if let Some(bad) = args.emit.iter().find(|e| e.as_str() != "ir") {
+        return Err(format!("unknown --emit kind {bad:?} (available: ir)"));
+    }
+    let mut phases: Vec<(&str, Duration)> = Vec::new();
+    let t = Instant::now();
+    let render = RenderOptions {
+        color: std::io::stderr().is_terminal() && std::env::var_os("NO_COLOR").is_none(),
+        width: 100,
+    };
+    let loaded = model::load_with_warnings(&args.path).map_err(|d| {
+        eprint!("{}", d.render(render));
+        String::new()
+    })?;
+    if !loaded.warnings.items.is_empty() {
+        eprint!("{}", loaded.warnings.render(render));
+    }
+    let robot = loaded.robot;
+    phases.push(("load", t.elapsed()));
+
+    let t = Instant::now();
+    let model = Model::derive(&robot, &derive_options(&args.functions))
+        .map_err(|e| format!("deriving the model: {e}"))?;
+    let outputs = RobotOutputs::from_model(&model).map_err(|e| e.to_string())?;
+    phases.push(("derive", t.elapsed()));
+
+    let t = Instant::now();
+    let kinds: Vec<Kind> = if args.functions.is_empty() {
+        outputs.kinds()
+    } else {
+        outputs.select(&args.functions).map_err(|e| e.to_string())?
+    };
+    let pipeline = Pipeline {
+        level: args.opt,
+        verify_each: args.verify_each,
+    };
+    let (unit, reports) = outputs
+        .compile(&kinds, &pipeline)
+        .map_err(|e| e.to_string())?;
+    phases.push(("optimise", t.elapsed()));
+
+    let t = Instant::now();
+    let options = c::Options {
+        precision: args.precision,
+        prefix: args.name.clone(),
+    };
+    let mut files = match args.target {
+        Target::C => c::write(&unit, &options).map_err(|e| e.to_string())?,
+    };
+    if args.emit.iter().any(|e| e == "ir") {
+        let prefix = c::writer::symbols(&unit, &options).prefix;
+        for f in &unit.functions {
+            files.push(File {
+                name: format!("{prefix}.{}.ir", Namer::mangle(&f.program.name)),
+                content: text::print(&f.program),
+            });
+        }
+    }
+    write_files(&args.out, &files).map_err(|e| e.to_string())?;
+    phases.push(("write", t.elapsed()));
+
+    if args.print_pass_stats {
+        for r in &reports {
+            println!("{r}");
+        }
+    }
+    print!("{}", summary(&unit.robot, &reports, args.opt));
+    for f in &files {
+        println!("wrote {}", args.out.join(&f.name).display());
+    }
+    if args.timings {
+        println!("timings:");
+        for (name, d) in &phases {
+            println!("  {name:<9} {:>9.1} ms", d.as_secs_f64() * 1e3);
+        }
+    }
+    Ok(())
+}
+
+/// The operation-count table printed at the end of every build.
+pub fn summary(robot: &str, reports: &[Report], level: OptLevel) -> String {
+    use std::fmt::Write;
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "{}: {} functions at -{level:?}",
+        Namer::mangle(robot),
+        reports.len()
+    );
+    let row = |s: &mut String, name: &str, o: &OpCounts| {
+        let _ = writeln!(
+            s,
+            "  {:<28} {:>7} {:>7} {:>5} {:>5} {:>5} {:>5}",
+            name, o.mul, o.add, o.div, o.neg, o.trig, o.sqrt
+        );
+    };
+    let _ = writeln!(
+        s,
+        "  {:<28} {:>7} {:>7} {:>5} {:>5} {:>5} {:>5}",
+        "function", "mul", "add", "div", "neg", "trig", "sqrt"
+    );
+    let mut total = OpCounts::default();
+    for r in reports {
+        total = total + r.result.ops;
+        row(&mut s, &Namer::mangle(&r.function), &r.result.ops);
+    }
+    row(&mut s, "total", &total);
+    s
+}

@@ -1,0 +1,403 @@
+//! End to end: derive, optimise (-O2), generate C, compile it with the system
+//! compiler (`cc`, and `clang` when installed) and compare every generated
+//! function with the numeric oracle (spatial-algebra RNEA/CRBA) at 1,000 random
+//! states per robot: 1e-9 relative for `double`, 1e-4 for `float`. Robots: a
+//! PUMA 560-like arm with general inertias, random chains and trees (with
+//! prismatic joints and couplings), and every example robot of at most
+//! `MAX_EXAMPLE_DOF` coordinates (`examples/*.toml`, `tests/in/good/*.toml`).
+//!
+//! Also records the op counts of the PUMA-like arm's inverse dynamics, so a
+//! regression in the optimiser shows.
+
+use std::f64::consts::FRAC_PI_2;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+
+use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
+use sdem_codegen::backend::c::{self, Options};
+use sdem_codegen::backend::{write_files, Precision, Unit};
+use sdem_codegen::passes::{OptLevel, Pipeline};
+use sdem_codegen::robot::{Kind, RobotOutputs};
+use sdem_dynamics::{
+    Base, Body, DeriveOptions, Frame, Inertia, Joint, JointKind, Limits, Model, Robot, Transform,
+};
+use sdem_num::fixtures::{random_chain, random_coupled_tree, random_tree, SplitMix64};
+use sdem_num::{Alignment, Oracle};
+
+/// A PUMA 560-like arm: standard DH geometry (Corke's table), general inertias
+/// (full tensors, offset centres of mass), a tool frame.
+pub fn puma_like() -> Robot {
+    let a = [0.0, 0.4318, 0.0203, 0.0, 0.0, 0.0];
+    let d = [0.0, 0.0, 0.15005, 0.4318, 0.0, 0.0];
+    let alpha = [FRAC_PI_2, 0.0, -FRAC_PI_2, FRAC_PI_2, -FRAC_PI_2, 0.0];
+    let masses = [0.0, 17.4, 4.8, 0.82, 0.34, 0.09];
+    let mut bodies = vec![Body {
+        name: "base".into(),
+        inertia: Inertia::zero(),
+    }];
+    let mut joints = Vec::new();
+    for i in 0..6 {
+        let post = Transform::translation(0.0, 0.0, d[i])
+            .compose(&Transform::translation(a[i], 0.0, 0.0))
+            .compose(&Transform::rotation_about(&Vector3::x(), alpha[i]));
+        joints.push(Joint {
+            name: format!("j{}", i + 1),
+            kind: JointKind::Revolute,
+            parent: i,
+            child: i + 1,
+            origin: Transform::identity(),
+            axis: Vector3::z(),
+            post,
+            limits: Limits::default(),
+            actuated: true,
+        });
+        let k = i as f64;
+        let m = if masses[i] > 0.0 { masses[i] } else { 2.0 };
+        bodies.push(Body {
+            name: format!("link{}", i + 1),
+            inertia: Inertia {
+                mass: m,
+                com: Vector3::new(0.01 * k - 0.02, 0.03 - 0.005 * k, 0.015 * k + 0.01),
+                inertia_com: Matrix3::new(
+                    0.13 + 0.01 * k,
+                    0.004,
+                    -0.003,
+                    0.004,
+                    0.12 + 0.02 * k,
+                    0.002,
+                    -0.003,
+                    0.002,
+                    0.09 + 0.005 * k,
+                ) * (m / 10.0),
+            },
+        });
+    }
+    Robot {
+        name: "puma_like".into(),
+        gravity: Vector3::new(0.0, 0.0, -9.81),
+        base: Base::Fixed,
+        bodies,
+        joints,
+        frames: vec![Frame {
+            name: "tool".into(),
+            body: 6,
+            transform: Transform::translation(0.0, 0.0, 0.1),
+        }],
+        couplings: vec![],
+        loops: vec![],
+    }
+}
+
+fn have(compiler: &str) -> bool {
+    Command::new(compiler)
+        .arg("--version")
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .status()
+        .is_ok_and(|s| s.success())
+}
+
+/// A C harness: reads `k inputs…` lines, calls function k, prints its outputs.
+fn harness(unit: &Unit, options: &Options) -> String {
+    let sym = c::writer::symbols(unit, options);
+    let ty = match options.precision {
+        Precision::F64 => "double",
+        Precision::F32 => "float",
+    };
+    let mut s = format!("#include <stdio.h>\n#include \"{}.h\"\n", sym.prefix);
+    let _ = writeln!(s, "static {ty} rd(void) {{ double x = 0; if (scanf(\"%lf\", &x) != 1) return 0; return ({ty})x; }}");
+    let _ = writeln!(
+        s,
+        "int main(void) {{ int k; while (scanf(\"%d\", &k) == 1) {{ switch (k) {{"
+    );
+    for (k, f) in unit.functions.iter().enumerate() {
+        let p = &f.program;
+        let _ = write!(s, "case {k}: {{ int e; ");
+        for (i, a) in p.inputs.iter().enumerate() {
+            let _ = write!(
+                s,
+                "{ty} in{i}[{}]; for (e = 0; e < {}; e++) in{i}[e] = rd(); ",
+                a.len, a.len
+            );
+        }
+        for (j, o) in p.outputs.iter().enumerate() {
+            let _ = write!(s, "{ty} out{j}[{}]; ", o.len());
+        }
+        let args: Vec<String> = (0..p.inputs.len())
+            .map(|i| format!("in{i}"))
+            .chain((0..p.outputs.len()).map(|j| format!("out{j}")))
+            .collect();
+        let _ = write!(s, "{}({}); ", sym.functions[k], args.join(", "));
+        for (j, o) in p.outputs.iter().enumerate() {
+            let _ = write!(
+                s,
+                "for (e = 0; e < {}; e++) printf(\"%.17g \", (double)out{j}[e]); ",
+                o.len()
+            );
+        }
+        let _ = writeln!(s, "printf(\"\\n\"); break; }}");
+    }
+    let _ = writeln!(s, "default: return 1; }} }} return 0; }}");
+    s
+}
+
+fn compile(dir: &Path, unit: &Unit, options: &Options, compiler: &str) -> PathBuf {
+    let files = c::write(unit, options).unwrap();
+    write_files(dir, &files).unwrap();
+    std::fs::write(dir.join("harness.c"), harness(unit, options)).unwrap();
+    let exe = dir.join(format!("run-{compiler}"));
+    let prefix = c::writer::symbols(unit, options).prefix;
+    let out = Command::new(compiler)
+        .args(["-std=c99", "-Wall", "-Wextra", "-Werror", "-O0", "-o"])
+        .arg(&exe)
+        .arg(dir.join("harness.c"))
+        .arg(dir.join(format!("{prefix}.c")))
+        .arg("-lm")
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{compiler}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    exe
+}
+
+fn execute(exe: &Path, input: &str) -> Vec<Vec<f64>> {
+    use std::io::Write;
+    let mut child = Command::new(exe)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut stdin = child.stdin.take().unwrap();
+    let text = input.to_string();
+    let writer = std::thread::spawn(move || stdin.write_all(text.as_bytes()).unwrap());
+    let out = child.wait_with_output().unwrap();
+    writer.join().unwrap();
+    assert!(out.status.success());
+    String::from_utf8(out.stdout)
+        .unwrap()
+        .lines()
+        .map(|l| l.split_whitespace().map(|x| x.parse().unwrap()).collect())
+        .collect()
+}
+
+struct State {
+    q: Vec<f64>,
+    qd: Vec<f64>,
+    qdd: Vec<f64>,
+    tau: Vec<f64>,
+}
+
+/// Checks one output against the oracle's value: `|got − want|∞ ≤ tol · max(1, |want|∞)`.
+fn close(got: &[f64], want: &[f64], tol: f64, what: &str) {
+    assert_eq!(got.len(), want.len(), "{what}: length");
+    let scale = want.iter().fold(1.0f64, |m, x| m.max(x.abs()));
+    let err = got
+        .iter()
+        .zip(want)
+        .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    assert!(
+        err <= tol * scale,
+        "{what}: error {err:e} (scale {scale:e})\n got  {got:?}\n want {want:?}"
+    );
+}
+
+fn row_major(m: &DMatrix<f64>) -> Vec<f64> {
+    let mut v = Vec::with_capacity(m.len());
+    for r in 0..m.nrows() {
+        for c in 0..m.ncols() {
+            v.push(m[(r, c)]);
+        }
+    }
+    v
+}
+
+/// Generates all functions of `robot`, compiles them and checks `states` random states
+/// (`double` with cc, `float` with cc, and `double` with clang too when `clang`).
+fn check_robot(robot: &Robot, seed: u64, states: usize, clang: bool) {
+    let options = DeriveOptions {
+        loops: false,
+        ..DeriveOptions::default()
+    };
+    let model = Model::derive(robot, &options).unwrap();
+    let outputs = RobotOutputs::from_model(&model).unwrap();
+    let kinds = outputs.kinds();
+    let (unit, _) = outputs
+        .compile(&kinds, &Pipeline::new(OptLevel::O2))
+        .unwrap();
+    let mut oracle = Oracle::new(robot).unwrap();
+    let n = oracle.dof();
+    let mut rng = SplitMix64::new(seed);
+    let states: Vec<State> = (0..states)
+        .map(|_| State {
+            q: rng.vector(n, -3.1, 3.1),
+            qd: rng.vector(n, -2.0, 2.0),
+            qdd: rng.vector(n, -3.0, 3.0),
+            tau: rng.vector(n, -10.0, 10.0),
+        })
+        .collect();
+    let mut input = String::new();
+    let mut calls: Vec<(usize, usize)> = Vec::new();
+    for (si, st) in states.iter().enumerate() {
+        for (k, kind) in kinds.iter().enumerate() {
+            let arrays: Vec<&Vec<f64>> = match kind {
+                Kind::InverseDynamics | Kind::Regressor => vec![&st.q, &st.qd, &st.qdd],
+                Kind::Coriolis => vec![&st.q, &st.qd],
+                Kind::ForwardDynamics => vec![&st.q, &st.qd, &st.tau],
+                _ => vec![&st.q],
+            };
+            let _ = write!(input, "{k}");
+            for a in arrays {
+                for x in a {
+                    let _ = write!(input, " {x:e}");
+                }
+            }
+            input.push('\n');
+            calls.push((si, k));
+        }
+    }
+    // The oracle's values, once.
+    let wants: Vec<Vec<f64>> = calls
+        .iter()
+        .map(|&(si, k)| {
+            let st = &states[si];
+            match &kinds[k] {
+                Kind::InverseDynamics => oracle
+                    .inverse_dynamics(&st.q, &st.qd, &st.qdd)
+                    .unwrap()
+                    .as_slice()
+                    .to_vec(),
+                Kind::MassMatrix => row_major(&oracle.mass_matrix(&st.q).unwrap()),
+                Kind::Coriolis => oracle.coriolis(&st.q, &st.qd).unwrap().as_slice().to_vec(),
+                Kind::Gravity => oracle.gravity(&st.q).unwrap().as_slice().to_vec(),
+                Kind::ForwardDynamics => {
+                    let m = oracle.mass_matrix(&st.q).unwrap();
+                    let b = DVector::from_vec(st.tau.clone()) - oracle.bias(&st.q, &st.qd).unwrap();
+                    m.lu().solve(&b).unwrap().as_slice().to_vec()
+                }
+                Kind::Fk(f) => {
+                    let t = oracle.frame_pose(&st.q, &outputs.frames[*f].name).unwrap();
+                    row_major(&DMatrix::from_iterator(4, 4, t.iter().copied()))
+                }
+                Kind::Jacobian(f) => row_major(
+                    &oracle
+                        .frame_jacobian(&st.q, &outputs.frames[*f].name, Alignment::World)
+                        .unwrap(),
+                ),
+                Kind::Regressor => row_major(&oracle.regressor(&st.q, &st.qd, &st.qdd).unwrap()),
+            }
+        })
+        .collect();
+    let mut runs: Vec<(Precision, f64, &str)> =
+        vec![(Precision::F64, 1e-9, "cc"), (Precision::F32, 1e-4, "cc")];
+    assert!(have("cc"), "a C compiler `cc` is required");
+    if clang && have("clang") {
+        runs.push((Precision::F64, 1e-9, "clang"));
+    }
+    for (precision, tol, compiler) in runs {
+        let dir = std::env::temp_dir().join(format!(
+            "sdem-e2e-{}-{precision:?}-{compiler}-{}",
+            robot.name,
+            std::process::id()
+        ));
+        let _ = std::fs::remove_dir_all(&dir);
+        let options = Options {
+            precision,
+            prefix: None,
+        };
+        let exe = compile(&dir, &unit, &options, compiler);
+        let got = execute(&exe, &input);
+        assert_eq!(got.len(), calls.len());
+        for ((&(si, k), g), w) in calls.iter().zip(&got).zip(&wants) {
+            let what = format!(
+                "{} {} state {si} ({precision:?}, {compiler})",
+                robot.name, unit.functions[k].program.name
+            );
+            // Forward dynamics: compare the residual M·qdd − (τ − bias) (backward error),
+            // which does not amplify by M's condition number.
+            if kinds[k] == Kind::ForwardDynamics {
+                let st = &states[si];
+                let m = oracle.mass_matrix(&st.q).unwrap();
+                let b = DVector::from_vec(st.tau.clone()) - oracle.bias(&st.q, &st.qd).unwrap();
+                let r = &m * DVector::from_vec(g.clone()) - &b;
+                let scale =
+                    1.0 + b.amax() + m.amax() * g.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+                assert!(r.amax() <= tol * scale, "{what}: residual {:e}", r.amax());
+            } else {
+                close(g, w, tol, &what);
+            }
+        }
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}
+
+#[test]
+fn puma_like_generated_c_matches_oracle() {
+    check_robot(&puma_like(), 1, 1000, true);
+}
+
+#[test]
+fn random_robots_generated_c_matches_oracle() {
+    check_robot(&random_chain(3, 4), 2, 1000, false);
+    check_robot(&random_tree(5, 5), 3, 1000, false);
+    check_robot(&random_coupled_tree(7, 5), 4, 1000, false);
+}
+
+/// Larger example robots take too long to compile at test time.
+const MAX_EXAMPLE_DOF: usize = 7;
+
+#[test]
+fn example_robots_generated_c_matches_oracle() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let mut paths: Vec<PathBuf> = ["examples", "tests/in/good"]
+        .iter()
+        .filter_map(|d| std::fs::read_dir(root.join(d)).ok())
+        .flatten()
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    paths.sort();
+    assert!(!paths.is_empty(), "no example robots found");
+    for (k, path) in paths.iter().enumerate() {
+        let robot =
+            sdem_dynamics::model::load(path).unwrap_or_else(|_| panic!("{}", path.display()));
+        if robot.dof() > MAX_EXAMPLE_DOF {
+            eprintln!(
+                "{}: {} DOF, skipped (limit {MAX_EXAMPLE_DOF})",
+                path.display(),
+                robot.dof()
+            );
+            continue;
+        }
+        check_robot(&robot, 100 + k as u64, 1000, false);
+    }
+}
+
+/// The op counts the optimiser reaches on the PUMA-like arm (general inertias):
+/// -O2 must beat -O0 by far, and must not regress past the recorded figures.
+#[test]
+fn puma_like_op_counts() {
+    let robot = puma_like();
+    let model = Model::derive(&robot, &DeriveOptions::dynamics()).unwrap();
+    let outputs = RobotOutputs::from_model(&model).unwrap();
+    let count = |level| {
+        let (unit, _) = outputs
+            .compile(&[Kind::InverseDynamics], &Pipeline::new(level))
+            .unwrap();
+        unit.functions[0].program.op_counts()
+    };
+    let (o0, o2) = (count(OptLevel::O0), count(OptLevel::O2));
+    println!("puma_like inverse_dynamics: -O0 {o0}\n                            -O2 {o2}");
+    assert!(o2.mul * 4 < o0.mul && o2.add * 2 < o0.add, "{o0} vs {o2}");
+    assert!(
+        o2.mul <= MAX_ID_MUL && o2.add <= MAX_ID_ADD,
+        "regressed: {o2}"
+    );
+}
+
+/// Recorded -O2 figures for the PUMA-like inverse dynamics (update when they improve).
+const MAX_ID_MUL: usize = 3754;
+const MAX_ID_ADD: usize = 2512;
