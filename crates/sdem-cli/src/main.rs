@@ -22,6 +22,8 @@ enum Command {
     Check(commands::check::Args),
     /// Convert a URDF file to robot.toml.
     Import(commands::import::Args),
+    /// Evaluate the symbolic model (τ, D, h, g, FK, Jacobians) at states from a CSV file.
+    Eval(commands::eval::Args),
 }
 
 fn main() -> ExitCode {
@@ -30,5 +32,6 @@ fn main() -> ExitCode {
         Command::Build(args) => commands::build::run(&args),
         Command::Check(args) => commands::check::run(&args),
         Command::Import(args) => commands::import::run(&args),
+        Command::Eval(args) => commands::eval::run(&args),
     }
 }

@@ -1,0 +1,458 @@
+//! `sdem eval robot.toml --function F --states states.csv [--format csv|json]`:
+//! evaluates the symbolic model at given states.
+//!
+//! Functions: `inverse-dynamics` (τ), `mass-matrix` (D, row-major),
+//! `coriolis` (h(q, q̇)), `gravity` (g), `fk:FRAME` (the top three rows of the
+//! 4×4 pose, row-major), `jacobian:FRAME` (world-aligned, 6 × dof, row-major)
+//! and `jacobian-body:FRAME` (body-aligned). FRAME is a frame or link name.
+//!
+//! The state file is CSV with a header: `q_<joint>` for every independent
+//! joint, plus `qd_<joint>` (coriolis, inverse-dynamics) and `qdd_<joint>`
+//! (inverse-dynamics); other columns are ignored, blank lines and lines
+//! starting with `#` skipped. The output has one row per state and a header
+//! naming each value after the joints in order.
+
+use std::fmt::Write;
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use sdem_dynamics::model::{self, RenderOptions};
+use sdem_dynamics::{DeriveOptions, FrameSelection, Model, PolyMatrix};
+use sdem_poly::{Point, Poly};
+
+/// Output formats.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Format {
+    /// Comma-separated values with a header line.
+    Csv,
+    /// One JSON object: robot, function, joints, output names, rows of values.
+    Json,
+}
+
+/// Arguments of `sdem eval`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// The robot description (robot.toml or .urdf).
+    pub path: PathBuf,
+    /// inverse-dynamics, mass-matrix, coriolis, gravity, fk:FRAME, jacobian:FRAME or
+    /// jacobian-body:FRAME.
+    #[arg(long)]
+    pub function: String,
+    /// CSV file of states: header `q_<joint>…, qd_<joint>…, qdd_<joint>…`.
+    #[arg(long)]
+    pub states: PathBuf,
+    /// Output format.
+    #[arg(long, value_enum, default_value = "csv")]
+    pub format: Format,
+}
+
+/// What to evaluate.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Function {
+    /// τ = D q̈ + h + g.
+    InverseDynamics,
+    /// D(q).
+    MassMatrix,
+    /// h(q, q̇).
+    Coriolis,
+    /// g(q).
+    Gravity,
+    /// The pose of a frame.
+    Fk(String),
+    /// The world-aligned Jacobian of a frame.
+    Jacobian(String),
+    /// The body-aligned Jacobian of a frame.
+    JacobianBody(String),
+}
+
+impl Function {
+    /// Parses the `--function` argument.
+    pub fn parse(text: &str) -> Result<Function, String> {
+        let frame = |name: &str| -> Result<String, String> {
+            if name.is_empty() {
+                Err(format!("`{text}` needs a frame name after the colon"))
+            } else {
+                Ok(name.to_string())
+            }
+        };
+        Ok(match text {
+            "inverse-dynamics" => Function::InverseDynamics,
+            "mass-matrix" => Function::MassMatrix,
+            "coriolis" => Function::Coriolis,
+            "gravity" => Function::Gravity,
+            _ => {
+                if let Some(f) = text.strip_prefix("fk:") {
+                    Function::Fk(frame(f)?)
+                } else if let Some(f) = text.strip_prefix("jacobian:") {
+                    Function::Jacobian(frame(f)?)
+                } else if let Some(f) = text.strip_prefix("jacobian-body:") {
+                    Function::JacobianBody(frame(f)?)
+                } else {
+                    return Err(format!(
+                        "unknown function `{text}`; expected inverse-dynamics, mass-matrix, coriolis, \
+                         gravity, fk:FRAME, jacobian:FRAME or jacobian-body:FRAME"
+                    ));
+                }
+            }
+        })
+    }
+
+    /// How many derivatives of q the function reads: 0 (q), 1 (q, q̇) or 2.
+    fn order(&self) -> usize {
+        match self {
+            Function::InverseDynamics => 2,
+            Function::Coriolis => 1,
+            _ => 0,
+        }
+    }
+
+    fn options(&self) -> DeriveOptions {
+        let mut o = DeriveOptions::none();
+        match self {
+            Function::InverseDynamics => o.inverse_dynamics = true,
+            Function::MassMatrix => o.mass_matrix = true,
+            Function::Coriolis => o.coriolis = true,
+            Function::Gravity => o.gravity = true,
+            Function::Fk(f) => o.frames = FrameSelection::Named(vec![f.clone()]),
+            Function::Jacobian(f) | Function::JacobianBody(f) => {
+                o.frames = FrameSelection::Named(vec![f.clone()]);
+                o.jacobians = true;
+            }
+        }
+        o
+    }
+}
+
+/// The states read from a CSV file: one `(q, qd, qdd)` per data line.
+#[derive(Clone, Debug, PartialEq)]
+pub struct States {
+    /// Positions, one vector per state.
+    pub q: Vec<Vec<f64>>,
+    /// Velocities (empty vectors when not needed).
+    pub qd: Vec<Vec<f64>>,
+    /// Accelerations (empty vectors when not needed).
+    pub qdd: Vec<Vec<f64>>,
+}
+
+/// Parses CSV `text` (named `file` in messages) for the `joints` (in order),
+/// reading velocities when `order ≥ 1` and accelerations when `order ≥ 2`.
+pub fn parse_states(
+    text: &str,
+    file: &str,
+    joints: &[&str],
+    order: usize,
+) -> Result<States, String> {
+    let mut lines = text
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
+    let Some((header_line, header)) = lines.next() else {
+        return Err(format!("{file}: no header line"));
+    };
+    let names: Vec<&str> = header.split(',').map(str::trim).collect();
+    let mut columns: Vec<Vec<usize>> = Vec::new();
+    for (prefix, needed) in [("q", true), ("qd", order >= 1), ("qdd", order >= 2)] {
+        if !needed {
+            columns.push(Vec::new());
+            continue;
+        }
+        let mut idx = Vec::new();
+        for j in joints {
+            let want = format!("{prefix}_{j}");
+            match names.iter().position(|n| *n == want) {
+                Some(i) => idx.push(i),
+                None => {
+                    return Err(format!(
+                        "{file}:{}: missing column `{want}` (the header needs q_<joint>{}{} for joints {})",
+                        header_line + 1,
+                        if order >= 1 { ", qd_<joint>" } else { "" },
+                        if order >= 2 { ", qdd_<joint>" } else { "" },
+                        joints.join(", ")
+                    ))
+                }
+            }
+        }
+        columns.push(idx);
+    }
+    let mut states = States {
+        q: Vec::new(),
+        qd: Vec::new(),
+        qdd: Vec::new(),
+    };
+    for (line_no, line) in lines {
+        let fields: Vec<&str> = line.split(',').map(str::trim).collect();
+        if fields.len() != names.len() {
+            return Err(format!(
+                "{file}:{}: {} fields, the header has {}",
+                line_no + 1,
+                fields.len(),
+                names.len()
+            ));
+        }
+        let read = |idx: &[usize]| -> Result<Vec<f64>, String> {
+            idx.iter()
+                .map(|&i| {
+                    let x: f64 = fields[i].parse().map_err(|_| {
+                        format!(
+                            "{file}:{}: column `{}`: `{}` is not a number",
+                            line_no + 1,
+                            names[i],
+                            fields[i]
+                        )
+                    })?;
+                    if x.is_finite() {
+                        Ok(x)
+                    } else {
+                        Err(format!(
+                            "{file}:{}: column `{}`: `{}` is not finite",
+                            line_no + 1,
+                            names[i],
+                            fields[i]
+                        ))
+                    }
+                })
+                .collect()
+        };
+        states.q.push(read(&columns[0])?);
+        states.qd.push(read(&columns[1])?);
+        states.qdd.push(read(&columns[2])?);
+    }
+    Ok(states)
+}
+
+/// The derived outputs for `function` and their column names.
+fn outputs<'m>(model: &'m Model, function: &Function) -> (Vec<&'m Poly>, Vec<String>) {
+    let joints = model.symbols.coordinate_names();
+    let vector = |v: &'m [Poly], prefix: &str| -> (Vec<&'m Poly>, Vec<String>) {
+        (
+            v.iter().collect(),
+            joints.iter().map(|j| format!("{prefix}_{j}")).collect(),
+        )
+    };
+    let matrix =
+        |m: &'m PolyMatrix, rows: &[String], cols: &[String]| -> (Vec<&'m Poly>, Vec<String>) {
+            let mut names = Vec::new();
+            for r in rows {
+                for c in cols {
+                    names.push(format!("{r}_{c}"));
+                }
+            }
+            (m.entries().iter().collect(), names)
+        };
+    let joint_names: Vec<String> = joints.iter().map(|j| j.to_string()).collect();
+    let twist_rows: Vec<String> = ["vx", "vy", "vz", "wx", "wy", "wz"]
+        .map(String::from)
+        .to_vec();
+    match function {
+        Function::InverseDynamics => {
+            vector(model.inverse_dynamics.as_deref().unwrap_or(&[]), "tau")
+        }
+        Function::Coriolis => vector(model.coriolis.as_deref().unwrap_or(&[]), "h"),
+        Function::Gravity => vector(model.gravity.as_deref().unwrap_or(&[]), "g"),
+        Function::MassMatrix => {
+            let rows: Vec<String> = joint_names.iter().map(|j| format!("D_{j}")).collect();
+            match &model.mass_matrix {
+                Some(d) => matrix(d, &rows, &joint_names),
+                None => (Vec::new(), Vec::new()),
+            }
+        }
+        Function::Fk(_) => {
+            let Some(f) = model.frames.first() else {
+                return (Vec::new(), Vec::new());
+            };
+            let pose = &f.pose;
+            let mut values = Vec::new();
+            let mut names = Vec::new();
+            for r in 0..3 {
+                for c in 0..4 {
+                    values.push(pose.get(r, c));
+                    names.push(format!("T{r}{c}"));
+                }
+            }
+            (values, names)
+        }
+        Function::Jacobian(_) | Function::JacobianBody(_) => {
+            let Some(f) = model.frames.first() else {
+                return (Vec::new(), Vec::new());
+            };
+            let j = if matches!(function, Function::Jacobian(_)) {
+                f.jacobian_world.as_ref()
+            } else {
+                f.jacobian_body.as_ref()
+            };
+            match j {
+                Some(j) => matrix(j, &twist_rows, &joint_names),
+                None => (Vec::new(), Vec::new()),
+            }
+        }
+    }
+}
+
+/// Evaluates `function` of the robot at every state; the rendered table.
+pub fn evaluate(
+    robot: &sdem_dynamics::Robot,
+    function: &Function,
+    states_text: &str,
+    file: &str,
+    format: Format,
+) -> Result<String, String> {
+    let model = Model::derive(robot, &function.options()).map_err(|e| e.to_string())?;
+    let joints = model.symbols.coordinate_names();
+    let states = parse_states(states_text, file, &joints, function.order())?;
+    let (polys, names) = outputs(&model, function);
+    let mut rows = Vec::with_capacity(states.q.len());
+    for i in 0..states.q.len() {
+        let p: Point = model
+            .symbols
+            .point(&states.q[i], &states.qd[i], &states.qdd[i])
+            .map_err(|e| e.to_string())?;
+        rows.push(polys.iter().map(|e| e.eval(&p)).collect::<Vec<f64>>());
+    }
+    let mut out = String::new();
+    match format {
+        Format::Csv => {
+            out.push_str(&names.join(","));
+            out.push('\n');
+            for row in &rows {
+                let cells: Vec<String> = row.iter().map(|x| x.to_string()).collect();
+                out.push_str(&cells.join(","));
+                out.push('\n');
+            }
+        }
+        Format::Json => {
+            let quoted = |v: &[String]| {
+                v.iter()
+                    .map(|s| json_string(s))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            };
+            let joint_names: Vec<String> = joints.iter().map(|j| j.to_string()).collect();
+            let _ = writeln!(out, "{{");
+            let _ = writeln!(out, "  \"robot\": {},", json_string(&robot.name));
+            let _ = writeln!(
+                out,
+                "  \"function\": {},",
+                json_string(&function_name(function))
+            );
+            let _ = writeln!(out, "  \"joints\": [{}],", quoted(&joint_names));
+            let _ = writeln!(out, "  \"outputs\": [{}],", quoted(&names));
+            let _ = writeln!(out, "  \"values\": [");
+            for (i, row) in rows.iter().enumerate() {
+                let cells: Vec<String> = row.iter().map(|x| x.to_string()).collect();
+                let sep = if i + 1 < rows.len() { "," } else { "" };
+                let _ = writeln!(out, "    [{}]{sep}", cells.join(", "));
+            }
+            let _ = writeln!(out, "  ]");
+            let _ = writeln!(out, "}}");
+        }
+    }
+    Ok(out)
+}
+
+fn function_name(f: &Function) -> String {
+    match f {
+        Function::InverseDynamics => "inverse-dynamics".into(),
+        Function::MassMatrix => "mass-matrix".into(),
+        Function::Coriolis => "coriolis".into(),
+        Function::Gravity => "gravity".into(),
+        Function::Fk(n) => format!("fk:{n}"),
+        Function::Jacobian(n) => format!("jacobian:{n}"),
+        Function::JacobianBody(n) => format!("jacobian-body:{n}"),
+    }
+}
+
+/// A JSON string literal.
+fn json_string(s: &str) -> String {
+    let mut out = String::from("\"");
+    for c in s.chars() {
+        match c {
+            '"' => out.push_str("\\\""),
+            '\\' => out.push_str("\\\\"),
+            c if (c as u32) < 0x20 => {
+                let _ = write!(out, "\\u{:04x}", c as u32);
+            }
+            c => out.push(c),
+        }
+    }
+    out.push('"');
+    out
+}
+
+fn fail(message: &str) -> ExitCode {
+    eprintln!("error: {message}");
+    ExitCode::from(1)
+}
+
+/// Runs the command.
+pub fn run(args: &Args) -> ExitCode {
+    let function = match Function::parse(&args.function) {
+        Ok(f) => f,
+        Err(e) => return fail(&e),
+    };
+    let options = RenderOptions {
+        color: std::io::stderr().is_terminal() && std::env::var_os("NO_COLOR").is_none(),
+        width: 100,
+    };
+    let robot = match model::load(&args.path) {
+        Ok(r) => r,
+        Err(d) => {
+            eprint!("{}", d.render(options));
+            return ExitCode::from(1);
+        }
+    };
+    let file = display(&args.states);
+    let text = match std::fs::read_to_string(&args.states) {
+        Ok(t) => t,
+        Err(e) => return fail(&format!("cannot read {file}: {e}")),
+    };
+    match evaluate(&robot, &function, &text, &file, args.format) {
+        Ok(out) => {
+            print!("{out}");
+            ExitCode::SUCCESS
+        }
+        Err(e) => fail(&e),
+    }
+}
+
+fn display(p: &Path) -> String {
+    p.display().to_string()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn functions_parse() {
+        assert_eq!(Function::parse("gravity").unwrap(), Function::Gravity);
+        assert_eq!(
+            Function::parse("fk:tool").unwrap(),
+            Function::Fk("tool".into())
+        );
+        assert_eq!(
+            Function::parse("jacobian-body:t").unwrap(),
+            Function::JacobianBody("t".into())
+        );
+        assert!(Function::parse("fk:").is_err());
+        assert!(Function::parse("energy")
+            .unwrap_err()
+            .contains("unknown function"));
+    }
+
+    #[test]
+    fn states_parse_and_report_errors_with_lines() {
+        let text = "# comment\nt,q_a,q_b,qd_a,qd_b\n0,1,2,3,4\n\n1,5,6,7,8\n";
+        let s = parse_states(text, "s.csv", &["a", "b"], 1).unwrap();
+        assert_eq!(s.q, vec![vec![1.0, 2.0], vec![5.0, 6.0]]);
+        assert_eq!(s.qd, vec![vec![3.0, 4.0], vec![7.0, 8.0]]);
+        assert!(s.qdd.iter().all(Vec::is_empty));
+        let e = parse_states(text, "s.csv", &["a", "b"], 2).unwrap_err();
+        assert!(e.starts_with("s.csv:2: missing column `qdd_a`"), "{e}");
+        let e = parse_states("q_a\n1\nx\n", "s.csv", &["a"], 0).unwrap_err();
+        assert_eq!(e, "s.csv:3: column `q_a`: `x` is not a number");
+        let e = parse_states("q_a,q_b\n1\n", "s.csv", &["a", "b"], 0).unwrap_err();
+        assert_eq!(e, "s.csv:2: 1 fields, the header has 2");
+        assert!(parse_states("", "s.csv", &["a"], 0).is_err());
+    }
+}

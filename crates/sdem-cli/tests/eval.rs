@@ -1,0 +1,203 @@
+//! `sdem eval` end to end: values against the numeric oracle, formats, errors.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+use sdem_num::fixtures::SplitMix64;
+use sdem_num::Oracle;
+
+fn example(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../examples")
+        .join(name)
+}
+
+fn scratch(name: &str, text: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("sdem-eval-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join(name);
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+fn sdem(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_sdem"))
+        .args(args)
+        .env("NO_COLOR", "1")
+        .output()
+        .expect("sdem runs")
+}
+
+const JOINTS: [&str; 6] = ["j1", "j2", "j3", "j4", "j5", "j6"];
+
+fn header() -> String {
+    let mut cols = Vec::new();
+    for p in ["q", "qd", "qdd"] {
+        for j in JOINTS {
+            cols.push(format!("{p}_{j}"));
+        }
+    }
+    cols.join(",")
+}
+
+#[test]
+fn inverse_dynamics_matches_the_oracle() {
+    let mut rng = SplitMix64::new(5);
+    let mut text = header() + "\n";
+    let mut states = Vec::new();
+    for _ in 0..5 {
+        let s = rng.vector(18, -2.0, 2.0);
+        let cells: Vec<String> = s.iter().map(|x| x.to_string()).collect();
+        text += &(cells.join(",") + "\n");
+        states.push(s);
+    }
+    let csv = scratch("puma_states.csv", &text);
+    let puma = example("puma560.toml");
+    let out = sdem(&[
+        "eval",
+        puma.to_str().unwrap(),
+        "--function",
+        "inverse-dynamics",
+        "--states",
+        csv.to_str().unwrap(),
+    ]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{stdout}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let mut lines = stdout.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "tau_j1,tau_j2,tau_j3,tau_j4,tau_j5,tau_j6"
+    );
+    let robot = sdem_dynamics::model::load(&puma).unwrap();
+    let mut oracle = Oracle::new(&robot).unwrap();
+    for s in &states {
+        let tau = oracle
+            .inverse_dynamics(&s[0..6], &s[6..12], &s[12..18])
+            .unwrap();
+        let row: Vec<f64> = lines
+            .next()
+            .unwrap()
+            .split(',')
+            .map(|x| x.parse().unwrap())
+            .collect();
+        for i in 0..6 {
+            assert!(
+                (row[i] - tau[i]).abs() <= 1e-9 * (1.0 + tau[i].abs()),
+                "{row:?} vs {tau}"
+            );
+        }
+    }
+    assert!(lines.next().is_none());
+}
+
+#[test]
+fn gravity_needs_only_positions_and_json_lists_the_joints() {
+    let csv = scratch("q_only.csv", "q_j1,q_j2,q_j3,q_j4,q_j5,q_j6\n0,0,0,0,0,0\n");
+    let puma = example("puma560.toml");
+    let out = sdem(&[
+        "eval",
+        puma.to_str().unwrap(),
+        "--function",
+        "gravity",
+        "--states",
+        csv.to_str().unwrap(),
+        "--format",
+        "json",
+    ]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        stdout.contains("\"joints\": [\"j1\", \"j2\", \"j3\", \"j4\", \"j5\", \"j6\"]"),
+        "{stdout}"
+    );
+    assert!(stdout.contains("\"outputs\": [\"g_j1\""), "{stdout}");
+    assert!(stdout.contains("\"function\": \"gravity\""), "{stdout}");
+    let fk = sdem(&[
+        "eval",
+        puma.to_str().unwrap(),
+        "--function",
+        "fk:flange",
+        "--states",
+        csv.to_str().unwrap(),
+    ]);
+    let text = String::from_utf8_lossy(&fk.stdout);
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "T00,T01,T02,T03,T10,T11,T12,T13,T20,T21,T22,T23"
+    );
+    let row: Vec<f64> = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(|x| x.parse().unwrap())
+        .collect();
+    // The example's header: flange at (0.4521, -0.15005, 0.4318) at q = 0.
+    assert!(
+        (row[3] - 0.4521).abs() < 1e-12
+            && (row[7] + 0.15005).abs() < 1e-12
+            && (row[11] - 0.4318).abs() < 1e-12,
+        "{row:?}"
+    );
+}
+
+#[test]
+fn bad_state_files_are_reported_with_line_numbers() {
+    let puma = example("puma560.toml");
+    let csv = scratch(
+        "missing.csv",
+        "q_j1,q_j2,q_j3,q_j4,q_j5,q_j6\n0,0,0,0,0,0\n",
+    );
+    let out = sdem(&[
+        "eval",
+        puma.to_str().unwrap(),
+        "--function",
+        "coriolis",
+        "--states",
+        csv.to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        stderr.contains("missing.csv:1: missing column `qd_j1`"),
+        "{stderr}"
+    );
+    let csv = scratch(
+        "bad.csv",
+        "q_j1,q_j2,q_j3,q_j4,q_j5,q_j6\n0,0,0,0,0,0\n0,0,zero,0,0,0\n",
+    );
+    let out = sdem(&[
+        "eval",
+        puma.to_str().unwrap(),
+        "--function",
+        "mass-matrix",
+        "--states",
+        csv.to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        stderr.contains("bad.csv:3: column `q_j3`: `zero` is not a number"),
+        "{stderr}"
+    );
+    let out = sdem(&[
+        "eval",
+        puma.to_str().unwrap(),
+        "--function",
+        "fk:nowhere",
+        "--states",
+        csv.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("no frame or body named `nowhere`"));
+}
