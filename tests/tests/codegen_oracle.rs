@@ -223,7 +223,7 @@ fn check_robot(robot: &Robot, seed: u64, states: usize, clang: bool) {
         ..DeriveOptions::default()
     };
     let model = Model::derive(robot, &options).unwrap();
-    let outputs = RobotOutputs::from_model(&model).unwrap();
+    let outputs = RobotOutputs::from_model(&model).unwrap().with_robot(robot);
     let kinds = outputs.kinds();
     let (unit, _) = outputs
         .compile(&kinds, &Pipeline::new(OptLevel::O2))
@@ -382,7 +382,7 @@ fn example_robots_generated_c_matches_oracle() {
 fn puma_like_op_counts() {
     let robot = puma_like();
     let model = Model::derive(&robot, &DeriveOptions::dynamics()).unwrap();
-    let outputs = RobotOutputs::from_model(&model).unwrap();
+    let outputs = RobotOutputs::from_model(&model).unwrap().with_robot(&robot);
     let count = |level| {
         let (unit, _) = outputs
             .compile(&[Kind::InverseDynamics], &Pipeline::new(level))
@@ -399,5 +399,5 @@ fn puma_like_op_counts() {
 }
 
 /// Recorded -O2 figures for the PUMA-like inverse dynamics (update when they improve).
-const MAX_ID_MUL: usize = 3754;
-const MAX_ID_ADD: usize = 2512;
+const MAX_ID_MUL: usize = 367;
+const MAX_ID_ADD: usize = 288;

@@ -12,6 +12,10 @@
 //!
 //! The IR's meaning is written once, in [`ir`]. [`passes::Pipeline`] runs the
 //! optimiser; every pass preserves value and never makes code worse.
+//! [`function`] is the input interface (outputs of `Poly`s and a variable map),
+//! [`robot`] the standard robot API built from a derived model, [`rnea`] a second
+//! lowering of inverse dynamics (the Newton–Euler recursion over the tree) that is
+//! kept when it is cheaper, and [`backend`] the code writers.
 #![deny(missing_docs)]
 
 pub mod backend;
@@ -19,6 +23,7 @@ pub mod function;
 pub mod ir;
 pub mod lower;
 pub mod passes;
+pub mod rnea;
 pub mod robot;
 pub mod sop;
 

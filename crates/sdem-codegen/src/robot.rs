@@ -12,12 +12,12 @@
 //! | `jacobian_FRAME` | q | J (6×n) |
 //! | `regressor` | q, qd, qdd | Y (n×p) with tau = Y·π |
 
-use sdem_dynamics::{Model, Symbol};
+use sdem_dynamics::{Model, Robot, Symbol};
 use sdem_poly::{Poly, Var};
 
 use crate::backend::{JointKind, Unit, UnitFunction, UnitJoint};
 use crate::function::{Function, Input, Output, Solve, Source, VarMap};
-use crate::passes::{Pipeline, Report};
+use crate::passes::{OptLevel, PassStat, Pipeline, Report};
 use crate::{Error, Result};
 
 /// A frame's kinematics.
@@ -51,6 +51,9 @@ pub struct RobotOutputs {
     pub frames: Vec<FrameOutputs>,
     /// The regressor Y, n×p row-major, and p; `None` if not derived.
     pub regressor: Option<(Vec<Poly>, usize)>,
+    /// The robot itself, when inverse dynamics may also be lowered by the
+    /// Newton–Euler recursion ([`crate::rnea`]); the cheaper form is kept.
+    pub tree: Option<Robot>,
 }
 
 /// One function of the standard API.
@@ -284,7 +287,28 @@ impl RobotOutputs {
         for kind in kinds {
             let (f, summary) = self.function(kind)?;
             let sop = f.to_sop(&self.vars)?;
-            let (program, report) = pipeline.run(&sop)?;
+            let (mut program, mut report) = pipeline.run(&sop)?;
+            if let (Kind::InverseDynamics, true) = (kind, pipeline.level >= OptLevel::O2) {
+                if let Some(rec) = self.tree.as_ref().and_then(crate::rnea::inverse_dynamics) {
+                    let (rec, rec_report) = pipeline.run_program(rec)?;
+                    let kept = rec_report.result.ops.cost() < report.result.ops.cost();
+                    report.passes.push(PassStat {
+                        info: crate::rnea::INFO,
+                        before: report.result,
+                        after: if kept {
+                            rec_report.result
+                        } else {
+                            report.result
+                        },
+                        time: rec_report.time,
+                        kept,
+                    });
+                    if kept {
+                        program = rec;
+                        report.result = rec_report.result;
+                    }
+                }
+            }
             functions.push(UnitFunction { program, summary });
             reports.push(report);
         }
@@ -388,6 +412,16 @@ impl RobotOutputs {
                 .regressor
                 .as_ref()
                 .map(|y| (y.entries().to_vec(), y.cols())),
+            tree: None,
         })
+    }
+
+    /// Allows the Newton–Euler lowering of inverse dynamics for `robot` (the robot
+    /// the model was derived from); ignored for robots with couplings.
+    pub fn with_robot(mut self, robot: &Robot) -> Self {
+        if robot.couplings.is_empty() && robot.joints.len() == self.dof() {
+            self.tree = Some(robot.clone());
+        }
+        self
     }
 }

@@ -104,6 +104,7 @@ fn planar2() -> RobotOutputs {
             jacobian: Some(jacobian),
         }],
         regressor: None,
+        tree: None,
     }
 }
 
@@ -269,4 +270,74 @@ fn planar2_c_matches_the_closed_form() {
         }
         let _ = std::fs::remove_dir_all(&dir);
     }
+}
+
+/// The planar arm as a `Robot`: the Newton–Euler lowering of τ must give the
+/// closed form too.
+fn planar2_robot() -> sdem_dynamics::Robot {
+    use nalgebra::{Matrix3, Vector3};
+    use sdem_dynamics::{Base, Body, Inertia, Joint, Limits, Robot, Transform};
+    let body = |name: &str, m: f64, lc: f64, i: f64| Body {
+        name: name.into(),
+        inertia: Inertia {
+            mass: m,
+            com: Vector3::new(lc, 0.0, 0.0),
+            inertia_com: Matrix3::from_diagonal(&Vector3::new(0.5 * i, 0.5 * i, i)),
+        },
+    };
+    let joint = |name: &str, parent: usize, x: f64| Joint {
+        name: name.into(),
+        kind: sdem_dynamics::JointKind::Revolute,
+        parent,
+        child: parent + 1,
+        origin: Transform::translation(x, 0.0, 0.0),
+        axis: Vector3::z(),
+        post: Transform::identity(),
+        limits: Limits::default(),
+        actuated: true,
+    };
+    Robot {
+        name: "planar2".into(),
+        gravity: Vector3::new(0.0, -G, 0.0),
+        base: Base::Fixed,
+        bodies: vec![
+            Body {
+                name: "base".into(),
+                inertia: Inertia::zero(),
+            },
+            body("upper", M1, LC1, I1),
+            body("fore", M2, LC2, I2),
+        ],
+        joints: vec![joint("shoulder", 0, 0.0), joint("elbow", 1, L1)],
+        frames: vec![],
+        couplings: vec![],
+        loops: vec![],
+    }
+}
+
+#[test]
+fn recursive_inverse_dynamics_matches_the_closed_form() {
+    use sdem_codegen::ir::eval::Evaluator;
+    let p = sdem_codegen::rnea::inverse_dynamics(&planar2_robot()).unwrap();
+    let (p, _) = Pipeline::default().run_program(p).unwrap();
+    let mut ev = Evaluator::new(&p).unwrap();
+    let mut rng = Rng(9);
+    for _ in 0..50 {
+        let v = |rng: &mut Rng, k: f64| vec![rng.unit() * k, rng.unit() * k];
+        let (q, qd, qdd) = (v(&mut rng, 3.0), v(&mut rng, 2.0), v(&mut rng, 4.0));
+        let got = ev.eval_to_vecs(&[&q, &qd, &qdd]).unwrap();
+        let want = &closed_form(&q, &qd, &qdd, &[0.0, 0.0])[0];
+        for (a, b) in got[0].iter().zip(want) {
+            assert!((a - b).abs() < 1e-12 * (1.0 + b.abs()), "{a} vs {b}");
+        }
+    }
+    // A robot with couplings has other coordinates: no recursive form.
+    let mut coupled = planar2_robot();
+    coupled.couplings.push(sdem_dynamics::Coupling {
+        follower: 1,
+        leader: 0,
+        multiplier: 1.0,
+        offset: 0.0,
+    });
+    assert!(sdem_codegen::rnea::inverse_dynamics(&coupled).is_none());
 }

@@ -111,7 +111,9 @@ fn build(args: &Args) -> Result<(), String> {
     let t = Instant::now();
     let model = Model::derive(&robot, &derive_options(&args.functions))
         .map_err(|e| format!("deriving the model: {e}"))?;
-    let outputs = RobotOutputs::from_model(&model).map_err(|e| e.to_string())?;
+    let outputs = RobotOutputs::from_model(&model)
+        .map_err(|e| e.to_string())?
+        .with_robot(&robot);
     phases.push(("derive", t.elapsed()));
 
     let t = Instant::now();

@@ -183,15 +183,35 @@ impl Pipeline {
         self.sop_pass(&mut f, structure::INFO, structure::run, &mut report)?;
         self.sop_pass(&mut f, trig::INFO, trig::run, &mut report)?;
         let mut p = self.lowering(&f, &mut report)?;
-        self.pass(&mut p, fold::INFO, fold::run, &mut report)?;
-        self.pass(&mut p, cse::INFO, cse::run, &mut report)?;
-        self.pass(&mut p, fold::INFO, fold::run, &mut report)?;
-        self.pass(&mut p, dce::INFO, dce::run, &mut report)?;
-        self.pass(&mut p, schedule::INFO, schedule::run, &mut report)?;
-        verify(&p)?;
+        self.program_passes(&mut p, &mut report)?;
         report.result = Size::of(&p);
         report.time = start.elapsed();
         Ok((p, report))
+    }
+
+    /// Runs the program-level passes alone on a program built some other way.
+    pub fn run_program(&self, program: Program) -> Result<(Program, Report)> {
+        let start = Instant::now();
+        verify(&program)?;
+        let mut report = Report {
+            function: program.name.clone(),
+            ..Report::default()
+        };
+        let mut p = program;
+        self.program_passes(&mut p, &mut report)?;
+        report.result = Size::of(&p);
+        report.time = start.elapsed();
+        Ok((p, report))
+    }
+
+    fn program_passes(&self, p: &mut Program, report: &mut Report) -> Result<()> {
+        self.pass(p, fold::INFO, fold::run, report)?;
+        self.pass(p, cse::INFO, cse::run, report)?;
+        self.pass(p, fold::INFO, fold::run, report)?;
+        self.pass(p, dce::INFO, dce::run, report)?;
+        self.pass(p, schedule::INFO, schedule::run, report)?;
+        verify(p)?;
+        Ok(())
     }
 
     fn enabled(&self, info: PassInfo) -> bool {
