@@ -397,3 +397,79 @@ fn one_arm_in_dh_mdh_origin_and_urdf_gives_the_same_tau() {
         }
     }
 }
+
+/// For `h_ikm` by both methods at many states: they agree, and `Ḋ − 2C` is
+/// skew-symmetric with `C_ik = Σ_m h_ikm q̇_m` and `Ḋ = Σ_m ∂D/∂q_m q̇_m`.
+fn check_tensor_properties(robot: &Robot, seed: u64, states: usize) {
+    let mut opts = DeriveOptions::dynamics();
+    opts.christoffel_tensor = true;
+    let a = Model::derive(robot, &opts).unwrap();
+    opts.coriolis_method = sdem_dynamics::CoriolisMethod::Direct;
+    let b = Model::derive(robot, &opts).unwrap();
+    let n = a.dof();
+    let (ta, tb) = (
+        a.christoffel.as_ref().unwrap(),
+        b.christoffel.as_ref().unwrap(),
+    );
+    let d = a.mass_matrix.as_ref().unwrap();
+    let dd: Vec<Poly> = (0..n * n * n)
+        .map(|x| {
+            a.symbols
+                .diff_coordinate(&d[(x / (n * n), (x / n) % n)], x % n)
+        })
+        .collect();
+    let mut rng = SplitMix64::new(seed);
+    for _ in 0..states {
+        let q = rng.vector(n, -3.0, 3.0);
+        let qd = rng.vector(n, -2.0, 2.0);
+        let p = a.symbols.point(&q, &qd, &[]).unwrap();
+        let mut ddot = DMatrix::zeros(n, n);
+        let (mut ca, mut cb) = (DMatrix::zeros(n, n), DMatrix::zeros(n, n));
+        for i in 0..n {
+            for k in 0..n {
+                for m in 0..n {
+                    ddot[(i, k)] += dd[(i * n + k) * n + m].eval(&p) * qd[m];
+                    ca[(i, k)] += ta.get(i, k, m).eval(&p) * qd[m];
+                    cb[(i, k)] += tb.get(i, k, m).eval(&p) * qd[m];
+                }
+            }
+        }
+        check(&ca, &cb, "C (Christoffel vs direct)", &robot.name);
+        let s = &ddot - &ca * 2.0;
+        let skew = (&s + s.transpose()).amax();
+        assert!(
+            skew <= TOL * (1.0 + s.amax()),
+            "{}: Ḋ − 2C not skew ({skew:e})",
+            robot.name
+        );
+    }
+}
+
+#[test]
+fn examples_have_agreeing_h_and_skew_d_minus_2c() {
+    for file in example_files() {
+        let robot = model::load(&file).unwrap();
+        check_tensor_properties(&robot, 321, STATES);
+    }
+}
+
+#[test]
+fn random_trees_have_agreeing_h_and_skew_d_minus_2c() {
+    for seed in 0..3 {
+        check_tensor_properties(
+            &sdem_num::fixtures::random_tree(600 + seed, 5),
+            700 + seed,
+            STATES,
+        );
+        check_tensor_properties(
+            &sdem_num::fixtures::random_coupled_tree(610 + seed, 6),
+            710 + seed,
+            STATES,
+        );
+        check_tensor_properties(
+            &sdem_num::fixtures::random_floating_tree(620 + seed, 2),
+            720 + seed,
+            STATES,
+        );
+    }
+}
