@@ -63,13 +63,37 @@ struct Accumulator<const N: usize> {
 
 const EMPTY_MAG: f64 = -1.0;
 
+/// Multiplier of word `w` in the key hash.
+#[inline(always)]
+const fn multiplier(w: usize) -> u64 {
+    (0x9E37_79B9_7F4A_7C15u64 ^ (w as u64).wrapping_mul(0xD6E8_FEB8_6659_FD93)) | 1
+}
+
+/// A hash that is linear in the key words: `hash(x + y) = hash(x) + hash(y)`
+/// (wrapping), so the hash of a product key is one addition. The table
+/// index takes the top bits, which depend on every bit of every word.
 #[inline(always)]
 fn hash<const N: usize>(key: &[u64; N]) -> u64 {
-    let mut h = 0x243F_6A88_85A3_08D3u64;
-    for &w in key {
-        h = (h ^ w).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+    let mut h = 0u64;
+    for (w, &k) in key.iter().enumerate() {
+        h = h.wrapping_add(k.wrapping_mul(multiplier(w)));
     }
-    h ^ (h >> 32)
+    h
+}
+
+/// Hints the processor to fetch `slot` into the cache.
+#[inline(always)]
+fn prefetch<T>(slot: &T) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+        // SAFETY: SSE is part of the x86_64 baseline, and a prefetch is a
+        // hint that never faults nor touches memory contents; the pointer
+        // comes from a live reference.
+        unsafe { _mm_prefetch::<_MM_HINT_T0>((slot as *const T).cast()) };
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = slot;
 }
 
 impl<const N: usize> Accumulator<N> {
@@ -92,8 +116,24 @@ impl<const N: usize> Accumulator<N> {
 
     #[inline(always)]
     fn add(&mut self, key: [u64; N], c: f64) {
+        self.add_hashed(key, hash(&key), c);
+    }
+
+    #[inline(always)]
+    fn slot_index(&self, h: u64) -> usize {
+        (h >> (64 - self.bits)) as usize
+    }
+
+    #[inline(always)]
+    fn prefetch(&self, h: u64) {
+        prefetch(&self.slots[self.slot_index(h)]);
+    }
+
+    /// Adds `c` at `key`, whose hash is `h`.
+    #[inline(always)]
+    fn add_hashed(&mut self, key: [u64; N], h: u64, c: f64) {
         let mask = (1usize << self.bits) - 1;
-        let mut s = (hash(&key) >> (64 - self.bits)) as usize;
+        let mut s = self.slot_index(h);
         loop {
             let slot = &mut self.slots[s];
             if slot.is_empty() {
@@ -119,8 +159,13 @@ impl<const N: usize> Accumulator<N> {
 
     #[cold]
     fn grow(&mut self) {
-        let old = std::mem::replace(&mut self.slots, vec![Self::empty_slot(); 2 << self.bits]);
-        self.bits += 1;
+        // Large tables grow fourfold: fewer rehashes of big outputs.
+        let step = if self.bits >= 16 { 2 } else { 1 };
+        let old = std::mem::replace(
+            &mut self.slots,
+            vec![Self::empty_slot(); 1 << (self.bits + step)],
+        );
+        self.bits += step;
         let mask = (1usize << self.bits) - 1;
         for slot in old.into_iter().filter(|s| !s.is_empty()) {
             let mut s = (hash(&slot.key) >> (64 - self.bits)) as usize;
@@ -161,19 +206,27 @@ fn view<const N: usize>(keys: &[u64]) -> &[[u64; N]] {
 }
 
 /// Emits `c · key` with every flagged `Sin^2` rewritten as `1 - Cos^2`.
-fn expand<const N: usize>(acc: &mut Accumulator<N>, key: [u64; N], c: f64, rw: &[Rewrite]) {
+fn expand<const N: usize>(
+    acc: &mut Accumulator<N>,
+    key: [u64; N],
+    h: u64,
+    c: f64,
+    rw: &[Rewrite],
+) {
     for (k, r) in rw.iter().enumerate() {
         if key[r.sin_word] & r.sin_hi != 0 {
             let mut without = key;
             without[r.sin_word] ^= r.sin_hi;
+            let h_without = h.wrapping_sub(r.sin_hi.wrapping_mul(multiplier(r.sin_word)));
             let mut with_cos = without;
             with_cos[r.cos_word] += r.cos_two;
-            expand(acc, without, c, &rw[k + 1..]);
-            expand(acc, with_cos, -c, &rw[k + 1..]);
+            let h_with = h_without.wrapping_add(r.cos_two.wrapping_mul(multiplier(r.cos_word)));
+            expand(acc, without, h_without, c, &rw[k + 1..]);
+            expand(acc, with_cos, h_with, -c, &rw[k + 1..]);
             return;
         }
     }
-    acc.add(key, c);
+    acc.add_hashed(key, h, c);
 }
 
 /// `Σ_ij ca_i cb_j · (ka_i + kb_j)`: both operands already in the product
@@ -191,21 +244,30 @@ pub(crate) fn product<const N: usize>(
     for r in rw {
         sin_hi[r.sin_word] |= r.sin_hi;
     }
-    let estimate = (ka.len() * kb.len()).min(4 * (ka.len() + kb.len()) + 1024);
+    let estimate = (ka.len() * kb.len()).min(16 * (ka.len() + kb.len()) + 1024);
     let mut acc = Accumulator::<N>::with_capacity(estimate);
+    let hb: Vec<u64> = kb.iter().map(hash).collect();
+    // How many products ahead the table slot is prefetched.
+    const AHEAD: usize = 8;
     for (x, &cx) in ka.iter().zip(ca) {
-        for (y, &cy) in kb.iter().zip(cb) {
+        let hx = hash(x);
+        for j in 0..kb.len() {
+            if let Some(&hn) = hb.get(j + AHEAD) {
+                acc.prefetch(hx.wrapping_add(hn));
+            }
+            let y = &kb[j];
             let mut key = [0u64; N];
             let mut hit = 0u64;
             for w in 0..N {
                 key[w] = x[w] + y[w];
                 hit |= key[w] & sin_hi[w];
             }
-            let c = cx * cy;
+            let h = hx.wrapping_add(hb[j]);
+            let c = cx * cb[j];
             if hit == 0 {
-                acc.add(key, c);
+                acc.add_hashed(key, h, c);
             } else {
-                expand(&mut acc, key, c, rw);
+                expand(&mut acc, key, h, c, rw);
             }
         }
     }
