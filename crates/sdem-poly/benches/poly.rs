@@ -68,7 +68,10 @@ fn random_trig_poly(
             .collect();
         p += Poly::from_terms(batch);
     }
-    assert!(p.len() >= terms, "the monomial space is too small for {terms} terms");
+    assert!(
+        p.len() >= terms,
+        "the monomial space is too small for {terms} terms"
+    );
     Poly::from_terms(p.terms().take(terms))
 }
 
@@ -80,7 +83,12 @@ fn dh(i: u16, a: f64, alpha: f64, d: f64) -> [[Poly; 4]; 4] {
     [
         [c.clone(), s.scale(-ca), s.scale(sa), c.scale(a)],
         [s.clone(), c.scale(ca), c.scale(-sa), s.scale(a)],
-        [Poly::zero(), Poly::constant(sa), Poly::constant(ca), Poly::constant(d)],
+        [
+            Poly::zero(),
+            Poly::constant(sa),
+            Poly::constant(ca),
+            Poly::constant(d),
+        ],
         [Poly::zero(), Poly::zero(), Poly::zero(), Poly::one()],
     ]
 }
@@ -101,7 +109,9 @@ fn mat_mul(x: &[[Poly; 4]; 4], y: &[[Poly; 4]; 4]) -> [[Poly; 4]; 4] {
 fn arm() -> Vec<[[Poly; 4]; 4]> {
     use std::f64::consts::FRAC_PI_2;
     let a = [0.0, 0.4318, 0.0203, 0.0, 0.088, 0.0, 0.05];
-    let alpha = [-FRAC_PI_2, 0.0, -FRAC_PI_2, FRAC_PI_2, -FRAC_PI_2, FRAC_PI_2, 0.3];
+    let alpha = [
+        -FRAC_PI_2, 0.0, -FRAC_PI_2, FRAC_PI_2, -FRAC_PI_2, FRAC_PI_2, 0.3,
+    ];
     let d = [0.333, 0.0, 0.15005, 0.4318, 0.0, 0.107, 0.0];
     (0..7).map(|i| dh(i as u16, a[i], alpha[i], d[i])).collect()
 }
@@ -125,7 +135,9 @@ fn mass_matrix(t: &[[[Poly; 4]; 4]]) -> Vec<Vec<Poly>> {
         .enumerate()
         .map(|(j, tj)| {
             (0..=j)
-                .map(|k| std::array::from_fn(|r| std::array::from_fn(|c| tj[r][c].diff_trig(k as u16))))
+                .map(|k| {
+                    std::array::from_fn(|r| std::array::from_fn(|c| tj[r][c].diff_trig(k as u16)))
+                })
                 .collect()
         })
         .collect();
@@ -140,23 +152,24 @@ fn mass_matrix(t: &[[[Poly; 4]; 4]]) -> Vec<Vec<Poly>> {
         ]
     };
     let mut d = vec![vec![Poly::zero(); n]; n];
-    for j in 0..n {
+    for (j, uj) in u.iter().enumerate() {
         let jj = inertia(j);
-        for k in 0..=j {
+        for (k, ujk) in uj.iter().enumerate() {
             // W = U_jk J_j
             let w: [[Poly; 4]; 4] = std::array::from_fn(|r| {
                 std::array::from_fn(|c| {
                     let mut acc = Poly::zero();
                     for (b, row) in jj.iter().enumerate() {
-                        acc.add_scaled(&u[j][k][r][b], row[c]);
+                        acc.add_scaled(&ujk[r][b], row[c]);
                     }
                     acc
                 })
             });
-            for i in 0..=k {
-                for r in 0..3 {
-                    for c in 0..4 {
-                        d[i][k].add_product(&w[r][c], &u[j][i][r][c]);
+            // D_ik += tr(W U_jiᵀ) for i <= k; the bottom rows of U vanish.
+            for (i, uji) in uj.iter().enumerate().take(k + 1) {
+                for (wr, ur) in w.iter().zip(uji).take(3) {
+                    for (wrc, urc) in wr.iter().zip(ur) {
+                        d[i][k].add_product(wrc, urc);
                     }
                 }
             }
@@ -168,7 +181,9 @@ fn mass_matrix(t: &[[[Poly; 4]; 4]]) -> Vec<Vec<Poly>> {
 /// CPU time of this thread, where Linux reports it (`/proc/thread-self/schedstat`).
 fn cpu_time() -> Option<Duration> {
     let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
-    Some(Duration::from_nanos(s.split_whitespace().next()?.parse().ok()?))
+    Some(Duration::from_nanos(
+        s.split_whitespace().next()?.parse().ok()?,
+    ))
 }
 
 fn time<T>(name: &str, reps: usize, mut f: impl FnMut() -> T) {
@@ -199,7 +214,7 @@ fn time<T>(name: &str, reps: usize, mut f: impl FnMut() -> T) {
 }
 
 fn main() {
-    let mut rng = Rng(0x5d3e_11);
+    let mut rng = Rng(0x005d_3e11);
     let a = random_trig_poly(&mut rng, 2000, 14, 2, &DD_STATES);
     let b = random_trig_poly(&mut rng, 2000, 14, 2, &DD_STATES);
     let ab = &a * &b;
@@ -213,21 +228,40 @@ fn main() {
     let chain_terms: usize = t0[6].iter().flatten().map(Poly::len).sum();
     let dm = mass_matrix(&t0);
     let d_terms: usize = dm.iter().flatten().map(Poly::len).sum();
+    // Merge-heavy products like the derivation's: the sum of D's entries and
+    // its derivative along q_2, both over the arm's pairs.
+    let s_d: Poly = dm.iter().flatten().cloned().sum();
+    let s_d2 = s_d.diff_trig(2);
+    let s_prod = &s_d * &s_d2;
     let angles: Vec<f64> = (0..14).map(|_| rng.real() * 3.0).collect();
     let at = Point::new(&angles, &[]);
 
     println!("inputs (random coefficients in [-1, 1), fixed seed):");
     println!("  A, B: 2000 terms over 14 pairs, 2 pairs per term (c, s, c^2, cs, c^3, c^2 s); A*B has {} terms", ab.len());
-    println!("  C, D: 2000 terms over 14 pairs, 3 pairs per term (c, s, c^2, cs); C*D has {} terms", cd.len());
+    println!(
+        "  C, D: 2000 terms over 14 pairs, 3 pairs per term (c, s, c^2, cs); C*D has {} terms",
+        cd.len()
+    );
     println!("  E, F: 10000 terms over 14 pairs, 6 pairs per term");
     println!("  7-joint arm: T_07 has {chain_terms} terms in its 16 entries, D (upper triangle) {d_terms}");
+    println!(
+        "  S = Σ D_ik: {} terms, S' = dS/dq_2: {} terms; S*S' has {} terms",
+        s_d.len(),
+        s_d2.len(),
+        s_prod.len()
+    );
     println!();
     println!("| case                                           | reps |   min (ms) |   med (ms) |   cpu (ms) |");
     println!("|------------------------------------------------|------|------------|------------|------------|");
     time("A * B (2000 x 2000 terms)", 5, || &a * &b);
     time("C * D (2000 x 2000 terms)", 5, || &c * &d);
-    time("T_01 .. T_07 of a 7-joint arm (4x4 products)", 51, || chain(&links));
-    time("mass matrix D of the 7-joint arm from T_0j", 11, || mass_matrix(&t0));
+    time("S * S' (7-joint mass-matrix terms)", 11, || &s_d * &s_d2);
+    time("T_01 .. T_07 of a 7-joint arm (4x4 products)", 51, || {
+        chain(&links)
+    });
+    time("mass matrix D of the 7-joint arm from T_0j", 11, || {
+        mass_matrix(&t0)
+    });
     time("d/dq_3 of E (10000 terms)", 51, || e.diff_trig(3));
     time("d/dq_i of E for all 14 pairs", 11, || {
         (0..14).map(|i| e.diff_trig(i).len()).sum::<usize>()

@@ -206,13 +206,7 @@ fn view<const N: usize>(keys: &[u64]) -> &[[u64; N]] {
 }
 
 /// Emits `c · key` with every flagged `Sin^2` rewritten as `1 - Cos^2`.
-fn expand<const N: usize>(
-    acc: &mut Accumulator<N>,
-    key: [u64; N],
-    h: u64,
-    c: f64,
-    rw: &[Rewrite],
-) {
+fn expand<const N: usize>(acc: &mut Accumulator<N>, key: [u64; N], h: u64, c: f64, rw: &[Rewrite]) {
     for (k, r) in rw.iter().enumerate() {
         if key[r.sin_word] & r.sin_hi != 0 {
             let mut without = key;
