@@ -35,22 +35,43 @@ use crate::passes::fold::simplify;
 /// The table entry of this lowering in the pass statistics.
 pub const INFO: crate::passes::PassInfo = crate::passes::PassInfo {
     name: "recursive",
-    purpose: "inverse dynamics by the Newton-Euler recursion, when that is cheaper",
+    purpose: "tau, c or g by the Newton-Euler recursion, when that is cheaper",
     level: crate::passes::OptLevel::O2,
 };
 
 type H = Handle<Expr>;
 type V = [H; 3];
 
+/// Which terms of `τ = M(q) q̈ + c(q, q̇) + g(q)` a recursion computes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Terms {
+    /// All of τ: inputs q, qd, qdd; output `tau`.
+    InverseDynamics,
+    /// `c(q, q̇)` (q̈ = 0, no gravity): inputs q, qd; output `c`.
+    Coriolis,
+    /// `g(q)` (q̇ = q̈ = 0): input q; output `g`.
+    Gravity,
+}
+
 /// The inverse-dynamics program `tau = f(q, qd, qdd)` of a tree without
 /// couplings; `None` for robots with couplings (their coordinates differ from
 /// the joints').
 pub fn inverse_dynamics(robot: &Robot) -> Option<Program> {
+    recursion(robot, Terms::InverseDynamics)
+}
+
+/// The program for some terms of τ (see [`Terms`]); `None` with couplings.
+pub fn recursion(robot: &Robot, terms: Terms) -> Option<Program> {
     if !robot.couplings.is_empty() || robot.joints.is_empty() {
         return None;
     }
     let n = robot.joints.len();
-    let inputs = ["q", "qd", "qdd"]
+    let (name, arrays, output): (&str, &[&str], &str) = match terms {
+        Terms::InverseDynamics => ("inverse_dynamics", &["q", "qd", "qdd"], "tau"),
+        Terms::Coriolis => ("coriolis", &["q", "qd"], "c"),
+        Terms::Gravity => ("gravity", &["q"], "g"),
+    };
+    let inputs = arrays
         .iter()
         .map(|name| InputArray {
             name: (*name).into(),
@@ -58,14 +79,16 @@ pub fn inverse_dynamics(robot: &Robot) -> Option<Program> {
         })
         .collect();
     let mut r = Rnea {
-        b: Builder::new("inverse_dynamics", inputs),
+        b: Builder::new(name, inputs),
     };
     let zero = r.c(0.0);
     let nb = robot.bodies.len();
     let mut omega: Vec<V> = vec![[zero; 3]; nb];
     let mut alpha: Vec<V> = vec![[zero; 3]; nb];
     let mut acc: Vec<V> = vec![[zero; 3]; nb];
-    acc[0] = r.constant_vec(&(-robot.gravity));
+    if terms != Terms::Coriolis {
+        acc[0] = r.constant_vec(&(-robot.gravity));
+    }
     let mut rot: Vec<[V; 3]> = Vec::with_capacity(n);
     let mut pos: Vec<V> = Vec::with_capacity(n);
     let mut axes: Vec<V> = Vec::with_capacity(n);
@@ -75,8 +98,14 @@ pub fn inverse_dynamics(robot: &Robot) -> Option<Program> {
         let (p, c) = (j.parent, j.child);
         let (rm, pv) = r.joint_transform(robot, k);
         let z = r.constant_vec(&j.axis);
-        let qd = r.b.input(1, k);
-        let qdd = r.b.input(2, k);
+        let qd = match terms {
+            Terms::Gravity => zero,
+            _ => r.b.input(1, k),
+        };
+        let qdd = match terms {
+            Terms::InverseDynamics => r.b.input(2, k),
+            _ => zero,
+        };
         let w = r.mat_t_vec(&rm, &omega[p]);
         let zqd = r.scale_vec(&z, qd);
         let zqdd = r.scale_vec(&z, qdd);
@@ -149,7 +178,7 @@ pub fn inverse_dynamics(robot: &Robot) -> Option<Program> {
         moment[p] = r.add_vec(&mp, &pf);
     }
     r.b.output(OutputArray {
-        name: "tau".into(),
+        name: output.into(),
         shape: vec![n],
         values: tau,
         symmetric: false,

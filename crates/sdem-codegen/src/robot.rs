@@ -18,6 +18,7 @@ use sdem_poly::{Poly, Var};
 use crate::backend::{JointKind, Unit, UnitFunction, UnitJoint};
 use crate::function::{Function, Input, Output, Solve, Source, VarMap};
 use crate::passes::{OptLevel, PassStat, Pipeline, Report};
+use crate::rnea::Terms;
 use crate::{Error, Result};
 
 /// A frame's kinematics.
@@ -51,8 +52,9 @@ pub struct RobotOutputs {
     pub frames: Vec<FrameOutputs>,
     /// The regressor Y, n×p row-major, and p; `None` if not derived.
     pub regressor: Option<(Vec<Poly>, usize)>,
-    /// The robot itself, when inverse dynamics may also be lowered by the
-    /// Newton–Euler recursion ([`crate::rnea`]); the cheaper form is kept.
+    /// The robot itself, when inverse dynamics, Coriolis and gravity terms may also
+    /// be lowered by the Newton–Euler recursion ([`crate::rnea`]); the cheaper form
+    /// of each is kept.
     pub tree: Option<Robot>,
 }
 
@@ -288,8 +290,15 @@ impl RobotOutputs {
             let (f, summary) = self.function(kind)?;
             let sop = f.to_sop(&self.vars)?;
             let (mut program, mut report) = pipeline.run(&sop)?;
-            if let (Kind::InverseDynamics, true) = (kind, pipeline.level >= OptLevel::O2) {
-                if let Some(rec) = self.tree.as_ref().and_then(crate::rnea::inverse_dynamics) {
+            let terms = match kind {
+                Kind::InverseDynamics => Some(Terms::InverseDynamics),
+                Kind::Coriolis => Some(Terms::Coriolis),
+                Kind::Gravity => Some(Terms::Gravity),
+                _ => None,
+            };
+            if let (Some(terms), true) = (terms, pipeline.level >= OptLevel::O2) {
+                let tree = self.tree.as_ref();
+                if let Some(rec) = tree.and_then(|t| crate::rnea::recursion(t, terms)) {
                     let (rec, rec_report) = pipeline.run_program(rec)?;
                     let kept = rec_report.result.ops.cost() < report.result.ops.cost();
                     report.passes.push(PassStat {
