@@ -80,7 +80,7 @@ pub use display::PolyDisplay;
 pub use eval::Point;
 pub use monomial::Monomial;
 pub use names::Names;
-pub use parse::ParseError;
+pub use parse::{ParseError, MAX_NESTING};
 pub use poly::{Poly, ZERO_TOLERANCE};
 pub use term_matrix::{tree_sdem_columns, TermMatrix, TermMatrixError};
 pub use var::{Var, MAX_EXPONENT, MAX_PLAIN, MAX_TRIG};

@@ -14,7 +14,7 @@ use std::str::FromStr;
 
 use crate::names::Names;
 use crate::poly::Poly;
-use crate::var::MAX_EXPONENT;
+use crate::var::{Var, MAX_EXPONENT};
 
 /// Why a text did not parse; every variant carries the byte position.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
@@ -53,6 +53,18 @@ pub enum ParseError {
         /// Byte offset of the character.
         pos: usize,
     },
+    /// Parentheses or signs nested deeper than [`MAX_NESTING`].
+    #[error("nesting deeper than {MAX_NESTING} levels at byte {pos}")]
+    TooDeep {
+        /// Byte offset where the limit was passed.
+        pos: usize,
+    },
+    /// A product or power whose exponents would exceed [`MAX_EXPONENT`].
+    #[error("the product at byte {pos} has an exponent above {MAX_EXPONENT}")]
+    ProductOutOfRange {
+        /// Byte offset of the operator.
+        pos: usize,
+    },
     /// The text ended too early.
     #[error("expected {expected} at the end of the text (byte {pos})")]
     UnexpectedEnd {
@@ -71,9 +83,39 @@ impl ParseError {
             | ParseError::ExponentOutOfRange { pos, .. }
             | ParseError::BadNumber { pos, .. }
             | ParseError::Unexpected { pos, .. }
+            | ParseError::TooDeep { pos }
+            | ParseError::ProductOutOfRange { pos }
             | ParseError::UnexpectedEnd { pos, .. } => *pos,
         }
     }
+}
+
+/// Deepest nesting of parentheses and unary signs the parser accepts.
+pub const MAX_NESTING: usize = 256;
+
+/// Whether every exponent of `a · b` stays within [`MAX_EXPONENT`] (a
+/// cosine may also gain 2 from `s^2 = 1 - c^2`).
+fn product_in_range(a: &Poly, b: &Poly) -> bool {
+    let (ma, mb) = (a.max_exponents(), b.max_exponents());
+    let get = |m: &[(Var, u32)], v: Var| {
+        m.iter()
+            .find(|&&(w, _)| w == v)
+            .map_or(0, |&(_, e)| e as u64)
+    };
+    ma.iter().chain(&mb).all(|&(v, _)| {
+        let extra = match v {
+            Var::Cos(i) => 2 * (get(&ma, Var::Sin(i)) + get(&mb, Var::Sin(i))),
+            _ => 0,
+        };
+        get(&ma, v) + get(&mb, v) + extra <= MAX_EXPONENT as u64
+    }) && ma.iter().chain(&mb).all(|&(v, _)| match v {
+        // A pair that only has sines can gain a cosine.
+        Var::Sin(i) => {
+            2 * (get(&ma, v) + get(&mb, v)) + get(&ma, Var::Cos(i)) + get(&mb, Var::Cos(i))
+                <= MAX_EXPONENT as u64
+        }
+        _ => true,
+    })
 }
 
 /// Result alias of the parser.
@@ -83,6 +125,7 @@ struct Parser<'a> {
     text: &'a str,
     pos: usize,
     names: &'a Names,
+    depth: usize,
 }
 
 impl Parser<'_> {
@@ -135,13 +178,29 @@ impl Parser<'_> {
     fn product(&mut self) -> Result<Poly> {
         let mut acc = self.unary()?;
         while self.peek() == Some('*') {
+            let at = self.pos;
             self.pos += 1;
-            acc = &acc * &self.unary()?;
+            let rhs = self.unary()?;
+            if !product_in_range(&acc, &rhs) {
+                return Err(ParseError::ProductOutOfRange { pos: at });
+            }
+            acc = &acc * &rhs;
         }
         Ok(acc)
     }
 
     fn unary(&mut self) -> Result<Poly> {
+        self.depth += 1;
+        let result = self.signed();
+        self.depth -= 1;
+        result
+    }
+
+    fn signed(&mut self) -> Result<Poly> {
+        if self.depth > MAX_NESTING {
+            self.skip_ws();
+            return Err(ParseError::TooDeep { pos: self.pos });
+        }
         match self.peek() {
             Some('-') => {
                 self.pos += 1;
@@ -173,7 +232,31 @@ impl Parser<'_> {
         self.pos += digits;
         let text = &self.text[start..self.pos];
         match text.parse::<u32>() {
-            Ok(e) if e <= MAX_EXPONENT => Ok(base.pow(e)),
+            Ok(e) if e <= MAX_EXPONENT => {
+                // Each exponent grows e-fold; a cosine may also take its
+                // pair's sine exponent through s^2 = 1 - c^2.
+                let m = base.max_exponents();
+                let get = |v: Var| {
+                    m.iter()
+                        .find(|&&(w, _)| w == v)
+                        .map_or(0, |&(_, e)| e as u64)
+                };
+                let max = m
+                    .iter()
+                    .map(|&(v, x)| match v {
+                        Var::Cos(i) | Var::Sin(i) => get(Var::Cos(i)) + get(Var::Sin(i)),
+                        Var::Plain(_) => x as u64,
+                    })
+                    .max()
+                    .unwrap_or(0);
+                if e > 1 && max * e as u64 > MAX_EXPONENT as u64 {
+                    return Err(ParseError::ExponentOutOfRange {
+                        text: text.to_string(),
+                        pos: start,
+                    });
+                }
+                Ok(base.pow(e))
+            }
             _ => Err(ParseError::ExponentOutOfRange {
                 text: text.to_string(),
                 pos: start,
@@ -265,6 +348,7 @@ impl Names {
             text,
             pos: 0,
             names: self,
+            depth: 0,
         };
         let poly = p.sum()?;
         if p.peek().is_some() {

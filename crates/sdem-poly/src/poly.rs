@@ -241,6 +241,22 @@ impl Poly {
         self.layout.vars.clone()
     }
 
+    /// The largest exponent of each variable that occurs, sorted by variable.
+    pub(crate) fn max_exponents(&self) -> Vec<(Var, u32)> {
+        let l = &*self.layout;
+        let mut max = vec![0u64; l.vars.len()];
+        for key in self.keys.chunks_exact(l.stride) {
+            for (k, m) in max.iter_mut().enumerate() {
+                *m = (*m).max(l.get(key, k));
+            }
+        }
+        l.vars
+            .iter()
+            .copied()
+            .zip(max.into_iter().map(|m| m as u32))
+            .collect()
+    }
+
     /// `ka · a + kb · b`.
     pub(crate) fn combine(a: &Poly, ka: f64, b: &Poly, kb: f64) -> Poly {
         if b.is_zero() || kb == 0.0 {

@@ -108,6 +108,31 @@ fn parser_errors_are_typed_with_positions() {
         ParseError::UnknownVariable { pos: 0, .. }
     ));
     assert_eq!(err("x1 ** 2").pos(), 4);
+    assert!(matches!(
+        err("x1^40000 * x1^40000"),
+        ParseError::ProductOutOfRange { pos: 9 }
+    ));
+    assert!(matches!(
+        err("(x1^300)^300"),
+        ParseError::ExponentOutOfRange { pos: 9, .. }
+    ));
+    assert!(matches!(
+        err("s1^40000 * s1^30000"),
+        ParseError::ProductOutOfRange { .. }
+    ));
+    let deep = format!("{}x1{}", "(".repeat(100_000), ")".repeat(100_000));
+    assert!(matches!(err(&deep), ParseError::TooDeep { .. }));
+    assert!(matches!(
+        err(&"-".repeat(100_000)),
+        ParseError::TooDeep { .. }
+    ));
+    let fine = format!("{}x1{}", "(".repeat(200), ")".repeat(200));
+    assert_eq!(p(&fine), Poly::plain(1));
+    assert_eq!(p("x1^30000 * x1^30000").to_string(), "x1^60000");
+    assert_eq!(
+        p("(x1*x2*x3*x4)^20000").to_string(),
+        "x1^20000*x2^20000*x3^20000*x4^20000"
+    );
     assert!(err("").to_string().contains("byte 0"));
 }
 
