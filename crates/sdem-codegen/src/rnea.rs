@@ -51,6 +51,8 @@ pub enum Terms {
     Coriolis,
     /// `g(q)` (q̇ = q̈ = 0): input q; output `g`.
     Gravity,
+    /// `c(q, q̇) + g(q)` (q̈ = 0): inputs q, qd; output `bias`.
+    Bias,
 }
 
 /// The inverse-dynamics program `tau = f(q, qd, qdd)` of a tree without
@@ -70,6 +72,7 @@ pub fn recursion(robot: &Robot, terms: Terms) -> Option<Program> {
         Terms::InverseDynamics => ("inverse_dynamics", &["q", "qd", "qdd"], "tau"),
         Terms::Coriolis => ("coriolis", &["q", "qd"], "c"),
         Terms::Gravity => ("gravity", &["q"], "g"),
+        Terms::Bias => ("bias", &["q", "qd"], "bias"),
     };
     let inputs = arrays
         .iter()

@@ -318,6 +318,27 @@ impl RobotOutputs {
                     }
                 }
             }
+            if let (Kind::ForwardDynamics, true) = (kind, pipeline.level >= OptLevel::O2) {
+                if let Some(rec) = self.forward_dynamics_recursive(pipeline)? {
+                    let (rec, rec_report) = pipeline.run_program(rec)?;
+                    let kept = rec_report.result.ops.cost() < report.result.ops.cost();
+                    report.passes.push(PassStat {
+                        info: crate::rnea::INFO,
+                        before: report.result,
+                        after: if kept {
+                            rec_report.result
+                        } else {
+                            report.result
+                        },
+                        time: rec_report.time,
+                        kept,
+                    });
+                    if kept {
+                        program = rec;
+                        report.result = rec_report.result;
+                    }
+                }
+            }
             functions.push(UnitFunction { program, summary });
             reports.push(report);
         }
@@ -423,6 +444,58 @@ impl RobotOutputs {
                 .map(|y| (y.entries().to_vec(), y.cols())),
             tree: None,
         })
+    }
+
+    /// Forward dynamics with the bias `c + g` by the recursion and `M` from its
+    /// polynomials, solved as usual; `None` without a tree.
+    fn forward_dynamics_recursive(
+        &self,
+        pipeline: &Pipeline,
+    ) -> Result<Option<crate::ir::Program>> {
+        let Some(bias) = self
+            .tree
+            .as_ref()
+            .and_then(|t| crate::rnea::recursion(t, Terms::Bias))
+        else {
+            return Ok(None);
+        };
+        let (f, _) = self.function(&Kind::MassMatrix)?;
+        let (m, _) = pipeline.run(&f.to_sop(&self.vars)?)?;
+        let n = self.dof();
+        let inputs = ["q", "qd", "tau"]
+            .iter()
+            .map(|name| crate::ir::InputArray {
+                name: (*name).into(),
+                len: n,
+            })
+            .collect();
+        let mut b = crate::ir::Builder::new("forward_dynamics", inputs);
+        let mut mv = b.import(&m, &[0]);
+        let mut bv = b.import(&bias, &[0, 1]);
+        let outputs = vec![
+            crate::ir::OutputArray {
+                name: "M".into(),
+                shape: vec![n, n],
+                values: mv.remove(0),
+                symmetric: true,
+            },
+            crate::ir::OutputArray {
+                name: "bias".into(),
+                shape: vec![n],
+                values: bv.remove(0),
+                symmetric: false,
+            },
+        ];
+        let solve = Solve {
+            matrix: "M".into(),
+            bias: "bias".into(),
+            forces: "tau".into(),
+            result: "qdd".into(),
+        };
+        for o in crate::lower::solve::lower_solve(&mut b, outputs, &solve)? {
+            b.output(o);
+        }
+        Ok(Some(b.finish()))
     }
 
     /// Allows the Newton–Euler lowering of inverse dynamics for `robot` (the robot

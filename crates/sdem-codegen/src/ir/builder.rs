@@ -127,6 +127,37 @@ impl Builder {
         self.add(Expr::Mul(a, b))
     }
 
+    /// Copies the live expressions of `program` into this builder (equal ones merge),
+    /// reading its input array `k` as this builder's array `arrays[k]`; returns the
+    /// new handle of every output element, output by output. `program` must verify.
+    pub fn import(&mut self, program: &Program, arrays: &[usize]) -> Vec<Vec<Handle<Expr>>> {
+        let live = program.live();
+        let mut map: Vec<Option<Handle<Expr>>> = vec![None; program.exprs.len()];
+        for (h, e) in program.exprs.iter() {
+            if !live[h.index()] {
+                continue;
+            }
+            let e = match *e {
+                Expr::Input { array, index } => Expr::Input {
+                    array: arrays.get(array as usize).map_or(array, |&a| a as u32),
+                    index,
+                },
+                other => other.map_operands(|op| map[op.index()].unwrap_or(op)),
+            };
+            map[h.index()] = Some(self.add(e));
+        }
+        program
+            .outputs
+            .iter()
+            .map(|o| {
+                o.values
+                    .iter()
+                    .map(|v| map[v.index()].unwrap_or(*v))
+                    .collect()
+            })
+            .collect()
+    }
+
     /// Appends an output array.
     pub fn output(&mut self, output: OutputArray) {
         self.program.outputs.push(output);
