@@ -505,6 +505,11 @@ impl Model {
         self.loops.iter().find(|l| l.name == name)
     }
 
+    /// What each ring variable of the outputs means (see [`Symbols::meaning`]).
+    pub fn symbols(&self) -> &Symbols {
+        &self.symbols
+    }
+
     /// Degrees of freedom (independent coordinates).
     pub fn dof(&self) -> usize {
         self.symbols.dof()
