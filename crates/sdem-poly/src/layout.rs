@@ -9,6 +9,7 @@
 //! field overflows, which the product layout guarantees by sizing fields for
 //! the sum of the factors' largest exponents.
 
+use std::borrow::Cow;
 use std::sync::{Arc, OnceLock};
 
 use crate::var::{Var, MAX_EXPONENT};
@@ -179,21 +180,43 @@ impl Layout {
 
     /// Moves keys from layout `self` to layout `to`, which must hold the
     /// exponents present; variables missing from `to` must be zero in `keys`.
-    pub fn repack(&self, keys: &[u64], to: &Layout) -> Vec<u64> {
+    /// Borrows the keys when the layouts are the same.
+    pub fn repack<'a>(&self, keys: &'a [u64], to: &Layout) -> Cow<'a, [u64]> {
         if self == to {
-            return keys.to_vec();
+            return Cow::Borrowed(keys);
         }
-        let moves: Vec<(usize, u32, u64, usize, u32)> = (0..self.vars.len())
-            .filter_map(|k| {
-                let t = to.index(self.vars[k])?;
-                Some((
-                    self.word[k],
-                    self.shift[k],
-                    (1u64 << self.widths[k]) - 1,
-                    to.word[t],
-                    to.shift[t],
-                ))
-            })
+        // Runs of fields that sit next to each other in both layouts (the
+        // lower ones exactly as wide in `to`) move as one masked chunk.
+        let mut runs: Vec<(usize, u32, u32, usize, u32)> = Vec::with_capacity(self.vars.len());
+        for k in 0..self.vars.len() {
+            let Some(t) = to.index(self.vars[k]) else {
+                continue;
+            };
+            let (sw, ss, w, dw, ds) = (
+                self.word[k],
+                self.shift[k],
+                self.widths[k] as u32,
+                to.word[t],
+                to.shift[t],
+            );
+            match runs.last_mut() {
+                Some(r)
+                    if r.0 == sw
+                        && r.3 == dw
+                        && ss + w == r.1
+                        && ds + w == r.4
+                        && to.widths[t] as u32 == w =>
+                {
+                    r.1 = ss;
+                    r.2 += w;
+                    r.4 = ds;
+                }
+                _ => runs.push((sw, ss, w, dw, ds)),
+            }
+        }
+        let moves: Vec<(usize, u32, u64, usize, u32)> = runs
+            .into_iter()
+            .map(|(sw, ss, len, dw, ds)| (sw, ss, u64::MAX >> (64 - len), dw, ds))
             .collect();
         let n = keys.len() / self.stride;
         let mut out = vec![0u64; n * to.stride];
@@ -205,7 +228,7 @@ impl Layout {
                 dst[dw] |= ((src[sw] >> ss) & mask) << ds;
             }
         }
-        out
+        Cow::Owned(out)
     }
 }
 
@@ -238,6 +261,23 @@ mod tests {
             (3, 0, 1)
         );
         let tight = b.tightened(&moved).unwrap();
+        // Inserting a variable moves the fields below it as one run.
+        let many: Vec<Var> = (0..12).map(|i| Var::Plain(2 * i)).collect();
+        let c = Layout::new(many.clone(), vec![3; 12]);
+        let mut with_new = many.clone();
+        with_new.insert(4, Var::Plain(7));
+        let d = Layout::new(with_new.clone(), [vec![3; 4], vec![2], vec![3; 8]].concat());
+        let mut key12 = vec![0u64; c.stride];
+        for k in 0..12 {
+            c.add(&mut key12, k, (k as u64 * 5) % 8);
+        }
+        let moved12 = c.repack(&key12, &d);
+        for k in 0..12 {
+            let t = d.index(many[k]).unwrap();
+            assert_eq!(d.get(&moved12, t), (k as u64 * 5) % 8);
+        }
+        assert_eq!(d.get(&moved12, 4), 0);
+        assert_eq!(&*d.repack(&moved12, &c), &key12[..]);
         assert_eq!(tight, a);
         assert!(a.tightened(&key).is_none());
     }

@@ -265,19 +265,16 @@ impl Poly {
         if a.is_zero() || ka == 0.0 {
             return b.scale(kb);
         }
-        let (layout, xa, xb);
-        let (ra, rb): (&[u64], &[u64]) = if a.layout == b.layout {
-            layout = a.layout.clone();
-            (&a.keys, &b.keys)
+        let layout = if a.layout == b.layout {
+            a.layout.clone()
         } else {
-            layout = Arc::new(a.layout.union(&b.layout));
-            xa = a.layout.repack(&a.keys, &layout);
-            xb = b.layout.repack(&b.keys, &layout);
-            (&xa, &xb)
+            Arc::new(a.layout.union(&b.layout))
         };
+        let ra = a.layout.repack(&a.keys, &layout);
+        let rb = b.layout.repack(&b.keys, &layout);
         let flat = by_stride!(
             layout.stride,
-            kernel::merge(ra, &a.coefs, ka, rb, &b.coefs, kb)
+            kernel::merge(&ra, &a.coefs, ka, &rb, &b.coefs, kb)
         );
         Poly::from_flat(layout, flat)
     }
@@ -359,7 +356,7 @@ impl Poly {
                 coefs,
             },
             Some(tight) => {
-                let keys = layout.repack(&keys, &tight);
+                let keys = layout.repack(&keys, &tight).into_owned();
                 Poly {
                     layout: Arc::new(tight),
                     keys,
