@@ -272,8 +272,8 @@ mod tests {
             c.add(&mut key12, k, (k as u64 * 5) % 8);
         }
         let moved12 = c.repack(&key12, &d);
-        for k in 0..12 {
-            let t = d.index(many[k]).unwrap();
+        for (k, &v) in many.iter().enumerate() {
+            let t = d.index(v).unwrap();
             assert_eq!(d.get(&moved12, t), (k as u64 * 5) % 8);
         }
         assert_eq!(d.get(&moved12, 4), 0);
