@@ -7,7 +7,9 @@ use common::{assert_close, random_case, random_inputs, reference, Rng};
 use sdem_codegen::ir::eval::Evaluator;
 use sdem_codegen::ir::{text, verify::verify, Program};
 use sdem_codegen::lower::{lower, Strategy};
-use sdem_codegen::passes::{cse, dce, fold, merge, schedule, structure, trig, OptLevel, Pipeline};
+use sdem_codegen::passes::{
+    cse, dce, factor, fold, merge, schedule, structure, trig, OptLevel, Pipeline,
+};
 use sdem_codegen::sop::SopFunction;
 
 const SEEDS: u64 = 24;
@@ -54,16 +56,21 @@ fn factor_preserves_value() {
     for seed in 0..SEEDS {
         let case = random_case(seed, 5, 16);
         let sop = case.f.to_sop(&case.vars).unwrap();
-        let horner = lower(&sop, Strategy::Horner).unwrap();
         let mut rng = Rng(seed + 2000);
-        for _ in 0..POINTS {
-            let x = random_inputs(&mut rng, case.n);
-            assert_close(
-                &eval_program(&horner, &x),
-                &reference(&case, &x),
-                TOL,
-                "factor",
-            );
+        for strategy in [Strategy::Horner]
+            .into_iter()
+            .chain(factor::ORDERS.map(Strategy::HornerOrdered))
+        {
+            let horner = lower(&sop, strategy).unwrap();
+            for _ in 0..POINTS {
+                let x = random_inputs(&mut rng, case.n);
+                assert_close(
+                    &eval_program(&horner, &x),
+                    &reference(&case, &x),
+                    TOL,
+                    &format!("factor {strategy:?}"),
+                );
+            }
         }
     }
 }

@@ -18,13 +18,19 @@ use crate::Result;
 pub enum Strategy {
     /// Term by term, exactly as written.
     Literal,
-    /// Multivariate Horner factoring with shared sub-polynomials.
+    /// Multivariate Horner factoring with shared sub-polynomials (most frequent
+    /// symbol first).
     Horner,
+    /// Horner factoring with another choice of symbol order.
+    HornerOrdered(crate::passes::factor::Order),
 }
 
 /// Lowers `f` with the given strategy. The result verifies.
 pub fn lower(f: &SopFunction, strategy: Strategy) -> Result<Program> {
     let mut l = Lowerer::new(f);
+    if let Strategy::HornerOrdered(order) = strategy {
+        l.order = order;
+    }
     let mut lowered: Vec<(usize, Vec<Handle<Expr>>)> = Vec::new();
     for (k, out) in f.outputs.iter().enumerate() {
         let values = out
@@ -32,7 +38,9 @@ pub fn lower(f: &SopFunction, strategy: Strategy) -> Result<Program> {
             .iter()
             .map(|p| match strategy {
                 Strategy::Literal => l.literal(p),
-                Strategy::Horner => crate::passes::factor::horner(&mut l, &p.terms),
+                Strategy::Horner | Strategy::HornerOrdered(_) => {
+                    crate::passes::factor::horner(&mut l, &p.terms)
+                }
             })
             .collect();
         lowered.push((k, values));
@@ -63,6 +71,8 @@ pub struct Lowerer<'f> {
     pub f: &'f SopFunction,
     /// The program being built.
     pub b: Builder,
+    /// The Horner symbol order.
+    pub order: crate::passes::factor::Order,
     syms: Vec<Option<Handle<Expr>>>,
     angles: Vec<Option<(Handle<Expr>, Handle<Expr>)>>,
 }
@@ -73,6 +83,7 @@ impl<'f> Lowerer<'f> {
         Lowerer {
             f,
             b: Builder::new(f.name.clone(), f.inputs.clone()),
+            order: crate::passes::factor::Order::Frequency,
             syms: vec![None; f.symbols.syms.len()],
             angles: vec![None; f.symbols.angles.len()],
         }

@@ -25,6 +25,20 @@ pub const INFO: PassInfo = PassInfo {
     level: OptLevel::O2,
 };
 
+/// Which inner symbol a Horner step factors out first.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Order {
+    /// The symbol in the most terms.
+    Frequency,
+    /// The symbol of the first joint (of those in at least two terms).
+    FirstJoint,
+    /// The symbol of the last joint (of those in at least two terms).
+    LastJoint,
+}
+
+/// The orders the pipeline tries; it keeps the cheapest result.
+pub const ORDERS: [Order; 3] = [Order::Frequency, Order::FirstJoint, Order::LastJoint];
+
 /// Lowers the polynomial with these terms (sorted by monomial) in Horner form.
 pub fn horner(l: &mut Lowerer, terms: &[Term]) -> Handle<Expr> {
     match terms {
@@ -142,17 +156,53 @@ fn choose(l: &Lowerer, terms: &[Term]) -> Option<SymId> {
         }
     }
     counts.sort_unstable();
+    let order = l.order;
+    let key = |s: SymId| joint_key(l, s);
     let best = |want_outer: bool, min: usize| {
         counts
             .iter()
             .filter(|&&(s, n)| l.f.is_outer(s) == want_outer && n >= min)
-            .fold(None, |best: Option<(SymId, usize)>, &(s, n)| match best {
-                Some((_, bn)) if bn >= n => best,
-                _ => Some((s, n)),
+            .fold(None, |best: Option<(SymId, usize)>, &(s, n)| {
+                let better = match best {
+                    None => true,
+                    Some((b, bn)) => match order {
+                        Order::Frequency => n > bn,
+                        Order::FirstJoint => {
+                            (key(s), std::cmp::Reverse(n)) < (key(b), std::cmp::Reverse(bn))
+                        }
+                        Order::LastJoint => (key(s), n) > (key(b), bn),
+                    },
+                };
+                if better {
+                    Some((s, n))
+                } else {
+                    best
+                }
             })
             .map(|(s, _)| s)
     };
     best(true, 1).or_else(|| best(false, 2))
+}
+
+/// The coordinate a symbol belongs to: its input element (the last one of a sum angle);
+/// plain values after all angles.
+fn joint_key(l: &Lowerer, s: SymId) -> u32 {
+    use crate::sop::{Angle, Sym};
+    let angle_key = |a: u32| {
+        l.f.symbols
+            .expand_angle(a)
+            .iter()
+            .filter_map(|&(x, _)| match l.f.symbols.angles[x as usize] {
+                Angle::Input { index, .. } => Some(index),
+                Angle::Sum { .. } => None,
+            })
+            .max()
+            .unwrap_or(0)
+    };
+    match l.f.symbols.syms[s as usize] {
+        Sym::Cos(a) | Sym::Sin(a) => angle_key(a),
+        Sym::Value { index, .. } => 1 << 20 | index,
+    }
 }
 
 fn exponent(m: &Mono, s: SymId) -> u32 {

@@ -254,7 +254,13 @@ impl Pipeline {
         }
         let before = Size::of(&literal);
         let t = Instant::now();
-        let horner = lower(f, Strategy::Horner)?;
+        let mut horner = lower(f, Strategy::Horner)?;
+        for order in &factor::ORDERS[1..] {
+            let other = lower(f, Strategy::HornerOrdered(*order))?;
+            if other.op_counts().cost() < horner.op_counts().cost() {
+                horner = other;
+            }
+        }
         let time = t.elapsed();
         let after = Size::of(&horner);
         let kept = after.ops.cost() <= before.ops.cost();
