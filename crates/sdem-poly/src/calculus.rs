@@ -81,8 +81,9 @@ impl Poly {
                 out_coefs.push(e as f64 * c);
             }
         }
-        let flat = by_stride!(n, kernel::collect(&out_keys, &out_coefs));
-        Poly::from_flat(l.clone(), flat)
+        // Lowering one exponent of every term by one keeps the lexicographic
+        // order and keeps distinct keys distinct: the result is sorted.
+        Poly::from_flat(l.clone(), (out_keys, out_coefs))
     }
 
     /// The derivative along `v`: `Cos(i)` or `Sin(i)` mean `d/dq_i`

@@ -114,6 +114,9 @@ impl Layout {
     /// # Panics
     /// When an exponent exceeds [`MAX_EXPONENT`].
     pub fn tightened(&self, or: &[u64]) -> Option<Layout> {
+        if (0..self.vars.len()).all(|k| bit_len(self.get(or, k)) == self.widths[k]) {
+            return None;
+        }
         let mut vars = Vec::with_capacity(self.vars.len());
         let mut widths = Vec::with_capacity(self.vars.len());
         let mut same = true;

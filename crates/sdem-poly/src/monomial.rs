@@ -10,10 +10,65 @@ use crate::var::{Var, MAX_EXPONENT};
 /// exponent vectors with the variables in [`Var`] order, so `c0 > c1 > s0 >
 /// x0 > 1` and `c0^2 > c0*c1`. A [`crate::Poly`] lists its terms from the
 /// greatest monomial down.
-#[derive(Clone, PartialEq, Eq, Hash, Debug, Default)]
+#[derive(Clone, Default)]
 pub struct Monomial {
     /// Nonzero exponents, sorted by variable.
-    factors: Vec<(Var, u32)>,
+    factors: Factors,
+}
+
+/// Factors held inline without allocation up to this many.
+const INLINE: usize = 6;
+
+/// The factor list of a monomial: inline when short, on the heap otherwise.
+#[derive(Clone)]
+enum Factors {
+    Inline(u8, [(Var, u32); INLINE]),
+    Heap(Vec<(Var, u32)>),
+}
+
+impl Default for Factors {
+    fn default() -> Factors {
+        Factors::Inline(0, [(Var::Cos(0), 0); INLINE])
+    }
+}
+
+impl Factors {
+    fn from_slice(f: &[(Var, u32)]) -> Factors {
+        if f.len() <= INLINE {
+            let mut items = [(Var::Cos(0), 0); INLINE];
+            items[..f.len()].copy_from_slice(f);
+            Factors::Inline(f.len() as u8, items)
+        } else {
+            Factors::Heap(f.to_vec())
+        }
+    }
+
+    fn as_slice(&self) -> &[(Var, u32)] {
+        match self {
+            Factors::Inline(n, items) => &items[..*n as usize],
+            Factors::Heap(v) => v,
+        }
+    }
+}
+
+impl PartialEq for Monomial {
+    fn eq(&self, other: &Monomial) -> bool {
+        self.factors.as_slice() == other.factors.as_slice()
+    }
+}
+
+impl Eq for Monomial {}
+
+impl std::hash::Hash for Monomial {
+    fn hash<H: std::hash::Hasher>(&self, state: &mut H) {
+        self.factors.as_slice().hash(state);
+    }
+}
+
+impl std::fmt::Debug for Monomial {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_list().entries(self.factors.as_slice()).finish()
+    }
 }
 
 impl Monomial {
@@ -45,30 +100,33 @@ impl Monomial {
                 _ => merged.push((v, checked_exponent(e as u64))),
             }
         }
-        Monomial { factors: merged }
+        Monomial {
+            factors: Factors::from_slice(&merged),
+        }
     }
 
     /// The nonzero exponents, sorted by variable.
     pub fn exponents(&self) -> impl Iterator<Item = (Var, u32)> + '_ {
-        self.factors.iter().copied()
+        self.factors.as_slice().iter().copied()
     }
 
     /// The exponent of `v` (0 when absent).
     pub fn exponent(&self, v: Var) -> u32 {
-        match self.factors.binary_search_by_key(&v, |&(w, _)| w) {
-            Ok(k) => self.factors[k].1,
+        let f = self.factors.as_slice();
+        match f.binary_search_by_key(&v, |&(w, _)| w) {
+            Ok(k) => f[k].1,
             Err(_) => 0,
         }
     }
 
     /// Total degree: the sum of the exponents.
     pub fn degree(&self) -> u32 {
-        self.factors.iter().map(|&(_, e)| e).sum()
+        self.factors.as_slice().iter().map(|&(_, e)| e).sum()
     }
 
     /// Whether this is the empty product `1`.
     pub fn is_one(&self) -> bool {
-        self.factors.is_empty()
+        self.factors.as_slice().is_empty()
     }
 
     /// The product of two monomials (exponents add; no `Sin(i)^2` rewriting).
@@ -80,13 +138,15 @@ impl Monomial {
     }
 
     /// From factors already sorted by variable with nonzero exponents.
-    pub(crate) fn from_sorted(factors: Vec<(Var, u32)>) -> Monomial {
+    pub(crate) fn from_sorted(factors: &[(Var, u32)]) -> Monomial {
         debug_assert!(factors.windows(2).all(|w| w[0].0 < w[1].0));
-        Monomial { factors }
+        Monomial {
+            factors: Factors::from_slice(factors),
+        }
     }
 
     pub(crate) fn factors(&self) -> &[(Var, u32)] {
-        &self.factors
+        self.factors.as_slice()
     }
 }
 
@@ -101,7 +161,7 @@ pub(crate) fn checked_exponent(e: u64) -> u32 {
 
 impl Ord for Monomial {
     fn cmp(&self, other: &Monomial) -> Ordering {
-        let (a, b) = (&self.factors, &other.factors);
+        let (a, b) = (self.factors.as_slice(), other.factors.as_slice());
         for k in 0..a.len().min(b.len()) {
             let ((va, ea), (vb, eb)) = (a[k], b[k]);
             if va != vb {

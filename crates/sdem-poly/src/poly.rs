@@ -222,17 +222,19 @@ impl Poly {
     /// The terms as `(coefficient, monomial)`, in canonical (decreasing) order.
     pub fn terms(&self) -> impl Iterator<Item = (f64, Monomial)> + '_ {
         let layout = &*self.layout;
+        let mut factors: Vec<(Var, u32)> = Vec::with_capacity(layout.vars.len());
         self.keys
             .chunks_exact(layout.stride)
             .zip(&self.coefs)
             .map(move |(key, &c)| {
-                let factors = (0..layout.vars.len())
-                    .filter_map(|k| {
-                        let e = layout.get(key, k);
-                        (e > 0).then_some((layout.vars[k], e as u32))
-                    })
-                    .collect();
-                (c, Monomial::from_sorted(factors))
+                factors.clear();
+                for (k, &v) in layout.vars.iter().enumerate() {
+                    let e = layout.get(key, k);
+                    if e > 0 {
+                        factors.push((v, e as u32));
+                    }
+                }
+                (c, Monomial::from_sorted(&factors))
             })
     }
 

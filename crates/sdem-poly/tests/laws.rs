@@ -110,7 +110,10 @@ proptest! {
     fn product_rule(a in exact_poly(), b in exact_poly(), k in 0u8..3, i in 0u16..3) {
         let v = var(k, i);
         let ab = &a * &b;
-        prop_assert_eq!(ab.diff(v), &(&a.diff(v) * &b) + &(&a * &b.diff(v)));
+        let d = ab.diff(v);
+        // The derivative is canonical: rebuilding it from its terms changes nothing.
+        prop_assert_eq!(Poly::from_terms(d.terms()), d.clone());
+        prop_assert_eq!(d, &(&a.diff(v) * &b) + &(&a * &b.diff(v)));
     }
 
     #[test]
