@@ -1,1 +1,158 @@
 //! Workspace-level end-to-end tests for sdem; the tests live in `tests/tests/`.
+//!
+//! This library holds what several of those test files share: the example robots and the
+//! comparison of a symbolic [`Model`] with the numeric reference [`Oracle`].
+
+use std::path::{Path, PathBuf};
+
+use nalgebra::{DMatrix, DVector};
+use sdem_dynamics::{DeriveOptions, Model, Robot};
+use sdem_num::fixtures::SplitMix64;
+use sdem_num::{Alignment, Oracle};
+use sdem_poly::{Point, Poly};
+
+/// Relative tolerance of symbolic-vs-numeric comparisons.
+pub const TOL: f64 = 1e-9;
+
+/// The `examples/` folder of the workspace.
+pub fn examples_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples")
+}
+
+/// Every robot description in `examples/` (`*.toml`, `*.urdf`), sorted.
+pub fn example_files() -> Vec<PathBuf> {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(examples_dir())
+        .expect("examples/ exists")
+        .map(|e| e.expect("readable examples/").path())
+        .filter(|p| {
+            matches!(
+                p.extension().and_then(|e| e.to_str()),
+                Some("toml" | "urdf")
+            )
+        })
+        .collect();
+    files.sort();
+    files
+}
+
+/// A vector of polynomials evaluated at a point.
+pub fn eval(v: &[Poly], p: &Point) -> DVector<f64> {
+    DVector::from_iterator(v.len(), v.iter().map(|e| e.eval(p)))
+}
+
+/// Asserts `|a − b|∞ ≤ TOL · (1 + max(|a|∞, |b|∞))`, naming the robot and the quantity.
+pub fn check(a: &DMatrix<f64>, b: &DMatrix<f64>, what: &str, robot: &str) {
+    assert_eq!(a.shape(), b.shape(), "{robot}: {what} shape");
+    let scale = 1.0 + a.amax().max(b.amax());
+    let err = (a - b).amax();
+    assert!(
+        err <= TOL * scale,
+        "{robot}: {what} differs by {err:e}\nsymbolic {a}\noracle {b}"
+    );
+}
+
+/// [`check`] for vectors.
+pub fn check_vec(a: &DVector<f64>, b: &DVector<f64>, what: &str, robot: &str) {
+    check(
+        &DMatrix::from_column_slice(a.len(), 1, a.as_slice()),
+        &DMatrix::from_column_slice(b.len(), 1, b.as_slice()),
+        what,
+        robot,
+    );
+}
+
+/// The standard inertial parameters π of every non-root body, in body order (τ = Y·π).
+pub fn parameters(robot: &Robot) -> DVector<f64> {
+    DVector::from_iterator(
+        10 * (robot.bodies.len() - 1),
+        robot.bodies[1..]
+            .iter()
+            .flat_map(|b| b.inertia.standard_parameters()),
+    )
+}
+
+/// All loop residuals of a model, stacked in loop order, at a point.
+pub fn stacked_residual(model: &Model, p: &Point) -> DVector<f64> {
+    let phi: Vec<Poly> = model
+        .loops
+        .iter()
+        .flat_map(|l| l.residual.clone())
+        .collect();
+    eval(&phi, p)
+}
+
+/// All loop Jacobians Φ_q of a model, stacked in loop order, at a point.
+pub fn stacked_loop_jacobian(model: &Model, p: &Point) -> DMatrix<f64> {
+    let rows: Vec<DMatrix<f64>> = model.loops.iter().map(|l| l.jacobian.eval(p)).collect();
+    let m = rows.iter().map(|r| r.nrows()).sum();
+    let mut out = DMatrix::zeros(m, model.dof());
+    let mut at = 0;
+    for r in &rows {
+        out.rows_mut(at, r.nrows()).copy_from(r);
+        at += r.nrows();
+    }
+    out
+}
+
+/// Derives the default model of `robot` and compares every output group with the oracle at
+/// `states` random states drawn from `seed`: D (also symmetric and positive definite), h, g,
+/// τ, Y·π, frame poses, world and body Jacobians, and the loop Φ, Φ_q and γ.
+pub fn compare_with_oracle(robot: &Robot, name: &str, seed: u64, states: usize) {
+    let model = Model::derive(robot, &DeriveOptions::default()).expect("derive");
+    let mut oracle = Oracle::new(robot).expect("oracle");
+    let n = model.dof();
+    assert_eq!(n, oracle.dof(), "{name}: dof");
+    let pi = parameters(robot);
+    let mut rng = SplitMix64::new(seed);
+    for _ in 0..states {
+        let q = rng.vector(n, -3.0, 3.0);
+        let qd = rng.vector(n, -2.0, 2.0);
+        let qdd = rng.vector(n, -2.0, 2.0);
+        let p = model.symbols.point(&q, &qd, &qdd).expect("point");
+        let d = model.mass_matrix.as_ref().expect("D").eval(&p);
+        check(&d, &oracle.mass_matrix(&q).unwrap(), "D", name);
+        assert!((&d - d.transpose()).amax() == 0.0, "{name}: D symmetric");
+        assert!(
+            d.clone().cholesky().is_some(),
+            "{name}: D positive definite"
+        );
+        let h = eval(model.coriolis.as_ref().expect("h"), &p);
+        check_vec(&h, &oracle.coriolis(&q, &qd).unwrap(), "h", name);
+        let g = eval(model.gravity.as_ref().expect("g"), &p);
+        check_vec(&g, &oracle.gravity(&q).unwrap(), "g", name);
+        let tau = eval(model.inverse_dynamics.as_ref().expect("τ"), &p);
+        let want = oracle.inverse_dynamics(&q, &qd, &qdd).unwrap();
+        check_vec(&tau, &want, "τ", name);
+        let y = model.regressor.as_ref().expect("Y").eval(&p);
+        check_vec(&(y * &pi), &tau, "Y·π", name);
+        for f in &model.frames {
+            let pose = oracle.frame_pose(&q, &f.name).unwrap();
+            let pose = DMatrix::from_iterator(4, 4, pose.iter().copied());
+            check(&f.pose.eval(&p), &pose, "pose", name);
+            for (sym, alignment) in [
+                (&f.jacobian_world, Alignment::World),
+                (&f.jacobian_body, Alignment::Body),
+            ] {
+                check(
+                    &sym.as_ref().expect("Jacobian").eval(&p),
+                    &oracle.frame_jacobian(&q, &f.name, alignment).unwrap(),
+                    &format!("{alignment:?} Jacobian of {}", f.name),
+                    name,
+                );
+            }
+        }
+        if !model.loops.is_empty() {
+            let phi = stacked_residual(&model, &p);
+            check_vec(&phi, &oracle.loop_residual(&q).unwrap(), "Φ", name);
+            let phi_q = stacked_loop_jacobian(&model, &p);
+            check(&phi_q, &oracle.loop_jacobian(&q).unwrap(), "Φ_q", name);
+            let gamma: Vec<Poly> = model.loops.iter().flat_map(|l| l.gamma.clone()).collect();
+            check_vec(
+                &eval(&gamma, &p),
+                &oracle.loop_gamma(&q, &qd).unwrap(),
+                "γ",
+                name,
+            );
+        }
+    }
+}

@@ -3,88 +3,16 @@
 //! configurations, the PUMA 560 against published gravity torques, and one arm
 //! described four ways (DH, modified DH, origin geometry, URDF).
 
-use std::path::{Path, PathBuf};
-
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DMatrix;
 use sdem_dynamics::{model, DeriveOptions, Model, Robot};
 use sdem_num::fixtures::SplitMix64;
-use sdem_num::{Alignment, Oracle};
 use sdem_poly::Poly;
+use sdem_tests::{
+    check, check_vec, compare_with_oracle, eval, example_files, examples_dir,
+    stacked_loop_jacobian, stacked_residual, TOL,
+};
 
 const STATES: usize = 200;
-const TOL: f64 = 1e-9;
-
-fn examples_dir() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples")
-}
-
-fn example_files() -> Vec<PathBuf> {
-    let mut files: Vec<PathBuf> = std::fs::read_dir(examples_dir())
-        .expect("examples/ exists")
-        .map(|e| e.unwrap().path())
-        .filter(|p| {
-            matches!(
-                p.extension().and_then(|e| e.to_str()),
-                Some("toml" | "urdf")
-            )
-        })
-        .collect();
-    files.sort();
-    files
-}
-
-fn eval(v: &[Poly], p: &sdem_poly::Point) -> DVector<f64> {
-    DVector::from_iterator(v.len(), v.iter().map(|e| e.eval(p)))
-}
-
-fn check(a: &DMatrix<f64>, b: &DMatrix<f64>, what: &str, robot: &str) {
-    assert_eq!(a.shape(), b.shape(), "{robot}: {what} shape");
-    let scale = 1.0 + a.amax().max(b.amax());
-    let err = (a - b).amax();
-    assert!(
-        err <= TOL * scale,
-        "{robot}: {what} differs by {err:e}\nsymbolic {a}\noracle {b}"
-    );
-}
-
-fn check_vec(a: &DVector<f64>, b: &DVector<f64>, what: &str, robot: &str) {
-    check(
-        &DMatrix::from_column_slice(a.len(), 1, a.as_slice()),
-        &DMatrix::from_column_slice(b.len(), 1, b.as_slice()),
-        what,
-        robot,
-    );
-}
-
-fn parameters(robot: &Robot) -> DVector<f64> {
-    DVector::from_iterator(
-        10 * (robot.bodies.len() - 1),
-        robot.bodies[1..]
-            .iter()
-            .flat_map(|b| b.inertia.standard_parameters()),
-    )
-}
-
-fn stacked_loop_jacobian(model: &Model, p: &sdem_poly::Point) -> DMatrix<f64> {
-    let rows: Vec<DMatrix<f64>> = model.loops.iter().map(|l| l.jacobian.eval(p)).collect();
-    let m = rows.iter().map(|r| r.nrows()).sum();
-    let mut out = DMatrix::zeros(m, model.dof());
-    let mut at = 0;
-    for r in &rows {
-        out.rows_mut(at, r.nrows()).copy_from(r);
-        at += r.nrows();
-    }
-    out
-}
-
-fn stacked_residual(model: &Model, p: &sdem_poly::Point) -> DVector<f64> {
-    let phi: Vec<Poly> = model
-        .loops
-        .iter()
-        .flat_map(|l| l.residual.clone())
-        .collect();
-    eval(&phi, p)
-}
 
 #[test]
 fn every_example_matches_the_oracle() {
@@ -95,80 +23,7 @@ fn every_example_matches_the_oracle() {
     );
     for file in files {
         let robot = model::load(&file).unwrap_or_else(|e| panic!("{}: {e:?}", file.display()));
-        let model = Model::derive(&robot, &DeriveOptions::default()).unwrap();
-        let mut oracle = Oracle::new(&robot).unwrap();
-        let n = model.dof();
-        let name = file.display().to_string();
-        let pi = parameters(&robot);
-        let mut rng = SplitMix64::new(77);
-        for _ in 0..STATES {
-            let q = rng.vector(n, -3.0, 3.0);
-            let qd = rng.vector(n, -2.0, 2.0);
-            let qdd = rng.vector(n, -2.0, 2.0);
-            let p = model.symbols.point(&q, &qd, &qdd).unwrap();
-            let d = model.mass_matrix.as_ref().unwrap().eval(&p);
-            check(&d, &oracle.mass_matrix(&q).unwrap(), "D", &name);
-            assert!((&d - d.transpose()).amax() == 0.0, "{name}: D symmetric");
-            assert!(
-                d.clone().cholesky().is_some(),
-                "{name}: D positive definite"
-            );
-            let h = eval(model.coriolis.as_ref().unwrap(), &p);
-            check_vec(&h, &oracle.coriolis(&q, &qd).unwrap(), "h", &name);
-            let g = eval(model.gravity.as_ref().unwrap(), &p);
-            check_vec(&g, &oracle.gravity(&q).unwrap(), "g", &name);
-            let tau = eval(model.inverse_dynamics.as_ref().unwrap(), &p);
-            check_vec(
-                &tau,
-                &oracle.inverse_dynamics(&q, &qd, &qdd).unwrap(),
-                "τ",
-                &name,
-            );
-            let y = model.regressor.as_ref().unwrap().eval(&p);
-            check_vec(&(y * &pi), &tau, "Y·π", &name);
-            for f in &model.frames {
-                let pose = oracle.frame_pose(&q, &f.name).unwrap();
-                let pose = DMatrix::from_iterator(4, 4, pose.iter().copied());
-                check(&f.pose.eval(&p), &pose, "pose", &name);
-                let jw = oracle
-                    .frame_jacobian(&q, &f.name, Alignment::World)
-                    .unwrap();
-                check(
-                    &f.jacobian_world.as_ref().unwrap().eval(&p),
-                    &jw,
-                    "world J",
-                    &name,
-                );
-                let jb = oracle.frame_jacobian(&q, &f.name, Alignment::Body).unwrap();
-                check(
-                    &f.jacobian_body.as_ref().unwrap().eval(&p),
-                    &jb,
-                    "body J",
-                    &name,
-                );
-            }
-            if !model.loops.is_empty() {
-                check_vec(
-                    &stacked_residual(&model, &p),
-                    &oracle.loop_residual(&q).unwrap(),
-                    "Φ",
-                    &name,
-                );
-                check(
-                    &stacked_loop_jacobian(&model, &p),
-                    &oracle.loop_jacobian(&q).unwrap(),
-                    "Φ_q",
-                    &name,
-                );
-                let gamma: Vec<Poly> = model.loops.iter().flat_map(|l| l.gamma.clone()).collect();
-                check_vec(
-                    &eval(&gamma, &p),
-                    &oracle.loop_gamma(&q, &qd).unwrap(),
-                    "γ",
-                    &name,
-                );
-            }
-        }
+        compare_with_oracle(&robot, &file.display().to_string(), 77, STATES);
     }
 }
 
