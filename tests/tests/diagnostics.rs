@@ -1,6 +1,6 @@
-//! Snapshot tests of the robot.toml diagnostics.
+//! Snapshot tests of the robot.toml and URDF diagnostics.
 //!
-//! Every `tests/in/bad/<name>.toml` must be rejected, and its rendered diagnostics
+//! Every `tests/in/bad/<name>.toml` and `tests/in/bad/<name>.urdf` must be rejected, and its rendered diagnostics
 //! (no colour, 100 columns) must equal `tests/out/diagnostics/<name>.txt`. Every
 //! `tests/in/warn/<name>.toml` must be accepted with warnings, rendered the same way
 //! into the same place. `SDEM_BLESS=1 cargo test -p sdem-tests --test diagnostics`
@@ -9,7 +9,7 @@
 use std::fs;
 use std::path::{Path, PathBuf};
 
-use sdem_dynamics::model::{self, RenderOptions};
+use sdem_dynamics::model::{self, urdf, RenderOptions};
 
 const OPTIONS: RenderOptions = RenderOptions {
     color: false,
@@ -20,11 +20,11 @@ fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).to_path_buf()
 }
 
-fn inputs(dir: &str) -> Vec<PathBuf> {
+fn inputs(dir: &str, extension: &str) -> Vec<PathBuf> {
     let mut paths: Vec<PathBuf> = fs::read_dir(root().join(dir))
         .expect("input directory")
         .map(|e| e.expect("directory entry").path())
-        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .filter(|p| p.extension().is_some_and(|e| e == extension))
         .collect();
     paths.sort();
     paths
@@ -33,7 +33,11 @@ fn inputs(dir: &str) -> Vec<PathBuf> {
 fn load(path: &Path) -> Result<model::Loaded, model::Diagnostics> {
     let text = fs::read_to_string(path).expect("readable input");
     let name = path.file_name().expect("file name").to_string_lossy();
-    model::from_toml_str(&name, &text)
+    if path.extension().is_some_and(|e| e == "urdf") {
+        urdf::from_str(&name, &text)
+    } else {
+        model::from_toml_str(&name, &text)
+    }
 }
 
 /// The rendered diagnostics of a rejected input (`Err` if it was accepted).
@@ -94,7 +98,7 @@ fn compare_snapshots(paths: &[PathBuf], render: fn(&Path) -> Result<String, Stri
 
 #[test]
 fn bad_inputs_match_their_snapshots() {
-    let bad = inputs("in/bad");
+    let bad = inputs("in/bad", "toml");
     assert!(
         bad.len() >= 25,
         "the corpus has only {} bad inputs",
@@ -104,15 +108,22 @@ fn bad_inputs_match_their_snapshots() {
 }
 
 #[test]
+fn bad_urdf_inputs_match_their_snapshots() {
+    let bad = inputs("in/bad", "urdf");
+    assert!(bad.len() >= 6, "only {} bad URDF inputs", bad.len());
+    compare_snapshots(&bad, render_rejected);
+}
+
+#[test]
 fn warning_inputs_match_their_snapshots() {
-    let warn = inputs("in/warn");
+    let warn = inputs("in/warn", "toml");
     assert!(warn.len() >= 3);
     compare_snapshots(&warn, render_accepted);
 }
 
 #[test]
 fn good_inputs_load() {
-    for path in inputs("in/good") {
+    for path in inputs("in/good", "toml") {
         if let Err(d) = model::load_with_warnings(&path) {
             panic!("{} was rejected:\n{d}", path.display());
         }
