@@ -24,6 +24,8 @@ enum Command {
     Import(commands::import::Args),
     /// Evaluate the symbolic model (τ, D, h, g, FK, Jacobians) at states from a CSV file.
     Eval(commands::eval::Args),
+    /// Simulate the robot's motion and write a CSV trajectory (and an SVG plot).
+    Simulate(commands::simulate::Args),
 }
 
 fn main() -> ExitCode {
@@ -33,5 +35,6 @@ fn main() -> ExitCode {
         Command::Check(args) => commands::check::run(&args),
         Command::Import(args) => commands::import::run(&args),
         Command::Eval(args) => commands::eval::run(&args),
+        Command::Simulate(args) => commands::simulate::run(&args),
     }
 }

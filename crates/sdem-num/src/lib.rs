@@ -4,9 +4,26 @@
 //!   gravity and bias, poses, frame Jacobians, velocities and accelerations, the inertial
 //!   regressor, loop-closure equations.
 //! - [`fixtures`]: robots built in code (textbook arms, random trees) for tests and benches.
+//! - [`model_trait`]: the [`DynamicsModel`] interface simulation code is written against,
+//!   implemented by the reference ([`OracleModel`]).
+//! - [`forward`]: tree forward dynamics `q̈ = D⁻¹(τ − h − g)` ([`ForwardDynamics`]).
+//! - [`integrate`]: RK4, semi-implicit Euler, Dormand–Prince 5(4), backward Euler.
+//! - [`constrained`]: closed chains (augmentation, reduction, projection, inverse dynamics
+//!   and torque distribution).
+//! - [`simulate`](mod@simulate): the simulation driver behind `sdem simulate`.
 #![deny(missing_docs)]
 
+pub mod constrained;
+pub mod error;
 pub mod fixtures;
+pub mod forward;
+pub mod integrate;
+pub mod linalg;
+pub mod model_trait;
 pub mod reference;
+pub mod simulate;
 
+pub use error::{SolverError, SolverResult};
+pub use forward::ForwardDynamics;
+pub use model_trait::{DynamicsModel, OracleModel};
 pub use reference::{Alignment, Oracle, OracleError, PARAMETERS_PER_BODY};

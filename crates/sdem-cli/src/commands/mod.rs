@@ -4,3 +4,4 @@ pub mod build;
 pub mod check;
 pub mod eval;
 pub mod import;
+pub mod simulate;
