@@ -377,6 +377,38 @@ impl Kinematics {
         Some(&self.body_twists[b][pos])
     }
 
+    /// `U_bk = ∂T_b/∂q_k` of DESIGN.md: the derivative of body `b`'s world pose `poses[b]`
+    /// (from [`Kinematics::body_poses`]) by joint `k`'s coordinate, as a 4×4 matrix; `None`
+    /// when `k` is not on the path from the root to `b`, where it vanishes (tree sparsity).
+    pub fn pose_derivative(
+        &self,
+        symbols: &Symbols,
+        poses: &[PolyTransform],
+        b: BodyId,
+        k: JointId,
+    ) -> Option<PolyMatrix> {
+        if !self.paths[b].contains(&k) {
+            return None;
+        }
+        Some(poses[b].to_matrix().map(|p| symbols.diff_joint(p, k)))
+    }
+
+    /// `U_bkm = ∂²T_b/∂q_k∂q_m`; `None` unless both joints are on the path to `b`.
+    pub fn pose_second_derivative(
+        &self,
+        symbols: &Symbols,
+        poses: &[PolyTransform],
+        b: BodyId,
+        k: JointId,
+        m: JointId,
+    ) -> Option<PolyMatrix> {
+        if !self.paths[b].contains(&m) {
+            return None;
+        }
+        let u = self.pose_derivative(symbols, poses, b, k)?;
+        Some(u.map(|p| symbols.diff_joint(p, m)))
+    }
+
     /// World poses `T_b` of all bodies (root = identity).
     pub fn body_poses(&self, robot: &Robot) -> Vec<PolyTransform> {
         let mut poses = Vec::with_capacity(robot.bodies.len());
