@@ -1,0 +1,275 @@
+//! Generated C against the numeric oracle, in one run: inverse dynamics, mass
+//! matrix and forward dynamics of examples/puma560.toml and examples/arm7.urdf.
+//!
+//! The C code is generated at -O2 into a temporary directory together with a
+//! small timing program (clock_gettime, many calls over a ring of random
+//! states), compiled with `cc -O3 -march=native`, and run; the oracle
+//! (`sdem_num::Oracle`, its allocation-free `*_into` calls; forward dynamics as
+//! CRBA + RNEA bias + an in-place Cholesky solve) is timed here over the same
+//! states. Prints robot | function | generated C ns | oracle ns | ratio.
+//!
+//! Run: `cargo bench -p sdem-tests --bench codegen_speed`.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::Instant;
+
+use nalgebra::DMatrix;
+use sdem_codegen::backend::c::{self, Options};
+use sdem_codegen::backend::{write_files, Unit};
+use sdem_codegen::passes::{OptLevel, Pipeline};
+use sdem_codegen::robot::{Kind, RobotOutputs};
+use sdem_dynamics::{DeriveOptions, FrameSelection, Model, Robot};
+use sdem_num::fixtures::SplitMix64;
+use sdem_num::Oracle;
+
+/// States in the ring the timed calls walk through.
+const STATES: usize = 64;
+/// Timed calls per function (after as many warm-up calls).
+const CALLS: usize = 200_000;
+/// Repetitions; the fastest is reported.
+const REPEATS: usize = 5;
+
+const FUNCTIONS: [&str; 3] = ["inverse_dynamics", "mass_matrix", "forward_dynamics"];
+
+struct States {
+    q: Vec<f64>,
+    qd: Vec<f64>,
+    qdd: Vec<f64>,
+    tau: Vec<f64>,
+}
+
+fn states(n: usize, seed: u64) -> States {
+    let mut rng = SplitMix64::new(seed);
+    let mut v = |scale: f64| -> Vec<f64> {
+        (0..STATES * n)
+            .map(|_| rng.uniform(-scale, scale))
+            .collect()
+    };
+    States {
+        q: v(3.0),
+        qd: v(2.0),
+        qdd: v(2.0),
+        tau: v(10.0),
+    }
+}
+
+fn c_array(name: &str, xs: &[f64]) -> String {
+    let body: Vec<String> = xs.iter().map(|x| format!("{x:.17e}")).collect();
+    format!(
+        "static const double {name}[{}] = {{{}}};\n",
+        xs.len(),
+        body.join(",")
+    )
+}
+
+/// The timing program: for each function, the fastest of REPEATS runs of CALLS
+/// calls, in ns per call; a checksum keeps the calls alive.
+fn timing_program(prefix: &str, n: usize, s: &States) -> String {
+    let mut p = format!(
+        "#define _POSIX_C_SOURCE 199309L\n#include <stdio.h>\n#include <time.h>\n#include \"{prefix}.h\"\n"
+    );
+    for (name, xs) in [("Q", &s.q), ("QD", &s.qd), ("QDD", &s.qdd), ("TAU", &s.tau)] {
+        p.push_str(&c_array(name, xs));
+    }
+    let _ = writeln!(
+        p,
+        "static double now(void) {{ struct timespec t; clock_gettime(CLOCK_MONOTONIC, &t); return t.tv_sec * 1e9 + t.tv_nsec; }}"
+    );
+    let _ = writeln!(p, "static volatile double sink;");
+    let _ = writeln!(
+        p,
+        "int main(void) {{ static double out[{}]; double best, t0, t; long i; int r;",
+        n * n + n
+    );
+    for f in FUNCTIONS {
+        let call = match f {
+            "inverse_dynamics" => format!("{prefix}_{f}(Q + k, QD + k, QDD + k, out)"),
+            "mass_matrix" => format!("{prefix}_{f}(Q + k, out)"),
+            _ => format!("{prefix}_{f}(Q + k, QD + k, TAU + k, out)"),
+        };
+        let _ = writeln!(
+            p,
+            "best = 1e300; for (r = 0; r <= {REPEATS}; r++) {{ t0 = now(); for (i = 0; i < {CALLS}; i++) {{ long k = (i % {STATES}) * {n}; {call}; sink += out[0]; }} t = (now() - t0) / {CALLS}; if (r > 0 && t < best) best = t; }} printf(\"{f} %.2f\\n\", best);"
+        );
+    }
+    p.push_str("return 0; }\n");
+    p
+}
+
+fn scratch(tag: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("sdem-bench-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("creating a scratch directory");
+    dir
+}
+
+/// Generates and compiles the C code and the timing program; runs it.
+fn time_generated(robot: &Robot, dir: &Path, s: &States) -> Vec<(String, f64)> {
+    let options = DeriveOptions {
+        frames: FrameSelection::Named(Vec::new()),
+        jacobians: false,
+        regressor: false,
+        loops: false,
+        ..DeriveOptions::dynamics()
+    };
+    let model = Model::derive(robot, &options).expect("deriving");
+    let outputs = RobotOutputs::from_model(&model)
+        .expect("outputs")
+        .with_robot(robot);
+    let kinds = [
+        Kind::InverseDynamics,
+        Kind::MassMatrix,
+        Kind::ForwardDynamics,
+    ];
+    let pipeline = Pipeline {
+        level: OptLevel::O2,
+        verify_each: false,
+    };
+    let (unit, _): (Unit, _) = outputs.compile(&kinds, &pipeline).expect("compiling");
+    let copt = Options {
+        prefix: Some("bot".into()),
+        ..Options::default()
+    };
+    write_files(dir, &c::write(&unit, &copt).expect("writing C")).expect("writing files");
+    std::fs::write(
+        dir.join("timing.c"),
+        timing_program("bot", outputs.dof(), s),
+    )
+    .expect("writing the timing program");
+    let exe = dir.join("timing");
+    let cc = Command::new("cc")
+        .args(["-std=c99", "-O3", "-march=native", "-o"])
+        .arg(&exe)
+        .arg(dir.join("timing.c"))
+        .arg(dir.join("bot.c"))
+        .arg("-lm")
+        .output()
+        .expect("running cc");
+    assert!(
+        cc.status.success(),
+        "cc: {}",
+        String::from_utf8_lossy(&cc.stderr)
+    );
+    let run = Command::new(&exe)
+        .output()
+        .expect("running the timing program");
+    assert!(run.status.success());
+    String::from_utf8(run.stdout)
+        .expect("utf-8")
+        .lines()
+        .map(|l| {
+            let (f, ns) = l.split_once(' ').expect("two fields");
+            (f.to_string(), ns.parse().expect("a number"))
+        })
+        .collect()
+}
+
+/// Solves `m x = b` in place by Cholesky (m overwritten by its factor).
+fn cholesky_solve(m: &mut DMatrix<f64>, b: &mut [f64]) {
+    let n = b.len();
+    for j in 0..n {
+        let mut d = m[(j, j)];
+        for k in 0..j {
+            d -= m[(j, k)] * m[(j, k)];
+        }
+        let d = d.sqrt();
+        m[(j, j)] = d;
+        for i in j + 1..n {
+            let mut x = m[(i, j)];
+            for k in 0..j {
+                x -= m[(i, k)] * m[(j, k)];
+            }
+            m[(i, j)] = x / d;
+        }
+    }
+    for i in 0..n {
+        let mut x = b[i];
+        for k in 0..i {
+            x -= m[(i, k)] * b[k];
+        }
+        b[i] = x / m[(i, i)];
+    }
+    for i in (0..n).rev() {
+        let mut x = b[i];
+        for k in i + 1..n {
+            x -= m[(k, i)] * b[k];
+        }
+        b[i] = x / m[(i, i)];
+    }
+}
+
+/// Times `call(k)` over the ring of states: the fastest of REPEATS, ns per call.
+fn time_rust(mut call: impl FnMut(usize) -> f64) -> f64 {
+    let mut best = f64::INFINITY;
+    let mut sink = 0.0;
+    for r in 0..=REPEATS {
+        let t = Instant::now();
+        for i in 0..CALLS {
+            sink += call(i % STATES);
+        }
+        let ns = t.elapsed().as_secs_f64() * 1e9 / CALLS as f64;
+        if r > 0 {
+            best = best.min(ns);
+        }
+    }
+    std::hint::black_box(sink);
+    best
+}
+
+fn time_oracle(robot: &Robot, s: &States) -> Vec<(String, f64)> {
+    let mut o = Oracle::new(robot).expect("oracle");
+    let n = o.dof();
+    let zero = vec![0.0; n];
+    let mut tau = vec![0.0; n];
+    let mut m = DMatrix::zeros(n, n);
+    let at = |k: usize| k * n..(k + 1) * n;
+    let id = time_rust(|k| {
+        let r = at(k);
+        o.inverse_dynamics_into(&s.q[r.clone()], &s.qd[r.clone()], &s.qdd[r], &mut tau)
+            .expect("rnea");
+        tau[0]
+    });
+    let mm = time_rust(|k| {
+        o.mass_matrix_into(&s.q[at(k)], &mut m).expect("crba");
+        m[(0, 0)]
+    });
+    let fd = time_rust(|k| {
+        let r = at(k);
+        o.mass_matrix_into(&s.q[r.clone()], &mut m).expect("crba");
+        o.inverse_dynamics_into(&s.q[r.clone()], &s.qd[r.clone()], &zero, &mut tau)
+            .expect("rnea");
+        for (t, f) in tau.iter_mut().zip(&s.tau[r]) {
+            *t = f - *t;
+        }
+        cholesky_solve(&mut m, &mut tau);
+        tau[0]
+    });
+    vec![
+        ("inverse_dynamics".into(), id),
+        ("mass_matrix".into(), mm),
+        ("forward_dynamics".into(), fd),
+    ]
+}
+
+fn main() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    println!("| robot | function | generated C ns | oracle ns | ratio |");
+    println!("| --- | --- | ---: | ---: | ---: |");
+    for (tag, file) in [
+        ("puma560", "examples/puma560.toml"),
+        ("arm7", "examples/arm7.urdf"),
+    ] {
+        let robot = sdem_dynamics::model::load(root.join(file)).expect("loading the robot");
+        let n = Oracle::new(&robot).expect("oracle").dof();
+        let s = states(n, 0x5eed ^ n as u64);
+        let dir = scratch(tag);
+        let generated = time_generated(&robot, &dir, &s);
+        let oracle = time_oracle(&robot, &s);
+        for ((f, g), (_, o)) in generated.iter().zip(&oracle) {
+            println!("| {tag} | {f} | {g:.1} | {o:.1} | {:.1}x |", o / g);
+        }
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}
