@@ -7,7 +7,7 @@
 //! Program       hash-consed expression DAG               ir, passes::{fold, cse, dce, schedule}
 //!   │ backend
 //!   ▼
-//! robot.h + robot.c                                      backend::c
+//! robot.h + robot.c | robot.rs                           backend::{c, rust}
 //! ```
 //!
 //! The IR's meaning is written once, in [`ir`]. [`passes::Pipeline`] runs the
@@ -16,9 +16,56 @@
 //! [`robot`] the standard robot API built from a derived model, [`rnea`] a second
 //! lowering of inverse dynamics (the Newton–Euler recursion over the tree) that is
 //! kept when it is cheaper, and [`backend`] the code writers.
+//!
+//! # From `build.rs`
+//!
+//! The common use is a build script that turns a robot description into a Rust
+//! module in `OUT_DIR`. Add the generator as a build dependency:
+//!
+//! ```toml
+//! [build-dependencies]
+//! sdem-codegen = "0.1"
+//! ```
+//!
+//! and call [`compile`] (every function, `f64`, `-O2`) or configure a
+//! [`Builder`]:
+//!
+//! ```no_run
+//! // build.rs
+//! use sdem_codegen::backend::Precision;
+//!
+//! fn main() {
+//!     sdem_codegen::compile("robot/puma560.toml").unwrap();
+//!     sdem_codegen::Builder::new()
+//!         .functions(["inverse_dynamics", "mass_matrix", "gravity"])
+//!         .precision(Precision::F32)
+//!         .file_name("puma560_f32")
+//!         .compile("robot/puma560.toml")
+//!         .unwrap();
+//! }
+//! ```
+//!
+//! Files are written only when their content changed and start with an
+//! `@generated` line; the build script reruns when the description changes. A
+//! bad description fails the build with the rendered diagnostic, pointing at the
+//! offending line. The generated module has no dependencies (with
+//! [`Builder::no_std`], only `libm`) and is included where it is used:
+//!
+//! ```ignore
+//! // src/lib.rs (OUT_DIR exists only in a cargo build, hence `ignore` here;
+//! // examples/downstream in the repository compiles exactly this)
+//! pub mod puma560 {
+//!     include!(concat!(env!("OUT_DIR"), "/puma560.rs"));
+//! }
+//!
+//! let q = [0.0; puma560::DOF];
+//! let mut g = [0.0; puma560::DOF];
+//! puma560::gravity(&q, &mut g);
+//! ```
 #![deny(missing_docs)]
 
 pub mod backend;
+pub mod builder;
 pub mod function;
 pub mod ir;
 pub mod lower;
@@ -27,6 +74,7 @@ pub mod rnea;
 pub mod robot;
 pub mod sop;
 
+pub use builder::{compile, BuildError, Builder};
 pub use ir::{Expr, Handle, OpCounts, Program};
 pub use passes::{OptLevel, Pipeline};
 

@@ -1,4 +1,4 @@
-//! `sdem build robot.toml --target c -o out/`: derive, optimise and generate code.
+//! `sdem build robot.toml --target c|rust -o out/`: derive, optimise and generate code.
 //!
 //! Phases: load the description, derive the symbolic model (only what the selected
 //! functions need), run the optimiser on every function, write the files. Prints an
@@ -11,7 +11,7 @@ use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
 use sdem_codegen::backend::namer::Namer;
-use sdem_codegen::backend::{c, write_files, File, Precision, Target};
+use sdem_codegen::backend::{c, rust, write_files, File, Precision, Target};
 use sdem_codegen::ir::{text, OpCounts};
 use sdem_codegen::passes::{OptLevel, Pipeline, Report};
 use sdem_codegen::robot::{Kind, RobotOutputs};
@@ -136,11 +136,22 @@ fn build(args: &Args) -> Result<(), String> {
         precision: args.precision,
         prefix: args.name.clone(),
     };
-    let mut files = match args.target {
-        Target::C => c::write(&unit, &options).map_err(|e| e.to_string())?,
+    let rust_options = rust::Options {
+        precision: args.precision,
+        name: args.name.clone(),
+        no_std: false,
+    };
+    let (mut files, prefix) = match args.target {
+        Target::C => (
+            c::write(&unit, &options).map_err(|e| e.to_string())?,
+            c::writer::symbols(&unit, &options).prefix,
+        ),
+        Target::Rust => (
+            rust::write(&unit, &rust_options).map_err(|e| e.to_string())?,
+            rust::writer::symbols(&unit, &rust_options).name,
+        ),
     };
     if args.emit.iter().any(|e| e == "ir") {
-        let prefix = c::writer::symbols(&unit, &options).prefix;
         for f in &unit.functions {
             files.push(File {
                 name: format!("{prefix}.{}.ir", Namer::mangle(&f.program.name)),

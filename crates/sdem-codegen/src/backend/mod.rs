@@ -7,6 +7,7 @@
 
 pub mod c;
 pub mod namer;
+pub mod rust;
 
 use std::path::Path;
 
@@ -18,6 +19,8 @@ use crate::{Error, Result};
 pub enum Target {
     /// C99: one header and one source.
     C,
+    /// Rust: one `include!`-able module.
+    Rust,
 }
 
 impl std::str::FromStr for Target {
@@ -25,7 +28,8 @@ impl std::str::FromStr for Target {
     fn from_str(s: &str) -> std::result::Result<Self, String> {
         match s {
             "c" | "C" => Ok(Target::C),
-            other => Err(format!("unknown target {other:?} (available: c)")),
+            "rust" | "rs" => Ok(Target::Rust),
+            other => Err(format!("unknown target {other:?} (available: c, rust)")),
         }
     }
 }

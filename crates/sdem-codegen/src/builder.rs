@@ -1,0 +1,223 @@
+//! Code generation from `build.rs`: [`compile`] for the common case, [`Builder`]
+//! for the rest.
+//!
+//! A build reads the description, derives what the selected functions need,
+//! optimises, and writes the files into `OUT_DIR` (or [`Builder::out_dir`]),
+//! each only when its content changed, so cargo does not rebuild the including
+//! crate for nothing. It prints `cargo:rerun-if-changed=` for the description
+//! file (the only file the front ends read); it reads no environment variable
+//! other than `OUT_DIR`, which cargo sets and tracks itself.
+//!
+//! Errors are values: [`BuildError`]'s `Display` of a bad description is the
+//! rendered diagnostic (the same text `sdem check` prints), so `.unwrap()` in a
+//! build script fails with a readable message.
+
+use std::path::{Path, PathBuf};
+
+use sdem_dynamics::model::{self, Diagnostics};
+use sdem_dynamics::{DeriveOptions, FrameSelection, Model};
+
+use crate::backend::{c, rust, write_files, Precision, Target};
+use crate::passes::{OptLevel, Pipeline};
+use crate::robot::RobotOutputs;
+
+/// Why a build failed.
+#[derive(Debug, thiserror::Error)]
+pub enum BuildError {
+    /// The description is invalid; shows the rendered diagnostics.
+    #[error("{0}")]
+    Description(Diagnostics),
+    /// The derivation failed.
+    #[error("{path}: deriving the model: {message}")]
+    Derive {
+        /// The description.
+        path: String,
+        /// What went wrong.
+        message: String,
+    },
+    /// Optimising or writing failed.
+    #[error("{path}: {source}")]
+    Codegen {
+        /// The description.
+        path: String,
+        /// The cause.
+        source: crate::Error,
+    },
+    /// No output directory: `OUT_DIR` is unset (not run by cargo) and none was given.
+    #[error("OUT_DIR is not set: run from a build script or call Builder::out_dir")]
+    NoOutDir,
+}
+
+/// Generates the Rust module for the description at `path` (robot.toml or URDF)
+/// with the defaults of [`Builder::new`]: every function, `f64`, `-O2`, into
+/// `OUT_DIR/NAME.rs` with `NAME` the robot's name.
+///
+/// ```no_run
+/// // build.rs
+/// sdem_codegen::compile("robot.toml").unwrap();
+/// ```
+pub fn compile(path: impl AsRef<Path>) -> Result<Vec<PathBuf>, BuildError> {
+    Builder::new().compile(path)
+}
+
+/// Configures a code generation run (see the crate documentation for a walkthrough).
+#[derive(Clone, Debug)]
+pub struct Builder {
+    target: Target,
+    functions: Vec<String>,
+    precision: Precision,
+    opt: OptLevel,
+    out_dir: Option<PathBuf>,
+    file_name: Option<String>,
+    no_std: bool,
+    cargo_metadata: bool,
+}
+
+impl Default for Builder {
+    fn default() -> Self {
+        Builder::new()
+    }
+}
+
+impl Builder {
+    /// Rust, every function, `f64`, `-O2`, into `OUT_DIR`, named after the robot,
+    /// printing cargo directives.
+    pub fn new() -> Self {
+        Builder {
+            target: Target::Rust,
+            functions: Vec::new(),
+            precision: Precision::F64,
+            opt: OptLevel::O2,
+            out_dir: None,
+            file_name: None,
+            no_std: false,
+            cargo_metadata: true,
+        }
+    }
+
+    /// The language to generate (default Rust).
+    pub fn target(&mut self, target: Target) -> &mut Self {
+        self.target = target;
+        self
+    }
+
+    /// The functions to generate, by name as in `sdem build --functions`
+    /// (`inverse_dynamics`, `mass_matrix`, …, `fk`, `jacobian`, `fk_FRAME`, …);
+    /// empty (the default) means all.
+    pub fn functions<S: Into<String>>(&mut self, names: impl IntoIterator<Item = S>) -> &mut Self {
+        self.functions = names.into_iter().map(Into::into).collect();
+        self
+    }
+
+    /// `f64` (default) or `f32`.
+    pub fn precision(&mut self, precision: Precision) -> &mut Self {
+        self.precision = precision;
+        self
+    }
+
+    /// The optimisation level (default `-O2`).
+    pub fn opt_level(&mut self, level: OptLevel) -> &mut Self {
+        self.opt = level;
+        self
+    }
+
+    /// Where to write (default: `OUT_DIR`).
+    pub fn out_dir(&mut self, dir: impl Into<PathBuf>) -> &mut Self {
+        self.out_dir = Some(dir.into());
+        self
+    }
+
+    /// The file stem (default: the robot's name): `NAME.rs` for Rust, `NAME.h` and
+    /// `NAME.c` for C (where it is also the symbol prefix). Mangled into an identifier.
+    pub fn file_name(&mut self, name: impl Into<String>) -> &mut Self {
+        self.file_name = Some(name.into());
+        self
+    }
+
+    /// Rust only: use `libm` instead of `std` maths, for `#![no_std]` crates.
+    pub fn no_std(&mut self, no_std: bool) -> &mut Self {
+        self.no_std = no_std;
+        self
+    }
+
+    /// Whether to print `cargo:` directives (default true).
+    pub fn cargo_metadata(&mut self, print: bool) -> &mut Self {
+        self.cargo_metadata = print;
+        self
+    }
+
+    /// Generates code for the description at `path`; returns the files written
+    /// (or left alone because they were up to date).
+    pub fn compile(&self, path: impl AsRef<Path>) -> Result<Vec<PathBuf>, BuildError> {
+        let path = path.as_ref();
+        let shown = path.display().to_string();
+        if self.cargo_metadata {
+            println!("cargo:rerun-if-changed={shown}");
+        }
+        let out_dir = match &self.out_dir {
+            Some(d) => d.clone(),
+            None => std::env::var_os("OUT_DIR")
+                .map(PathBuf::from)
+                .ok_or(BuildError::NoOutDir)?,
+        };
+        let robot = model::load(path).map_err(BuildError::Description)?;
+        let model = Model::derive(&robot, &derive_options(&self.functions)).map_err(|e| {
+            BuildError::Derive {
+                path: shown.clone(),
+                message: e.to_string(),
+            }
+        })?;
+        let codegen = |source: crate::Error| BuildError::Codegen {
+            path: shown.clone(),
+            source,
+        };
+        let outputs = RobotOutputs::from_model(&model)
+            .map_err(codegen)?
+            .with_robot(&robot);
+        let kinds = if self.functions.is_empty() {
+            outputs.kinds()
+        } else {
+            outputs.select(&self.functions).map_err(codegen)?
+        };
+        let (unit, _) = outputs
+            .compile(&kinds, &Pipeline::new(self.opt))
+            .map_err(codegen)?;
+        let files = match self.target {
+            Target::C => c::write(
+                &unit,
+                &c::Options {
+                    precision: self.precision,
+                    prefix: self.file_name.clone(),
+                },
+            ),
+            Target::Rust => rust::write(
+                &unit,
+                &rust::Options {
+                    precision: self.precision,
+                    name: self.file_name.clone(),
+                    no_std: self.no_std,
+                },
+            ),
+        }
+        .map_err(codegen)?;
+        write_files(&out_dir, &files).map_err(codegen)?;
+        Ok(files.iter().map(|f| out_dir.join(&f.name)).collect())
+    }
+}
+
+/// What a function selection needs from the deriver.
+fn derive_options(functions: &[String]) -> DeriveOptions {
+    let all = functions.is_empty();
+    let wants = |p: &dyn Fn(&str) -> bool| all || functions.iter().any(|f| p(f));
+    DeriveOptions {
+        frames: if wants(&|f| f.starts_with("fk") || f.starts_with("jacobian")) {
+            FrameSelection::All
+        } else {
+            FrameSelection::Named(Vec::new())
+        },
+        jacobians: wants(&|f| f.starts_with("jacobian")),
+        regressor: wants(&|f| f == "regressor"),
+        loops: false,
+        ..DeriveOptions::dynamics()
+    }
+}
