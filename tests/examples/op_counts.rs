@@ -1,0 +1,105 @@
+//! Writes docs/op-counts.md to stdout: the operation counts of every generated
+//! function of PUMA 560 and the 7-joint arm at -O0, -O1 and -O2.
+//!
+//! Run: `cargo run --release -p sdem-tests --example op_counts > docs/op-counts.md`.
+
+use std::path::Path;
+
+use sdem_codegen::passes::{OptLevel, Pipeline};
+use sdem_codegen::robot::RobotOutputs;
+use sdem_codegen::OpCounts;
+use sdem_dynamics::{DeriveOptions, FrameSelection, Model};
+
+const ROBOTS: [(&str, &str); 2] = [
+    ("PUMA 560", "examples/puma560.toml"),
+    ("7-joint arm", "examples/arm7.urdf"),
+];
+
+fn main() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    println!("# Operation counts of the generated code\n");
+    println!("Regenerate with:\n");
+    println!("    cargo run --release -p sdem-tests --example op_counts > docs/op-counts.md\n");
+    println!(
+        "Counts are of the optimised IR of each function (what the C backend prints, one \
+         operation per IR node): mul, add (subtractions included), div, trig (each sin or \
+         cos), sqrt. `-O0` is the literal sum of products, `-O1` adds cleanups, `-O2` \
+         everything (Horner factoring, CSE, trig sharing, and the Newton–Euler lowering of \
+         inverse dynamics, Coriolis, gravity and the forward-dynamics bias where cheaper).\n"
+    );
+    println!(
+        "Goal of the code-generation issue: 6R inverse dynamics with general inertial \
+         parameters at most 300 mul and 250 add; 7-joint arm at most 400 mul.\n"
+    );
+    println!(
+        "Note: examples/puma560.toml has zero products of inertia (Armstrong, Khatib and \
+         Burdick's table), so it is easier than the goal's general-inertia 6R arm; the \
+         general-inertia PUMA-like arm of tests/tests/codegen_oracle.rs \
+         (`cargo test -p sdem-tests --test codegen_oracle puma_like_op_counts -- --nocapture`) \
+         is the goal's case.\n"
+    );
+    let mut goal_lines = Vec::new();
+    for (title, file) in ROBOTS {
+        let robot = sdem_dynamics::model::load(root.join(file)).expect("loading the robot");
+        let options = DeriveOptions {
+            frames: FrameSelection::All,
+            jacobians: true,
+            regressor: true,
+            loops: false,
+            ..DeriveOptions::dynamics()
+        };
+        let model = Model::derive(&robot, &options).expect("deriving");
+        let outputs = RobotOutputs::from_model(&model)
+            .expect("outputs")
+            .with_robot(&robot);
+        let kinds = outputs.kinds();
+        println!("## {title} (`{file}`, {} DOF)\n", outputs.dof());
+        println!("| function | level | mul | add | div | trig | sqrt |");
+        println!("| --- | --- | ---: | ---: | ---: | ---: | ---: |");
+        let mut rows: Vec<Vec<(OptLevel, OpCounts)>> = vec![Vec::new(); kinds.len()];
+        for level in [OptLevel::O0, OptLevel::O1, OptLevel::O2] {
+            let pipeline = Pipeline {
+                level,
+                verify_each: false,
+            };
+            let (_, reports) = outputs.compile(&kinds, &pipeline).expect("compiling");
+            for (row, r) in rows.iter_mut().zip(&reports) {
+                row.push((level, r.result.ops));
+            }
+        }
+        for (kind, row) in kinds.iter().zip(&rows) {
+            let name = outputs.function_name(kind);
+            for (level, o) in row {
+                println!(
+                    "| {name} | -{level:?} | {} | {} | {} | {} | {} |",
+                    o.mul, o.add, o.div, o.trig, o.sqrt
+                );
+                if name == "inverse_dynamics" && *level == OptLevel::O2 {
+                    goal_lines.push((title, outputs.dof(), *o));
+                }
+            }
+        }
+        println!();
+    }
+    println!("## Against the goal\n");
+    for (title, dof, o) in goal_lines {
+        let (mul_goal, add_goal) = if dof == 6 {
+            (300, Some(250))
+        } else {
+            (400, None)
+        };
+        let mul_met = if o.mul <= mul_goal { "met" } else { "not met" };
+        let add = match add_goal {
+            Some(g) => format!(
+                ", {} add against ≤ {g} ({})",
+                o.add,
+                if o.add <= g { "met" } else { "not met" }
+            ),
+            None => format!(", {} add (no add goal)", o.add),
+        };
+        println!(
+            "- {title} inverse dynamics at -O2: {} mul against ≤ {mul_goal} ({mul_met}){add}.",
+            o.mul
+        );
+    }
+}
