@@ -106,3 +106,21 @@ fn build_reports_errors() {
     assert!(!o.status.success());
     let _ = std::fs::remove_dir_all(&out);
 }
+
+#[test]
+fn build_draws_no_progress_line_when_stderr_is_piped() {
+    let out = scratch("quiet");
+    let o = sdem(&[
+        "build",
+        model().to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !stderr.contains("deriving") && !stderr.contains('\r'),
+        "{stderr}"
+    );
+    let _ = std::fs::remove_dir_all(&out);
+}

@@ -3,7 +3,9 @@
 //! Phases: load the description, derive the symbolic model (only what the selected
 //! functions need), run the optimiser on every function, write the files. Prints an
 //! operation-count summary at the end; `--print-pass-stats` adds the per-pass
-//! tables and `--timings` the time of each phase. Exits 1 on any error.
+//! tables and `--timings` the time of each phase. While deriving, a progress line
+//! is drawn on stderr when stderr is a terminal (nothing when piped). Exits 1 on
+//! any error.
 
 use std::io::IsTerminal;
 use std::path::PathBuf;
@@ -16,7 +18,7 @@ use sdem_codegen::ir::{text, OpCounts};
 use sdem_codegen::passes::{OptLevel, Pipeline, Report};
 use sdem_codegen::robot::{Kind, RobotOutputs};
 use sdem_dynamics::model::{self, RenderOptions};
-use sdem_dynamics::{DeriveOptions, FrameSelection, Model};
+use sdem_dynamics::{DeriveOptions, FrameSelection, Model, Progress};
 
 /// Arguments of `sdem build`.
 #[derive(clap::Args)]
@@ -109,8 +111,12 @@ fn build(args: &Args) -> Result<(), String> {
     phases.push(("load", t.elapsed()));
 
     let t = Instant::now();
-    let model = Model::derive(&robot, &derive_options(&args.functions))
-        .map_err(|e| format!("deriving the model: {e}"))?;
+    let mut line = ProgressLine::new(std::io::stderr().is_terminal());
+    let model = Model::derive_with_progress(&robot, &derive_options(&args.functions), &mut |p| {
+        line.show(p)
+    });
+    line.finish();
+    let model = model.map_err(|e| format!("deriving the model: {e}"))?;
     let outputs = RobotOutputs::from_model(&model)
         .map_err(|e| e.to_string())?
         .with_robot(&robot);
@@ -178,6 +184,69 @@ fn build(args: &Args) -> Result<(), String> {
         }
     }
     Ok(())
+}
+
+/// A one-line derivation progress indicator on stderr, redrawn in place; silent
+/// unless stderr is a terminal (so pipes and logs stay clean).
+struct ProgressLine {
+    enabled: bool,
+    drawn: bool,
+    last: Option<Instant>,
+}
+
+impl ProgressLine {
+    fn new(enabled: bool) -> Self {
+        ProgressLine {
+            enabled,
+            drawn: false,
+            last: None,
+        }
+    }
+
+    /// Redraws the line at most every 50 ms, and always at the end of a group.
+    fn show(&mut self, p: &Progress) {
+        use std::io::Write;
+        if !self.enabled {
+            return;
+        }
+        let end = p.done >= p.total;
+        if !end
+            && self
+                .last
+                .is_some_and(|t| t.elapsed() < Duration::from_millis(50))
+        {
+            return;
+        }
+        self.last = Some(Instant::now());
+        let width = 24;
+        let filled = (p.done * width)
+            .checked_div(p.total)
+            .unwrap_or(width)
+            .min(width);
+        let mut err = std::io::stderr().lock();
+        let _ = write!(
+            err,
+            "\r\x1b[2Kderiving {:<16} [{}{}] {}/{}",
+            p.group.name(),
+            "#".repeat(filled),
+            " ".repeat(width - filled),
+            p.done,
+            p.total
+        );
+        let _ = err.flush();
+        self.drawn = true;
+    }
+
+    /// Clears the line.
+    fn finish(&mut self) {
+        use std::io::Write;
+        if self.drawn {
+            let mut err = std::io::stderr().lock();
+            let _ = write!(err, "\r\x1b[2K");
+            let _ = err.flush();
+            self.drawn = false;
+        }
+    }
 }
 
 /// The operation-count table printed at the end of every build.
