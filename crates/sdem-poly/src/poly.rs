@@ -219,6 +219,19 @@ impl Poly {
         *self = Poly::combine(self, 1.0, a, k);
     }
 
+    /// The coefficients, in the order of [`Poly::terms`], without building monomials.
+    ///
+    /// ```
+    /// use sdem_poly::Poly;
+    /// let p = Poly::plain(0).scale(2.0) + Poly::constant(3.0);
+    /// let mut c = p.coefficients().to_vec();
+    /// c.sort_by(f64::total_cmp);
+    /// assert_eq!(c, [2.0, 3.0]);
+    /// ```
+    pub fn coefficients(&self) -> &[f64] {
+        &self.coefs
+    }
+
     /// The terms as `(coefficient, monomial)`, in canonical (decreasing) order.
     pub fn terms(&self) -> impl Iterator<Item = (f64, Monomial)> + '_ {
         let layout = &*self.layout;

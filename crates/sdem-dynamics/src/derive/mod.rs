@@ -585,13 +585,13 @@ pub const RESIDUE: f64 = 1e-12;
 
 /// Drops the residue terms of `p` (see [`RESIDUE`]).
 pub(crate) fn chop(p: Poly) -> Poly {
-    let terms: Vec<(f64, sdem_poly::Monomial)> = p.terms().collect();
-    let max = terms.iter().map(|(c, _)| c.abs()).fold(0.0, f64::max);
+    let coefs = p.coefficients();
+    let max = coefs.iter().map(|c| c.abs()).fold(0.0, f64::max);
     let bound = RESIDUE * max;
-    if terms.iter().all(|(c, _)| c.abs() >= bound) {
+    if coefs.iter().all(|c| c.abs() >= bound) {
         return p;
     }
-    Poly::from_terms(terms.into_iter().filter(|(c, _)| c.abs() >= bound))
+    Poly::from_terms(p.terms().filter(|(c, _)| c.abs() >= bound))
 }
 
 /// Sums polynomials pairwise, so that large sums merge in balanced steps.
