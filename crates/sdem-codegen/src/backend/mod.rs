@@ -6,6 +6,7 @@
 //! and only when their content changed.
 
 pub mod c;
+mod expr;
 pub mod namer;
 pub mod rust;
 

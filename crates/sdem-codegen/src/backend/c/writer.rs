@@ -4,9 +4,10 @@ use std::fmt::Write as _;
 
 use super::keywords::is_reserved;
 use super::Options;
+use crate::backend::expr::{self, ExprSyntax};
 use crate::backend::namer::Namer;
 use crate::backend::{File, JointKind, Precision, Unit};
-use crate::ir::{verify::verify, Expr, Handle, Program};
+use crate::ir::{verify::verify, Expr, Program};
 use crate::{Error, Result};
 
 /// The first line of every generated file.
@@ -360,7 +361,7 @@ impl Writer<'_> {
                 continue;
             }
             let name = scope.call(&format!("t{i}"));
-            let rhs = self.rhs(p, e, &names, &params)?;
+            let rhs = expr::rhs(self, p, e, &names, &params)?;
             let _ = writeln!(s, "    const {ty} {name} = {rhs};");
             for &(j, idx) in &stores[i] {
                 let _ = writeln!(s, "    {}[{idx}] = {name};", out_param(j));
@@ -370,33 +371,14 @@ impl Writer<'_> {
         let _ = writeln!(s, "}}");
         Ok(())
     }
+}
 
-    fn rhs(
-        &self,
-        p: &Program,
-        e: &Expr,
-        names: &[Option<String>],
-        params: &[String],
-    ) -> Result<String> {
-        let op = |h: Handle<Expr>| -> Result<String> {
-            match p.exprs[h] {
-                Expr::Const(c) => self.literal(c),
-                _ => names[h.index()]
-                    .clone()
-                    .ok_or_else(|| Error::Function("operand without a name".into())),
-            }
-        };
-        Ok(match *e {
-            Expr::Const(c) => self.literal(c)?,
-            Expr::Input { array, index } => format!("{}[{index}]", params[array as usize]),
-            Expr::Cos(x) => format!("{}({})", self.math("cos"), op(x)?),
-            Expr::Sin(x) => format!("{}({})", self.math("sin"), op(x)?),
-            Expr::Sqrt(x) => format!("{}({})", self.math("sqrt"), op(x)?),
-            Expr::Neg(x) => format!("-{}", op(x)?),
-            Expr::Add(a, b) => format!("{} + {}", op(a)?, op(b)?),
-            Expr::Sub(a, b) => format!("{} - {}", op(a)?, op(b)?),
-            Expr::Mul(a, b) => format!("{} * {}", op(a)?, op(b)?),
-            Expr::Div(a, b) => format!("{} / {}", op(a)?, op(b)?),
-        })
+impl ExprSyntax for Writer<'_> {
+    fn literal(&self, c: f64) -> Result<String> {
+        Writer::literal(self, c)
+    }
+
+    fn math(&self, f: &str) -> String {
+        Writer::math(self, f)
     }
 }
