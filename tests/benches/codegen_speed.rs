@@ -1,12 +1,16 @@
-//! Generated C against the numeric oracle, in one run: inverse dynamics, mass
-//! matrix and forward dynamics of examples/puma560.toml and examples/arm7.urdf.
+//! Generated C, generated Rust and the numeric oracle, in one run: inverse
+//! dynamics, mass matrix and forward dynamics of examples/puma560.toml and
+//! examples/arm7.urdf.
 //!
 //! The C code is generated at -O2 into a temporary directory together with a
 //! small timing program (clock_gettime, many calls over a ring of random
-//! states), compiled with `cc -O3 -march=native`, and run; the oracle
+//! states), compiled with `cc -O3 -march=native`, and run. The generated Rust is
+//! the `sdem-downstream` crate's (its build.rs runs the `Builder` at -O2; built
+//! here with the bench profile, without `-C target-cpu=native`). The oracle
 //! (`sdem_num::Oracle`, its allocation-free `*_into` calls; forward dynamics as
-//! CRBA + RNEA bias + an in-place Cholesky solve) is timed here over the same
-//! states. Prints robot | function | generated C ns | oracle ns | ratio.
+//! CRBA + RNEA bias + an in-place Cholesky solve) and the Rust code are timed
+//! here over the same states. Prints ns per call and the oracle's time divided
+//! by each generated variant's.
 //!
 //! Run: `cargo bench -p sdem-tests --bench codegen_speed`.
 
@@ -20,6 +24,7 @@ use sdem_codegen::backend::c::{self, Options};
 use sdem_codegen::backend::{write_files, Unit};
 use sdem_codegen::passes::{OptLevel, Pipeline};
 use sdem_codegen::robot::{Kind, RobotOutputs};
+use sdem_downstream::{arm7, puma560};
 use sdem_dynamics::{DeriveOptions, FrameSelection, Model, Robot};
 use sdem_num::fixtures::SplitMix64;
 use sdem_num::Oracle;
@@ -218,6 +223,39 @@ fn time_rust(mut call: impl FnMut(usize) -> f64) -> f64 {
     best
 }
 
+/// State `k` of a ring of `N`-vectors, as the generated Rust's array argument.
+fn slot<const N: usize>(xs: &[f64], k: usize) -> &[f64; N] {
+    xs[k * N..(k + 1) * N].try_into().expect("N values")
+}
+
+/// Times the generated Rust module `$m` over the ring of states `$s`: the rows
+/// of [`FUNCTIONS`] in ns per call.
+macro_rules! time_generated_rust {
+    ($m:ident, $s:expr) => {{
+        const N: usize = $m::DOF;
+        let s: &States = $s;
+        let mut out = [0.0; N];
+        let mut m = [[0.0; N]; N];
+        let id = time_rust(|k| {
+            $m::inverse_dynamics(slot(&s.q, k), slot(&s.qd, k), slot(&s.qdd, k), &mut out);
+            out[0]
+        });
+        let mm = time_rust(|k| {
+            $m::mass_matrix(slot(&s.q, k), &mut m);
+            m[0][0]
+        });
+        let fd = time_rust(|k| {
+            $m::forward_dynamics(slot(&s.q, k), slot(&s.qd, k), slot(&s.tau, k), &mut out);
+            out[0]
+        });
+        vec![
+            ("inverse_dynamics".to_string(), id),
+            ("mass_matrix".to_string(), mm),
+            ("forward_dynamics".to_string(), fd),
+        ]
+    }};
+}
+
 fn time_oracle(robot: &Robot, s: &States) -> Vec<(String, f64)> {
     let mut o = Oracle::new(robot).expect("oracle");
     let n = o.dof();
@@ -255,8 +293,10 @@ fn time_oracle(robot: &Robot, s: &States) -> Vec<(String, f64)> {
 
 fn main() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-    println!("| robot | function | generated C ns | oracle ns | ratio |");
-    println!("| --- | --- | ---: | ---: | ---: |");
+    println!(
+        "| robot | function | generated C ns | generated Rust ns | oracle ns | oracle / C | oracle / Rust |"
+    );
+    println!("| --- | --- | ---: | ---: | ---: | ---: | ---: |");
     for (tag, file) in [
         ("puma560", "examples/puma560.toml"),
         ("arm7", "examples/arm7.urdf"),
@@ -266,9 +306,17 @@ fn main() {
         let s = states(n, 0x5eed ^ n as u64);
         let dir = scratch(tag);
         let generated = time_generated(&robot, &dir, &s);
+        let rust = match tag {
+            "puma560" => time_generated_rust!(puma560, &s),
+            _ => time_generated_rust!(arm7, &s),
+        };
         let oracle = time_oracle(&robot, &s);
-        for ((f, g), (_, o)) in generated.iter().zip(&oracle) {
-            println!("| {tag} | {f} | {g:.1} | {o:.1} | {:.1}x |", o / g);
+        for (((f, g), (_, r)), (_, o)) in generated.iter().zip(&rust).zip(&oracle) {
+            println!(
+                "| {tag} | {f} | {g:.1} | {r:.1} | {o:.1} | {:.1}x | {:.1}x |",
+                o / g,
+                o / r
+            );
         }
         let _ = std::fs::remove_dir_all(&dir);
     }
