@@ -6,6 +6,7 @@
 
 use std::path::{Path, PathBuf};
 
+use sdem_codegen::builder::derive_options_for;
 use sdem_codegen::ir::eval::Evaluator;
 use sdem_codegen::passes::{OptLevel, Pipeline, Route};
 use sdem_codegen::rnea::{self, Terms};
@@ -234,4 +235,71 @@ fn the_size_budget_stops_large_lagrange_euler_forms() {
         .unwrap_err()
         .to_string();
     assert!(err.contains("raise --max-terms"), "{err}");
+}
+
+/// Compiles the dynamics functions of `robot` as `sdem build --method ne` does:
+/// no Lagrange–Euler polynomials derived, the recursions alone.
+fn recursive_only(robot: &Robot) -> Vec<Program> {
+    let options = derive_options_for(&[], Method::Recursive, robot);
+    let model = Model::derive(robot, &options).unwrap();
+    assert!(model.mass_matrix.is_none() && model.gravity.is_none());
+    let outputs = RobotOutputs::from_model(&model)
+        .unwrap()
+        .with_robot(robot)
+        .with_method(Method::Recursive);
+    assert!(!outputs.has_lagrange_euler_dynamics());
+    let kinds = outputs.kinds();
+    assert_eq!(kinds[..DYNAMICS.len()], DYNAMICS);
+    assert!(!kinds.contains(&Kind::PotentialEnergy));
+    let (unit, reports) = outputs
+        .compile(&DYNAMICS, &Pipeline::new(OptLevel::O2))
+        .unwrap();
+    assert!(reports.iter().all(|r| r.route == Route::Recursive));
+    unit.functions.into_iter().map(|f| f.program).collect()
+}
+
+/// `--method ne` skips the Lagrange–Euler derivation: the dynamics functions of
+/// the examples and of a 40-joint tree (whose polynomials would be far too large)
+/// still match the oracle, forward dynamics included.
+#[test]
+fn the_recursive_route_needs_no_lagrange_euler_derivation() {
+    let mut robots: Vec<Robot> = example_paths()
+        .iter()
+        .map(|p| sdem_dynamics::model::load(p).unwrap())
+        .filter(RobotOutputs::recursion_applies)
+        .collect();
+    robots.push(random_tree(5, 40));
+    for (k, robot) in robots.iter().enumerate() {
+        let programs = recursive_only(robot);
+        let mut oracle = Oracle::new(robot).unwrap();
+        let n = oracle.dof();
+        let mut ev: Vec<Evaluator> = programs
+            .iter()
+            .map(|p| Evaluator::new(p).unwrap())
+            .collect();
+        let mut rng = SplitMix64::new(70 + k as u64);
+        for st in 0..10 {
+            let q = rng.vector(n, -3.1, 3.1);
+            let qd = rng.vector(n, -2.0, 2.0);
+            let qdd = rng.vector(n, -3.0, 3.0);
+            let what = |f: &str| format!("{} {f} state {st} (ne only)", robot.name);
+            let tau = oracle.inverse_dynamics(&q, &qd, &qdd).unwrap();
+            let got = &ev[0].eval_to_vecs(&[&q, &qd, &qdd]).unwrap()[0];
+            close(got, tau.as_slice(), &what("tau"));
+            let mo = oracle.mass_matrix(&q).unwrap();
+            let want: Vec<f64> = (0..n * n).map(|i| mo[(i / n, i % n)]).collect();
+            close(&ev[1].eval_to_vecs(&[&q]).unwrap()[0], &want, &what("M"));
+            // forward dynamics inverts inverse dynamics: qdd back from tau.
+            let out = ev[4].eval_to_vecs(&[&q, &qd, tau.as_slice()]).unwrap();
+            let qdd_back = out.last().unwrap();
+            let scale = 1.0 + qdd.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+            for (i, (a, b)) in qdd_back.iter().zip(&qdd).enumerate() {
+                assert!(
+                    (a - b).abs() <= 1e-7 * scale,
+                    "{}: qdd[{i}] {a} vs {b}",
+                    what("fd")
+                );
+            }
+        }
+    }
 }

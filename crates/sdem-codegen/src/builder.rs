@@ -17,7 +17,7 @@
 use std::path::{Path, PathBuf};
 
 use sdem_dynamics::model::{self, Diagnostics};
-use sdem_dynamics::{DeriveOptions, FrameSelection, Model};
+use sdem_dynamics::{DeriveOptions, FrameSelection, Model, Robot};
 
 use crate::backend::{c, rust, wgsl, write_files, Precision, Target};
 use crate::passes::{OptLevel, Pipeline};
@@ -275,7 +275,7 @@ impl Builder {
             return Err(BuildError::ModelImplNeedsConstantParameters { path: shown });
         }
         let robot = model::load(path).map_err(BuildError::Description)?;
-        let mut options = derive_options(&self.functions);
+        let mut options = derive_options_for(&self.functions, self.method, &robot);
         options.regressor |= runtime;
         let model = Model::derive(&robot, &options).map_err(|e| BuildError::Derive {
             path: shown.clone(),
@@ -353,4 +353,25 @@ pub fn derive_options(functions: &[String]) -> DeriveOptions {
         loops: wants(&|f| f.starts_with("loop")),
         ..DeriveOptions::dynamics()
     }
+}
+
+/// [`derive_options`] for a derivation route: with [`Method::Recursive`] on a robot
+/// the recursions apply to ([`RobotOutputs::recursion_applies`]), the
+/// Lagrange–Euler polynomials of M, h, g and τ are not derived at all (the
+/// recursions make the dynamics functions, in time linear in the tree's size),
+/// unless a function that needs them is asked for by name
+/// (`inverse_dynamics_derivatives`); `potential_energy` is then not generated.
+/// `sdem build --method ne` and [`Builder::method`] use it.
+pub fn derive_options_for(functions: &[String], method: Method, robot: &Robot) -> DeriveOptions {
+    let mut options = derive_options(functions);
+    let needs_polynomials = functions
+        .iter()
+        .any(|f| f == "inverse_dynamics_derivatives");
+    if method == Method::Recursive && RobotOutputs::recursion_applies(robot) && !needs_polynomials {
+        options.mass_matrix = false;
+        options.coriolis = false;
+        options.gravity = false;
+        options.inverse_dynamics = false;
+    }
+    options
 }

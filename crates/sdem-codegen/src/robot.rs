@@ -297,9 +297,20 @@ impl RobotOutputs {
             .ok_or_else(|| Error::Function(format!("no ring variable stands for {array}[{k}]")))
     }
 
-    /// τ = M·qdd + c + g as polynomials.
+    /// Whether the Lagrange–Euler polynomials of M, c and g were derived (they are
+    /// not when only the recursive route is wanted: [`crate::builder::derive_options_for`]).
+    pub fn has_lagrange_euler_dynamics(&self) -> bool {
+        !(self.mass_matrix.is_empty() && self.coriolis.is_empty() && self.gravity.is_empty())
+            || self.dof() == 0
+    }
+
+    /// τ = M·qdd + c + g as polynomials; empty when M, c and g were not derived
+    /// (the recursive route alone makes `inverse_dynamics` then).
     fn tau_polys(&self) -> Result<Vec<Poly>> {
         let n = self.dof();
+        if !self.has_lagrange_euler_dynamics() {
+            return Ok(Vec::new());
+        }
         let mut tau: Vec<Poly> = (0..n)
             .map(|i| &self.coriolis[i] + &self.gravity[i])
             .collect();
@@ -332,9 +343,11 @@ impl RobotOutputs {
                 )))
             }
         };
-        check("the mass matrix", &self.mass_matrix, n * n)?;
-        check("the Coriolis vector", &self.coriolis, n)?;
-        check("the gravity vector", &self.gravity, n)?;
+        if self.has_lagrange_euler_dynamics() {
+            check("the mass matrix", &self.mass_matrix, n * n)?;
+            check("the Coriolis vector", &self.coriolis, n)?;
+            check("the gravity vector", &self.gravity, n)?;
+        }
         let name = self.function_name(kind);
         let f = |inputs: Vec<Input>, outputs: Vec<Output>| Function {
             name: name.clone(),
@@ -343,7 +356,7 @@ impl RobotOutputs {
             solve: None,
         };
         let bias = || -> Vec<Poly> {
-            (0..n)
+            (0..self.coriolis.len().min(self.gravity.len()))
                 .map(|i| &self.coriolis[i] + &self.gravity[i])
                 .collect()
         };
@@ -528,14 +541,24 @@ impl RobotOutputs {
             if f.inputs.iter().any(|i| i.name == "pi") {
                 summary.push_str(PI_NOTE);
             }
+            let only_recursive = !self.has_lagrange_euler_dynamics() && is_dynamics(kind);
             let recursive = match self.method {
+                _ if only_recursive => Some(self.recursive(kind, pipeline)?.ok_or_else(|| {
+                    Error::Function(format!(
+                        "{}: its Lagrange-Euler form was not derived and the recursion does \
+                         not apply to this robot (couplings); use --method le or auto",
+                        f.name
+                    ))
+                })?),
                 Method::LagrangeEuler => None,
                 Method::Recursive => self.recursive(kind, pipeline)?,
                 Method::Auto if pipeline.level >= OptLevel::O2 => self.recursive(kind, pipeline)?,
                 Method::Auto => None,
             };
             let (program, report) = match recursive {
-                Some((rec, mut rec_report, _)) if self.method == Method::Recursive => {
+                Some((rec, mut rec_report, _))
+                    if self.method == Method::Recursive || only_recursive =>
+                {
                     rec_report.route = Route::Recursive;
                     (rec, rec_report)
                 }
@@ -654,6 +677,18 @@ impl RobotOutputs {
     }
 }
 
+/// Whether `kind` is one of the functions the recursions over the tree can make.
+fn is_dynamics(kind: &Kind) -> bool {
+    matches!(
+        kind,
+        Kind::InverseDynamics
+            | Kind::MassMatrix
+            | Kind::Coriolis
+            | Kind::Gravity
+            | Kind::ForwardDynamics
+    )
+}
+
 /// The order of the runtime input `pi`, added to each summary that takes it.
 const PI_NOTE: &str = " pi: the standard inertial parameters, 10 per body (bodies in order, \
      the root excluded): m, m*cx, m*cy, m*cz, Ixx, Ixy, Ixz, Iyy, Iyz, Izz, inertia about the \
@@ -689,8 +724,9 @@ fn source_of(symbol: Symbol) -> Source {
 }
 
 impl RobotOutputs {
-    /// The outputs of a derived [`Model`] (which needs D, h and g; frames, Jacobians
-    /// and the regressor are taken when present).
+    /// The outputs of a derived [`Model`] (D, h and g, frames, Jacobians and the
+    /// regressor are taken when present). Without D, h and g the dynamics functions
+    /// come from the recursions alone, which [`RobotOutputs::with_robot`] enables.
     pub fn from_model(model: &Model) -> Result<RobotOutputs> {
         let s = &model.symbols;
         let n = s.joint_count();
@@ -715,7 +751,6 @@ impl RobotOutputs {
                 },
             })
             .collect();
-        let missing = |what: &str| Error::Function(format!("the model has no {what}"));
         let frames = model
             .frames
             .iter()
@@ -732,17 +767,10 @@ impl RobotOutputs {
             mass_matrix: model
                 .mass_matrix
                 .as_ref()
-                .ok_or_else(|| missing("mass matrix"))?
-                .entries()
-                .to_vec(),
-            coriolis: model
-                .coriolis
-                .clone()
-                .ok_or_else(|| missing("Coriolis vector"))?,
-            gravity: model
-                .gravity
-                .clone()
-                .ok_or_else(|| missing("gravity vector"))?,
+                .map(|m| m.entries().to_vec())
+                .unwrap_or_default(),
+            coriolis: model.coriolis.clone().unwrap_or_default(),
+            gravity: model.gravity.clone().unwrap_or_default(),
             frames,
             regressor: model
                 .regressor
@@ -790,7 +818,10 @@ impl RobotOutputs {
         };
         let (crba, crba_report) = pipeline.run_program(crba)?;
         let (f, _) = self.function(&Kind::MassMatrix)?;
-        let m = if self.method == Method::Recursive || self.over_budget(&f).is_some() {
+        let m = if self.method == Method::Recursive
+            || !self.has_lagrange_euler_dynamics()
+            || self.over_budget(&f).is_some()
+        {
             crba
         } else {
             let (le, le_report) = self.lagrange_euler(&f, pipeline)?;
@@ -875,6 +906,13 @@ impl RobotOutputs {
         Ok(self)
     }
 
+    /// Whether the recursions over the tree ([`crate::rnea`], [`crate::crba`]) can make
+    /// `robot`'s dynamics functions: trees (and the spanning trees of closed chains)
+    /// without couplings, whose coordinates are the joints'.
+    pub fn recursion_applies(robot: &Robot) -> bool {
+        robot.couplings.is_empty()
+    }
+
     /// Chooses the derivation route (see [`Method`]).
     pub fn with_method(mut self, method: Method) -> Self {
         self.method = method;
@@ -884,7 +922,7 @@ impl RobotOutputs {
     /// Allows the Newton–Euler lowering of inverse dynamics for `robot` (the robot
     /// the model was derived from); ignored for robots with couplings.
     pub fn with_robot(mut self, robot: &Robot) -> Self {
-        if robot.couplings.is_empty() && robot.joints.len() == self.dof() {
+        if Self::recursion_applies(robot) && robot.joints.len() == self.dof() {
             self.tree = Some(robot.clone());
         }
         self

@@ -15,7 +15,7 @@ use std::time::{Duration, Instant};
 use super::progress::ProgressLine;
 use sdem_codegen::backend::namer::Namer;
 use sdem_codegen::backend::{c, rust, wgsl, write_files, File, Precision, Target};
-use sdem_codegen::builder::derive_options;
+use sdem_codegen::builder::derive_options_for;
 use sdem_codegen::ir::{text, OpCounts};
 use sdem_codegen::passes::{OptLevel, Pipeline, Report};
 use sdem_codegen::robot::{Kind, Method, Parameters, RobotOutputs};
@@ -43,7 +43,8 @@ pub struct Args {
     pub opt: OptLevel,
     /// Derivation of inverse_dynamics, mass_matrix, coriolis, gravity and
     /// forward_dynamics: le (Lagrange-Euler polynomials), ne (recursive Newton-Euler
-    /// and composite rigid body over the tree), auto (both at -O2, the cheaper kept).
+    /// and composite rigid body over the tree; the polynomials are then not derived at
+    /// all, so large trees build quickly), auto (both at -O2, the cheaper kept).
     #[arg(long, default_value = "auto", value_name = "le|ne|auto")]
     pub method: Method,
     /// Expression-size budget: the most polynomial terms a function's Lagrange-Euler
@@ -136,7 +137,7 @@ fn build(args: &Args) -> Result<(), String> {
     let t = Instant::now();
     let mut line = ProgressLine::on_terminal();
     let runtime = args.params == Parameters::Runtime;
-    let mut options = derive_options(&args.functions);
+    let mut options = derive_options_for(&args.functions, args.method, &robot);
     options.regressor |= runtime;
     let model = Model::derive_with_progress(&robot, &options, &mut |p| {
         let detail = format!("{}/{}", p.done, p.total);
