@@ -6,8 +6,11 @@
 //!   default).
 //! - [`verify`]: generated functions (in process, or compiled C) against the
 //!   numeric reference, as `sdem verify` prints them.
+//! - [`view`]: drawings of a robot at a configuration (SVG views, an interactive
+//!   HTML page), as `sdem view` writes them.
 
 #![deny(missing_docs)]
 
 pub mod compiled;
 pub mod verify;
+pub mod view;

@@ -32,6 +32,8 @@ enum Command {
     Simulate(commands::simulate::Args),
     /// Check every generated function (and generated C) against the numeric reference.
     Verify(commands::verify::Args),
+    /// Draw the robot at a configuration: SVG views, or an interactive HTML page.
+    View(commands::view::Args),
 }
 
 fn main() -> ExitCode {
@@ -45,5 +47,6 @@ fn main() -> ExitCode {
         Command::Identify(args) => commands::identify::run(&args),
         Command::Simulate(args) => commands::simulate::run(&args),
         Command::Verify(args) => commands::verify::run(&args),
+        Command::View(args) => commands::view::run(&args),
     }
 }

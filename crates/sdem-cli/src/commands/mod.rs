@@ -9,6 +9,7 @@ pub mod import;
 pub mod progress;
 pub mod simulate;
 pub mod verify;
+pub mod view;
 
 use std::io::IsTerminal;
 use std::path::Path;
