@@ -359,6 +359,94 @@ fn near(a: f64, b: f64, tol: f64) -> bool {
     (a - b).abs() <= tol * (1.0 + b.abs())
 }
 
+/// Loads the page of `robot` (exported at `exported`) headless with `#test=` set to
+/// `q` (joint names and values), checks what the page drew and computed against the
+/// numeric reference, and returns the URL.
+fn page_matches_the_reference(
+    chromium: &Path,
+    dir: &Path,
+    robot_file: &str,
+    exported: &str,
+    q: &[(&str, f64)],
+    frame: &str,
+) -> String {
+    let robot_path = example(robot_file);
+    let page_name = format!("{robot_file}.html");
+    view(&robot_path, exported, dir, &page_name);
+    let page = dir.join(&page_name);
+    let fragment: Vec<String> = q.iter().map(|(j, x)| format!("{j}:{x}")).collect();
+    let url = format!(
+        "file://{}#test={}&frame={frame}",
+        page.display(),
+        fragment.join(",")
+    );
+    let dom = headless(
+        chromium,
+        &url,
+        &["--dump-dom", "--virtual-time-budget=5000"],
+        &dir.join(format!("profile-{robot_file}")),
+    );
+    let result = test_result(&dom);
+    assert_eq!(
+        result.get("status").map(|s| s.join(" ")).as_deref(),
+        Some("ok"),
+        "{result:?}"
+    );
+    let robot = sdem_dynamics::model::load(&robot_path).unwrap();
+    let coordinates: Vec<String> = robot
+        .independent_joints()
+        .iter()
+        .map(|&j| robot.joints[j].name.clone())
+        .collect();
+    let mut expected = vec![0.0; coordinates.len()];
+    for (j, x) in q {
+        expected[coordinates.iter().position(|c| c == j).unwrap()] = *x;
+    }
+    let qv = expected.as_slice();
+    assert_eq!(
+        numbers(&result["q"]),
+        expected,
+        "the sliders took the values"
+    );
+
+    let mut oracle = Oracle::new(&robot).unwrap();
+    let pose = oracle.frame_pose(qv, frame).unwrap();
+    let drawn = numbers(&result["position"]);
+    assert_eq!(drawn.len(), 3);
+    for (i, x) in drawn.iter().enumerate() {
+        assert!(
+            near(*x, pose[(i, 3)], 1e-9),
+            "{frame} {i}: {x} vs {}",
+            pose[(i, 3)]
+        );
+    }
+    for f in &robot.frames {
+        let pose = oracle.frame_pose(qv, &f.name).unwrap();
+        let drawn = numbers(&result[&format!("at:{}", f.name)]);
+        assert_eq!(drawn.len(), 3);
+        for (i, x) in drawn.iter().enumerate() {
+            assert!(near(*x, pose[(i, 3)], 1e-9), "{} {i}: {x}", f.name);
+        }
+    }
+    let g = oracle.gravity(qv).unwrap();
+    let shown_g = numbers(&result["gravity"]);
+    assert_eq!(shown_g.len(), qv.len());
+    for (i, x) in shown_g.iter().enumerate() {
+        assert!(near(*x, g[i], 1e-9), "g{i}: {x} vs {}", g[i]);
+    }
+    let e = oracle.mass_matrix(qv).unwrap().symmetric_eigenvalues();
+    let cond = e.max() / e.min();
+    let shown = numbers(&result["cond"])[0];
+    assert!(near(shown, cond, 1e-7), "cond M: {shown} vs {cond}");
+    let screen = numbers(&result["screen"]);
+    assert!(screen[0] > 0.0 && screen[0] < 760.0 && screen[1] > 0.0 && screen[1] < 600.0);
+    assert!(
+        dom.contains("this page agrees to a relative"),
+        "the self-check ran"
+    );
+    url
+}
+
 #[test]
 fn the_html_page_in_a_browser_moves_the_robot_as_sdem_computes() {
     let chromium = match chromium() {
@@ -372,64 +460,25 @@ fn the_html_page_in_a_browser_moves_the_robot_as_sdem_computes() {
         }
     };
     let dir = scratch("browser");
-    let robot_path = example("puma560.toml");
-    view(&robot_path, "j2=-0.5", &dir, "puma.html");
-    let page = dir.join("puma.html");
-    let q = [0.3, -0.7, 0.4, -1.1, 0.9, 2.5];
-    let fragment: Vec<String> = q
+    let puma: Vec<(String, f64)> = [0.3, -0.7, 0.4, -1.1, 0.9, 2.5]
         .iter()
         .enumerate()
-        .map(|(i, x)| format!("j{}:{x}", i + 1))
+        .map(|(i, x)| (format!("j{}", i + 1), *x))
         .collect();
-    let url = format!(
-        "file://{}#test={}&frame=flange",
-        page.display(),
-        fragment.join(",")
-    );
-    let dom = headless(
+    let puma: Vec<(&str, f64)> = puma.iter().map(|(j, x)| (j.as_str(), *x)).collect();
+    let url =
+        page_matches_the_reference(&chromium, &dir, "puma560.toml", "j2=-0.5", &puma, "flange");
+    // A prismatic joint and a loop closure (the page draws the open tree).
+    page_matches_the_reference(
         &chromium,
-        &url,
-        &["--dump-dom", "--virtual-time-budget=5000"],
-        &dir.join("profile-dom"),
-    );
-    let result = test_result(&dom);
-    assert_eq!(
-        result.get("status").map(|s| s.join(" ")).as_deref(),
-        Some("ok"),
-        "{result:?}"
-    );
-    assert_eq!(numbers(&result["q"]), q, "the sliders took the values");
-
-    let robot = sdem_dynamics::model::load(&robot_path).unwrap();
-    let mut oracle = Oracle::new(&robot).unwrap();
-    let pose = oracle.frame_pose(&q, "flange").unwrap();
-    let drawn = numbers(&result["position"]);
-    assert_eq!(drawn.len(), 3);
-    for (i, x) in drawn.iter().enumerate() {
-        assert!(
-            near(*x, pose[(i, 3)], 1e-9),
-            "flange {i}: {x} vs {}",
-            pose[(i, 3)]
-        );
-    }
-    let g = oracle.gravity(&q).unwrap();
-    let shown_g = numbers(&result["gravity"]);
-    assert_eq!(shown_g.len(), 6);
-    for (i, x) in shown_g.iter().enumerate() {
-        assert!(near(*x, g[i], 1e-9), "g{i}: {x} vs {}", g[i]);
-    }
-    let e = oracle.mass_matrix(&q).unwrap().symmetric_eigenvalues();
-    let cond = e.max() / e.min();
-    let shown = numbers(&result["cond"])[0];
-    assert!(near(shown, cond, 1e-7), "cond M: {shown} vs {cond}");
-    let screen = numbers(&result["screen"]);
-    assert!(screen[0] > 0.0 && screen[0] < 760.0 && screen[1] > 0.0 && screen[1] < 600.0);
-    assert!(
-        dom.contains("this page agrees to a relative"),
-        "the self-check ran"
+        &dir,
+        "slider_crank.toml",
+        "",
+        &[("crank_joint", 0.8), ("rod_joint", -0.3), ("slide", 0.25)],
+        "gudgeon",
     );
 
-    // The artifact: a screenshot of the page at that configuration.
+    // The artifact: a screenshot of the PUMA 560's page at that configuration.
     let shots = PathBuf::from(env!("CARGO_TARGET_TMPDIR"));
     let shot = shots.join("view-puma560.png");
     let _ = std::fs::remove_file(&shot);
@@ -451,5 +500,32 @@ fn the_html_page_in_a_browser_moves_the_robot_as_sdem_computes() {
         png.len()
     );
     eprintln!("screenshot: {}", shot.display());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn the_page_is_self_contained() {
+    let dir = scratch("contained");
+    let html = view(&example("arm7.urdf"), "", &dir, "arm7.html");
+    for outside in [
+        "http:",
+        "https:",
+        "src=",
+        "href=",
+        "@import",
+        "url(",
+        "fetch(",
+        "XMLHttpRequest",
+    ] {
+        assert!(
+            !html.contains(outside),
+            "the page refers outside itself: {outside}"
+        );
+    }
+    assert_eq!(
+        html.matches("<script").count(),
+        2,
+        "the model and the script"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -25,7 +25,8 @@
 //! `conditionNumber()` and `rotate(yaw, pitch)`. A URL fragment
 //! `#test=j1:0.3,j2:-0.7&frame=flange` makes the page move those sliders through the
 //! hook and write the results, one `key values…` line each, into
-//! `<pre id="sdem-test-result">`.
+//! `<pre id="sdem-test-result">` (`status`, `q`, `frame`, `position`, `screen`,
+//! `gravity`, `cond`, and `at:FRAME x y z` for every frame).
 
 use std::fmt::Write;
 

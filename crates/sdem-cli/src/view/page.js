@@ -359,7 +359,7 @@
       });
       var frame = params.frame || model.frames[model.frames.length - 1].name;
       var hook = window.sdemView;
-      out.textContent = [
+      var lines = [
         "status ok",
         "q " + hook.configuration().join(" "),
         "frame " + frame,
@@ -367,7 +367,11 @@
         "screen " + hook.screenPosition(frame).join(" "),
         "gravity " + hook.gravity().join(" "),
         "cond " + hook.conditionNumber()
-      ].join("\n");
+      ];
+      hook.frames().forEach(function (name) {
+        lines.push("at:" + name + " " + hook.endEffector(name).join(" "));
+      });
+      out.textContent = lines.join("\n");
     } catch (e) {
       out.textContent = "status error " + e.message;
     }
