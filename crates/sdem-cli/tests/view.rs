@@ -376,7 +376,7 @@ fn page_matches_the_reference(
     let page = dir.join(&page_name);
     let fragment: Vec<String> = q.iter().map(|(j, x)| format!("{j}:{x}")).collect();
     let url = format!(
-        "file://{}#test={}&frame={frame}",
+        "file://{}#test={}&frame={frame}&drag=120,-40",
         page.display(),
         fragment.join(",")
     );
@@ -444,6 +444,18 @@ fn page_matches_the_reference(
         dom.contains("this page agrees to a relative"),
         "the self-check ran"
     );
+    // Dragging turns the camera (yaw by -0.01 rad per pixel right, pitch by 0.01 per
+    // pixel down, from the isometric start) and moves the drawing, not the robot.
+    let camera = numbers(&result["camera"]);
+    let yaw = -std::f64::consts::FRAC_PI_4 - 1.2;
+    let pitch = (1.0f64 / 3.0).sqrt().asin() - 0.4;
+    assert!(
+        (camera[0] - yaw).abs() < 1e-12 && (camera[1] - pitch).abs() < 1e-12,
+        "{camera:?}"
+    );
+    assert_eq!(numbers(&result["dragged-position"]), drawn);
+    let after = numbers(&result["dragged-screen"]);
+    assert!((after[0] - screen[0]).abs() + (after[1] - screen[1]).abs() > 1.0);
     url
 }
 

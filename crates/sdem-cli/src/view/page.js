@@ -287,7 +287,11 @@
   });
 
   var dragging = null;
-  canvas.addEventListener("pointerdown", function (e) { dragging = [e.clientX, e.clientY]; canvas.setPointerCapture(e.pointerId); });
+  canvas.addEventListener("pointerdown", function (e) {
+    dragging = [e.clientX, e.clientY];
+    // A synthetic event's pointer cannot be captured; dragging works without it.
+    try { canvas.setPointerCapture(e.pointerId); } catch (err) { /* not an active pointer */ }
+  });
   canvas.addEventListener("pointerup", function () { dragging = null; });
   canvas.addEventListener("pointermove", function (e) {
     if (!dragging) return;
@@ -321,7 +325,18 @@
     screenPosition: function (name) { return drawn.at(origin(drawn.kinematics.frame[frameIndex(name)])); },
     gravity: function () { return current.gravity.slice(); },
     conditionNumber: function () { return current.cond; },
-    rotate: function (yaw, pitch) { camera.yaw = yaw; camera.pitch = pitch; draw(kinematics(q)); }
+    rotate: function (yaw, pitch) { camera.yaw = yaw; camera.pitch = pitch; draw(kinematics(q)); },
+    camera: function () { return [camera.yaw, camera.pitch]; },
+    // Drags the mouse across the canvas by (dx, dy) pixels, as a user does.
+    drag: function (dx, dy) {
+      var r = canvas.getBoundingClientRect(), x = r.left + 20, y = r.top + 20;
+      function send(type, px, py) {
+        canvas.dispatchEvent(new PointerEvent(type, { clientX: px, clientY: py, pointerId: 1, bubbles: true }));
+      }
+      send("pointerdown", x, y);
+      send("pointermove", x + dx, y + dy);
+      send("pointerup", x + dx, y + dy);
+    }
   };
 
   update();
@@ -371,6 +386,13 @@
       hook.frames().forEach(function (name) {
         lines.push("at:" + name + " " + hook.endEffector(name).join(" "));
       });
+      if (params.drag) {
+        var d = params.drag.split(",").map(Number);
+        hook.drag(d[0], d[1]);
+        lines.push("camera " + hook.camera().join(" "));
+        lines.push("dragged-position " + hook.endEffector(frame).join(" "));
+        lines.push("dragged-screen " + hook.screenPosition(frame).join(" "));
+      }
       out.textContent = lines.join("\n");
     } catch (e) {
       out.textContent = "status error " + e.message;
