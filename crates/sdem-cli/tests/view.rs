@@ -427,6 +427,12 @@ fn page_matches_the_reference(
         for (i, x) in drawn.iter().enumerate() {
             assert!(near(*x, pose[(i, 3)], 1e-9), "{} {i}: {x}", f.name);
         }
+        let rotation = numbers(&result[&format!("rotation:{}", f.name)]);
+        assert_eq!(rotation.len(), 9);
+        for (k, x) in rotation.iter().enumerate() {
+            let r = pose[(k / 3, k % 3)];
+            assert!((x - r).abs() < 1e-9, "{} R[{k}]: {x} vs {r}", f.name);
+        }
     }
     let g = oracle.gravity(qv).unwrap();
     let shown_g = numbers(&result["gravity"]);

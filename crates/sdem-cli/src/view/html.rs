@@ -21,13 +21,13 @@
 //! The script exposes `window.sdemView`: `joints()`, `frames()`,
 //! `setJoint(name, value)` (moves the slider and dispatches an `input` event, the
 //! path a user's drag takes), `configuration()`, `endEffector(frame)` (world
-//! position as last drawn), `screenPosition(frame)`, `gravity()`,
+//! position as last drawn), `frameRotation(frame)` (row-major), `screenPosition(frame)`, `gravity()`,
 //! `conditionNumber()`, `rotate(yaw, pitch)`, `camera()` (yaw, pitch) and
 //! `drag(dx, dy)` (pointer events on the canvas, as a mouse drag sends them). A URL
 //! fragment `#test=j1:0.3,j2:-0.7&frame=flange` makes the page move those sliders
 //! through the hook and write the results, one `key values…` line each, into
 //! `<pre id="sdem-test-result">` (`status`, `q`, `frame`, `position`, `screen`,
-//! `gravity`, `cond`, and `at:FRAME x y z` for every frame); with `&drag=dx,dy` it
+//! `gravity`, `cond`, and `at:FRAME x y z` and `rotation:FRAME` for every frame); with `&drag=dx,dy` it
 //! then drags the drawing and adds `camera`, `dragged-position` and `dragged-screen`.
 
 use std::fmt::Write;

@@ -321,6 +321,11 @@
     configuration: function () { return q.slice(); },
     // The world position of a frame's origin as last drawn.
     endEffector: function (name) { return origin(drawn.kinematics.frame[frameIndex(name)]); },
+    // The frame's world rotation as last drawn, row-major 3 x 3.
+    frameRotation: function (name) {
+      var t = drawn.kinematics.frame[frameIndex(name)];
+      return [t[0], t[1], t[2], t[4], t[5], t[6], t[8], t[9], t[10]];
+    },
     // Where that origin was drawn on the canvas, pixels.
     screenPosition: function (name) { return drawn.at(origin(drawn.kinematics.frame[frameIndex(name)])); },
     gravity: function () { return current.gravity.slice(); },
@@ -385,6 +390,7 @@
       ];
       hook.frames().forEach(function (name) {
         lines.push("at:" + name + " " + hook.endEffector(name).join(" "));
+        lines.push("rotation:" + name + " " + hook.frameRotation(name).join(" "));
       });
       if (params.drag) {
         var d = params.drag.split(",").map(Number);
