@@ -331,7 +331,8 @@ pub struct Kinematics {
     pub joint_transforms: Vec<PolyTransform>,
     /// For each body `b`, the joints on the path from the root to `b`, root first.
     pub paths: Vec<Vec<JointId>>,
-    /// For each body `b`, the twists of the joints of `paths[b]` in body `b`'s frame.
+    /// For each body `b`, the twists of the joints of `paths[b]` in body `b`'s frame
+    /// (empty lists when built by [`Kinematics::transforms_only`]).
     pub body_twists: Vec<Vec<Twist>>,
     /// Each joint's constant twist in its parent body frame.
     pub parent_twists: Vec<Twist>,
@@ -340,6 +341,19 @@ pub struct Kinematics {
 impl Kinematics {
     /// Builds joint transforms and body-frame twist tables for `robot`.
     pub fn new(robot: &Robot, symbols: &Symbols) -> Kinematics {
+        Self::build(robot, symbols, true)
+    }
+
+    /// Builds the joint transforms, paths and parent twists but not the body-frame
+    /// twist tables: enough for world poses and world-aligned Jacobians. The tables
+    /// hold every ancestor joint's twist in every body, polynomials whose size grows
+    /// with the depth of the chain, so derivations that need neither the dynamics,
+    /// the regressor nor body-aligned Jacobians skip them.
+    pub fn transforms_only(robot: &Robot, symbols: &Symbols) -> Kinematics {
+        Self::build(robot, symbols, false)
+    }
+
+    fn build(robot: &Robot, symbols: &Symbols, twists: bool) -> Kinematics {
         let joint_transforms: Vec<PolyTransform> = robot
             .joints
             .iter()
@@ -357,11 +371,14 @@ impl Kinematics {
             let p = joint.parent;
             let x = &joint_transforms[k];
             let mut path = paths[p].clone();
-            let mut twists: Vec<Twist> = body_twists[p].iter().map(|t| t.to_child(x)).collect();
             path.push(k);
-            twists.push(in_child);
             paths[b] = path;
-            body_twists[b] = twists;
+            if twists {
+                let mut in_body: Vec<Twist> =
+                    body_twists[p].iter().map(|t| t.to_child(x)).collect();
+                in_body.push(in_child);
+                body_twists[b] = in_body;
+            }
         }
         Kinematics {
             joint_transforms,

@@ -263,13 +263,21 @@ impl Model {
 
         let start = Instant::now();
         tick(OutputGroup::Kinematics, 0, 1);
-        let kin = Kinematics::new(robot, &symbols);
         let needs_d = options.mass_matrix
             || options.coriolis
             || options.inverse_dynamics
             || options.christoffel_tensor;
         let needs_h = options.coriolis || options.inverse_dynamics || options.christoffel_tensor;
         let needs_g = options.gravity || options.inverse_dynamics;
+        let needs_twists = needs_d
+            || needs_g
+            || options.regressor
+            || (options.jacobians && !frames_wanted.is_empty());
+        let kin = if needs_twists {
+            Kinematics::new(robot, &symbols)
+        } else {
+            Kinematics::transforms_only(robot, &symbols)
+        };
         tick(OutputGroup::Kinematics, 1, 1);
         let kin_terms: usize = kin
             .joint_transforms
