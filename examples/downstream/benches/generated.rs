@@ -157,7 +157,9 @@ impl SecondOrderSystem for ModelArm<'_> {
     }
 }
 
-/// 10 s at 1 kHz with RK4: the fastest wall time in s and the final state.
+/// 10 s at 1 kHz with RK4: the fastest wall time in s and the state at 1 s (the
+/// passive arm is chaotic: trajectories that differ by rounding part within seconds,
+/// so agreement is compared early).
 fn simulate(system: &mut dyn SecondOrderSystem) -> (f64, State) {
     let q0 = vec![0.2, -0.6, 0.4, -1.2, 0.3, 0.9, -0.2];
     let qd0 = vec![0.3, 0.0, -0.4, 0.2, 0.6, -0.3, 0.5];
@@ -167,11 +169,13 @@ fn simulate(system: &mut dyn SecondOrderSystem) -> (f64, State) {
         let mut rk4 = Rk4::new(arm7::DOF);
         let mut state = State::new(0.0, q0.clone(), qd0.clone());
         let start = Instant::now();
-        for _ in 0..10_000 {
+        for step in 0..10_000 {
             rk4.step(system, &mut state, 1e-3).expect("a step");
+            if step == 999 {
+                last = state.clone();
+            }
         }
         best = best.min(start.elapsed().as_secs_f64());
-        last = state;
     }
     (best, last)
 }
@@ -188,7 +192,7 @@ fn main() {
         "(b) 10 s of the 7-joint arm at 1 kHz, RK4 (40,000 forward-dynamics calls), fastest of 5"
     );
     println!();
-    println!("| through | wall time | calls/s | vs oracle | max |q − q_oracle| at 10 s |");
+    println!("| through | wall time | calls/s | vs oracle | max |q − q_oracle| at 1 s |");
     println!("|---|---|---|---|---|");
     let robot = robot("arm7.urdf");
     let mut oracle = OracleModel::new(&robot).expect("a valid robot");
