@@ -131,6 +131,25 @@ pub fn expected(
             out.extend(dqd);
             out
         }
+        Kind::ForwardDynamicsDerivatives => {
+            let mut qdd = |q: &[f64], qd: &[f64], tau: &[f64]| -> Result<Vec<f64>, String> {
+                let m = oracle.mass_matrix(q).map_err(e)?;
+                let b = DVector::from_column_slice(tau) - oracle.bias(q, qd).map_err(e)?;
+                Ok(m.lu()
+                    .solve(&b)
+                    .ok_or("the reference's mass matrix is singular")?
+                    .as_slice()
+                    .to_vec())
+            };
+            let mut out = qdd(&st.q, &st.qd, &st.tau)?;
+            let dq = central_difference(&st.q, |x| qdd(x, &st.qd, &st.tau))?;
+            let dqd = central_difference(&st.qd, |x| qdd(&st.q, x, &st.tau))?;
+            let dtau = central_difference(&st.tau, |x| qdd(&st.q, &st.qd, x))?;
+            out.extend(dq);
+            out.extend(dqd);
+            out.extend(dtau);
+            out
+        }
         Kind::JacobianDot(f) => {
             let name = &outputs.frames[*f].name;
             let n = st.q.len();

@@ -358,16 +358,12 @@ pub fn derive_options(functions: &[String]) -> DeriveOptions {
 /// [`derive_options`] for a derivation route: with [`Method::Recursive`] on a robot
 /// the recursions apply to ([`RobotOutputs::recursion_applies`]), the
 /// Lagrange–Euler polynomials of M, h, g and τ are not derived at all (the
-/// recursions make the dynamics functions, in time linear in the tree's size),
-/// unless a function that needs them is asked for by name
-/// (`inverse_dynamics_derivatives`); `potential_energy` is then not generated.
+/// recursions make the dynamics functions and their derivatives, in time linear
+/// in the tree's size); `potential_energy` is then not generated.
 /// `sdem build --method ne` and [`Builder::method`] use it.
 pub fn derive_options_for(functions: &[String], method: Method, robot: &Robot) -> DeriveOptions {
     let mut options = derive_options(functions);
-    let needs_polynomials = functions
-        .iter()
-        .any(|f| f == "inverse_dynamics_derivatives");
-    if method == Method::Recursive && RobotOutputs::recursion_applies(robot) && !needs_polynomials {
+    if method == Method::Recursive && RobotOutputs::recursion_applies(robot) {
         options.mass_matrix = false;
         options.coriolis = false;
         options.gravity = false;

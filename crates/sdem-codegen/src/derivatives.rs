@@ -5,12 +5,20 @@
 //! [`VarMap`]: `∂/∂q_k` is, by the chain rule, the sum over the trigonometric
 //! pairs `cos/sin(a·q_k + b)` of `a · d/dθ` ([`Poly::diff_trig`]), plus the
 //! derivative along a plain variable that is `q_k` itself (prismatic joints).
+//!
+//! [`forward_dynamics_derivatives`] composes the forward-dynamics derivatives
+//! from the mass matrix and the inverse-dynamics derivatives, whichever route
+//! (these polynomials, or [`crate::tangent`] on the Newton–Euler DAG) each took.
 
 use std::collections::BTreeSet;
 
 use sdem_poly::{Poly, Var};
 
 use crate::function::{Source, VarMap};
+use crate::ir::{Builder, Expr, Handle, InputArray, OutputArray, Program};
+use crate::lower::solve::{Entry, Factorisation};
+use crate::passes::fold::simplify;
+use crate::{tangent, Error, Result};
 
 /// `∂p/∂array[k]`, through every ring variable that stands for `array[k]`.
 pub fn partial(vars: &VarMap, p: &Poly, array: &str, k: usize) -> Poly {
@@ -63,4 +71,126 @@ pub fn time_derivative(vars: &VarMap, p: &Poly, qd: &[Var]) -> Poly {
         }
     }
     out
+}
+
+/// `forward_dynamics_derivatives(q, qd, tau [, pi]) → (qdd, dqdd_dq, dqdd_dqd, dqdd_dtau)`
+/// from the optimised `mass_matrix` (output `M`) and `inverse_dynamics_derivatives`
+/// (outputs `tau`, `dtau_dq`, `dtau_dqd`) programs of the same robot, whichever
+/// route each took.
+///
+/// `q̈ = M⁻¹ (τ − τ_id(q, q̇, 0))` by the unrolled factorisation of `M`
+/// ([`Factorisation`]); differentiating `τ_id(q, q̇, q̈(q, q̇, τ)) = τ` gives
+/// `∂q̈/∂x = −M⁻¹ ∂τ_id/∂x` for x = q, q̇, with `∂τ_id/∂x` taken at the computed
+/// q̈, and `∂q̈/∂τ = M⁻¹`: every column is one more solve with the same
+/// factorisation. Matrices are n×n row-major, row i = q̈_i, column k = the
+/// variable's element k. Inputs after `q, qd, tau` are the inverse-dynamics
+/// program's other inputs (the runtime parameters `pi`), in its order.
+pub fn forward_dynamics_derivatives(mass_matrix: &Program, inverse: &Program) -> Result<Program> {
+    let missing = |what: &str| Error::Function(format!("forward_dynamics_derivatives: {what}"));
+    let n = inverse
+        .inputs
+        .iter()
+        .find(|i| i.name == "q")
+        .ok_or_else(|| missing("the inverse-dynamics program has no input q"))?
+        .len;
+    let mut inputs: Vec<InputArray> = ["q", "qd", "tau"]
+        .iter()
+        .map(|name| InputArray {
+            name: (*name).into(),
+            len: n,
+        })
+        .collect();
+    inputs.extend(
+        inverse
+            .inputs
+            .iter()
+            .filter(|i| !["q", "qd", "qdd"].contains(&i.name.as_str()))
+            .cloned(),
+    );
+    let position = |name: &str| inputs.iter().position(|i| i.name == name);
+    let mut b = Builder::new("forward_dynamics_derivatives", inputs.clone());
+    let feed = |p: &Program, qdd: &[Handle<Expr>]| {
+        let names: Vec<(Option<usize>, bool)> = p
+            .inputs
+            .iter()
+            .map(|i| (position(&i.name), i.name == "qdd"))
+            .collect();
+        let qdd = qdd.to_vec();
+        move |b: &mut Builder, a: u32, i: u32| match names[a as usize] {
+            (_, true) => qdd[i as usize],
+            (Some(k), false) => b.input(k, i as usize),
+            (None, false) => unreachable!("checked before copying"),
+        }
+    };
+    for p in [mass_matrix, inverse] {
+        if let Some(i) = p
+            .inputs
+            .iter()
+            .find(|i| i.name != "qdd" && position(&i.name).is_none())
+        {
+            return Err(missing(&format!("unexpected input {:?}", i.name)));
+        }
+    }
+    let map = tangent::copy(&mut b, mass_matrix, feed(mass_matrix, &[]));
+    let m = tangent::output_values(mass_matrix, &map, "M")?;
+    if m.len() != n * n {
+        return Err(missing("M is not n x n"));
+    }
+    let zero = b.constant(0.0);
+    let map = tangent::copy(&mut b, inverse, feed(inverse, &vec![zero; n]));
+    let bias = tangent::output_values(inverse, &map, "tau")?;
+    let tau = position("tau").expect("an input");
+    let rhs = (0..n)
+        .map(|i| {
+            let t = b.input(tau, i);
+            Some(simplify(&mut b, Expr::Sub(t, bias[i])))
+        })
+        .collect();
+    let fact = Factorisation::new(&mut b, &m, n)?;
+    let qdd: Vec<Handle<Expr>> = fact
+        .solve(&mut b, rhs)
+        .into_iter()
+        .map(|x| x.unwrap_or(zero))
+        .collect();
+    let map = tangent::copy(&mut b, inverse, feed(inverse, &qdd));
+    let mut outputs = vec![OutputArray {
+        name: "qdd".into(),
+        shape: vec![n],
+        values: qdd,
+        symmetric: false,
+    }];
+    let mut solve_columns = |b: &mut Builder, name: &str, column: &dyn Fn(&mut Builder, usize, usize) -> Entry| {
+        let cols: Vec<Vec<Entry>> = (0..n)
+            .map(|k| {
+                let rhs = (0..n).map(|i| column(b, i, k)).collect();
+                fact.solve(b, rhs)
+            })
+            .collect();
+        outputs.push(OutputArray {
+            name: name.into(),
+            shape: vec![n, n],
+            values: (0..n * n)
+                .map(|e| cols[e % n][e / n].unwrap_or(zero))
+                .collect(),
+            symmetric: false,
+        });
+    };
+    for (from, to) in [("dtau_dq", "dqdd_dq"), ("dtau_dqd", "dqdd_dqd")] {
+        let d = tangent::output_values(inverse, &map, from)?;
+        if d.len() != n * n {
+            return Err(missing(&format!("{from} is not n x n")));
+        }
+        solve_columns(&mut b, to, &|b, i, k| match b.constant_of(d[i * n + k]) {
+            Some(0.0) => None,
+            _ => Some(simplify(b, Expr::Neg(d[i * n + k]))),
+        });
+    }
+    let one = b.constant(1.0);
+    solve_columns(&mut b, "dqdd_dtau", &|_, i, k| (i == k).then_some(one));
+    for o in outputs {
+        b.output(o);
+    }
+    let p = crate::passes::dce::run(&b.finish());
+    crate::ir::verify::verify(&p)?;
+    Ok(p)
 }

@@ -16,7 +16,9 @@
 //! [`robot`] the standard robot API built from a derived model, [`rnea`] and
 //! [`crba`] second lowerings of τ, c, g (a customised Newton–Euler recursion over
 //! the tree) and of the mass matrix (composite rigid body), kept when cheaper or
-//! chosen with [`robot::Method`], and [`backend`] the code writers.
+//! chosen with [`robot::Method`], [`derivatives`] and [`tangent`] the derivatives
+//! of the dynamics (in the ring, and forward mode on the DAG), and [`backend`]
+//! the code writers.
 //!
 //! # From `build.rs`
 //!
@@ -86,6 +88,7 @@ pub mod passes;
 pub mod rnea;
 pub mod robot;
 pub mod sop;
+pub mod tangent;
 
 pub use builder::{compile, BuildError, Builder};
 pub use ir::{Expr, Handle, OpCounts, Program};

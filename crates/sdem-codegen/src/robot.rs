@@ -16,7 +16,12 @@
 //! | `loop_jacobian` | q | phi_q (m×n) = ∂Φ/∂q |
 //! | `loop_gamma` | q, qd | gam (m) = γ = −(Φ_q qd)_q qd, so that Φ_q qdd = γ |
 //! | `inverse_dynamics_derivatives` | q, qd, qdd | tau, dtau_dq (n×n), dtau_dqd (n×n) |
+//! | `forward_dynamics_derivatives` | q, qd, tau | qdd, dqdd_dq, dqdd_dqd, dqdd_dtau = M⁻¹ (n×n each) |
 //! | `jacobian_dot_FRAME` | q, qd | Jdot (6×n) = dJ/dt |
+//!
+//! A frame named `dot_x` next to a frame `x` would give two functions named
+//! `jacobian_dot_x`; selecting that name, or compiling both, fails with an error
+//! naming both frames ([`Error::Function`]) rather than renaming either.
 //!
 //! The derivative functions are not in [`RobotOutputs::kinds`] (the default
 //! selection) but in [`RobotOutputs::derivative_kinds`]; [`RobotOutputs::select`]
@@ -179,6 +184,8 @@ pub enum Kind {
     InverseDynamicsDerivatives,
     /// `jacobian_dot_FRAME(q, qd, Jdot)` for frame k.
     JacobianDot(usize),
+    /// `forward_dynamics_derivatives(q, qd, tau, qdd, dqdd_dq, dqdd_dqd, dqdd_dtau)`.
+    ForwardDynamicsDerivatives,
 }
 
 impl RobotOutputs {
@@ -217,7 +224,10 @@ impl RobotOutputs {
     /// The derivative functions this robot has (selectable by name, not in
     /// [`RobotOutputs::kinds`]).
     pub fn derivative_kinds(&self) -> Vec<Kind> {
-        let mut k = vec![Kind::InverseDynamicsDerivatives];
+        let mut k = vec![
+            Kind::InverseDynamicsDerivatives,
+            Kind::ForwardDynamicsDerivatives,
+        ];
         k.extend(
             (0..self.frames.len())
                 .filter(|&f| self.frames[f].jacobian.is_some())
@@ -248,6 +258,7 @@ impl RobotOutputs {
             Kind::LoopGamma => "loop_gamma".into(),
             Kind::InverseDynamicsDerivatives => "inverse_dynamics_derivatives".into(),
             Kind::JacobianDot(k) => format!("jacobian_dot_{}", self.frames[*k].name),
+            Kind::ForwardDynamicsDerivatives => "forward_dynamics_derivatives".into(),
         }
     }
 
@@ -270,6 +281,13 @@ impl RobotOutputs {
                 })
                 .cloned()
                 .collect();
+            let exact: Vec<&Kind> = hits
+                .iter()
+                .filter(|k| self.function_name(k) == *name)
+                .collect();
+            if let [a, b, ..] = exact.as_slice() {
+                return Err(self.clash(a, b));
+            }
             if hits.is_empty() {
                 let known: Vec<String> = all.iter().map(|k| self.function_name(k)).collect();
                 return Err(Error::Function(format!(
@@ -285,6 +303,37 @@ impl RobotOutputs {
         }
         out.sort_by_key(|k| all.iter().position(|a| a == k));
         Ok(out)
+    }
+
+    /// The diagnostic for two kinds with one function name (`jacobian_dot_x` is
+    /// both the Jacobian of a frame `dot_x` and the Jacobian derivative of `x`).
+    fn clash(&self, a: &Kind, b: &Kind) -> Error {
+        let what = |k: &Kind| match k {
+            Kind::Fk(f) => format!("the transform of frame {:?}", self.frames[*f].name),
+            Kind::Jacobian(f) => format!("the Jacobian of frame {:?}", self.frames[*f].name),
+            Kind::JacobianDot(f) => format!(
+                "the Jacobian time derivative of frame {:?}",
+                self.frames[*f].name
+            ),
+            other => format!("the function {}", self.function_name(other)),
+        };
+        Error::Function(format!(
+            "two functions would be named {:?}: {} and {}; rename one of the frames",
+            self.function_name(a),
+            what(a),
+            what(b)
+        ))
+    }
+
+    /// Fails with [`RobotOutputs::clash`] when two of `kinds` share a function name.
+    fn check_names(&self, kinds: &[Kind]) -> Result<()> {
+        let mut seen: std::collections::HashMap<String, &Kind> = Default::default();
+        for k in kinds {
+            if let Some(other) = seen.insert(self.function_name(k), k) {
+                return Err(self.clash(other, k));
+            }
+        }
+        Ok(())
     }
 
     fn qdd_var(&self, k: usize) -> Result<Var> {
@@ -385,6 +434,13 @@ impl RobotOutputs {
                      (n x n, row i = tau_i, column k = q_k or qd_k; dtau/dqdd = M)."
                         .into(),
                 )
+            }
+            Kind::ForwardDynamicsDerivatives => {
+                return Err(Error::Function(
+                    "forward_dynamics_derivatives is composed of compiled programs, not \
+                     polynomials: use RobotOutputs::compile"
+                        .into(),
+                ))
             }
             Kind::JacobianDot(k) => {
                 let j = self.frames[*k]
@@ -534,9 +590,31 @@ impl RobotOutputs {
     /// one exists and the one with the lower [`crate::OpCounts::cost`] is kept; the
     /// report's `route` says which.
     pub fn compile(&self, kinds: &[Kind], pipeline: &Pipeline) -> Result<(Unit, Vec<Report>)> {
+        self.check_names(kinds)?;
         let mut functions = Vec::new();
         let mut reports = Vec::new();
         for kind in kinds {
+            if *kind == Kind::ForwardDynamicsDerivatives {
+                // Reuse M and the inverse-dynamics derivatives when compiled already.
+                let done = |k: &Kind| {
+                    kinds[..functions.len()]
+                        .iter()
+                        .position(|x| x == k)
+                        .map(|i| (&functions[i], &reports[i]))
+                };
+                let (program, report) = self.forward_dynamics_derivatives(
+                    done(&Kind::MassMatrix),
+                    done(&Kind::InverseDynamicsDerivatives),
+                    pipeline,
+                )?;
+                let mut summary = FDD_SUMMARY.to_string();
+                if program.inputs.iter().any(|i| i.name == "pi") {
+                    summary.push_str(PI_NOTE);
+                }
+                functions.push(UnitFunction { program, summary });
+                reports.push(report);
+                continue;
+            }
             let (f, mut summary) = self.function(kind)?;
             if f.inputs.iter().any(|i| i.name == "pi") {
                 summary.push_str(PI_NOTE);
@@ -661,6 +739,19 @@ impl RobotOutputs {
                 crate::rnea::INFO,
             ),
             Kind::MassMatrix => (crate::crba::mass_matrix(tree), crate::crba::INFO),
+            Kind::InverseDynamicsDerivatives => (
+                crate::rnea::recursion(tree, Terms::InverseDynamics)
+                    .map(|tau| {
+                        crate::tangent::jacobians(
+                            &tau,
+                            "inverse_dynamics_derivatives",
+                            "tau",
+                            &[("q", "dtau_dq"), ("qd", "dtau_dqd")],
+                        )
+                    })
+                    .transpose()?,
+                crate::tangent::INFO,
+            ),
             Kind::ForwardDynamics => (
                 self.forward_dynamics_recursive(pipeline)?,
                 crate::rnea::INFO,
@@ -686,8 +777,15 @@ fn is_dynamics(kind: &Kind) -> bool {
             | Kind::Coriolis
             | Kind::Gravity
             | Kind::ForwardDynamics
+            | Kind::InverseDynamicsDerivatives
     )
 }
+
+/// The summary of `forward_dynamics_derivatives`.
+const FDD_SUMMARY: &str = "Forward dynamics and its derivatives: qdd = M^-1 (tau - c - g), \
+     dqdd/dq = -M^-1 dtau/dq and dqdd/dqd = -M^-1 dtau/dqd (taken at the computed qdd), \
+     dqdd/dtau = M^-1 (n x n, row i = qdd_i, column k = q_k, qd_k or tau_k), one \
+     factorisation of M for all.";
 
 /// The order of the runtime input `pi`, added to each summary that takes it.
 const PI_NOTE: &str = " pi: the standard inertial parameters, 10 per body (bodies in order, \
@@ -800,6 +898,32 @@ impl RobotOutputs {
             max_terms: None,
             runtime_parameters: None,
         })
+    }
+
+    /// `forward_dynamics_derivatives` from the compiled `mass_matrix` and
+    /// `inverse_dynamics_derivatives` (each by its route under [`RobotOutputs::method`]),
+    /// see [`crate::derivatives::forward_dynamics_derivatives`]; the route reported is
+    /// that of the inverse-dynamics derivatives.
+    /// `mass` and `inverse` are those functions when compiled already.
+    fn forward_dynamics_derivatives(
+        &self,
+        mass: Option<(&UnitFunction, &Report)>,
+        inverse: Option<(&UnitFunction, &Report)>,
+        pipeline: &Pipeline,
+    ) -> Result<(Program, Report)> {
+        let compiled = |done: Option<(&UnitFunction, &Report)>, kind: Kind| match done {
+            Some((f, r)) => Ok((f.program.clone(), r.route)),
+            None => {
+                let (mut unit, reports) = self.compile(&[kind], pipeline)?;
+                Ok::<_, Error>((unit.functions.remove(0).program, reports[0].route))
+            }
+        };
+        let (m, _) = compiled(mass, Kind::MassMatrix)?;
+        let (inv, route) = compiled(inverse, Kind::InverseDynamicsDerivatives)?;
+        let p = crate::derivatives::forward_dynamics_derivatives(&m, &inv)?;
+        let (p, mut report) = pipeline.run_program(p)?;
+        report.route = route;
+        Ok((p, report))
     }
 
     /// Forward dynamics with the bias `c + g` by the recursion and the cheaper `M`

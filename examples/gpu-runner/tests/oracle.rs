@@ -152,7 +152,9 @@ fn check_robot(file: &str, seed: u64) {
                     .as_slice()
                     .to_vec(),
                 Kind::ForwardDynamics => unreachable!("checked above"),
-                Kind::InverseDynamicsDerivatives | Kind::JacobianDot(_) => {
+                Kind::InverseDynamicsDerivatives
+                | Kind::ForwardDynamicsDerivatives
+                | Kind::JacobianDot(_) => {
                     unreachable!("derivative functions are not in the default selection")
                 }
             };

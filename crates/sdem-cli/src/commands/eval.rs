@@ -6,17 +6,27 @@
 //! 4×4 pose, row-major), `jacobian:FRAME` (world-aligned, 6 × dof, row-major)
 //! and `jacobian-body:FRAME` (body-aligned). FRAME is a frame or link name.
 //!
+//! The derivative functions run the optimised program that `sdem build`
+//! generates (through the IR evaluator): `inverse-dynamics-derivatives` (τ,
+//! ∂τ/∂q, ∂τ/∂q̇), `forward-dynamics-derivatives` (q̈, ∂q̈/∂q, ∂q̈/∂q̇, ∂q̈/∂τ)
+//! and `jacobian-dot:FRAME` (J̇, world-aligned, 6 × dof). A derivative column
+//! `dtau_dq_<i>_<k>` is ∂τ_i/∂q_k.
+//!
 //! The state file is CSV with a header: `q_<joint>` for every independent
-//! joint, plus `qd_<joint>` (coriolis, inverse-dynamics) and `qdd_<joint>`
-//! (inverse-dynamics); other columns are ignored, blank lines and lines
-//! starting with `#` skipped. The output has one row per state and a header
-//! naming each value after the joints in order.
+//! joint, plus `qd_<joint>` (coriolis, inverse dynamics and every derivative
+//! function), `qdd_<joint>` (inverse dynamics and its derivatives) and
+//! `tau_<joint>` (forward-dynamics derivatives); other columns are ignored, blank
+//! lines and lines starting with `#` skipped. The output has one row per state
+//! and a header naming each value after the joints in order.
 
 use std::fmt::Write;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+use sdem_codegen::ir::eval::Evaluator;
+use sdem_codegen::robot::RobotOutputs;
+use sdem_codegen::{OptLevel, Pipeline};
 use sdem_dynamics::model::{self, RenderOptions};
 use sdem_dynamics::{DeriveOptions, FrameSelection, Model, PolyMatrix};
 use sdem_poly::{Point, Poly};
@@ -35,11 +45,13 @@ pub enum Format {
 pub struct Args {
     /// The robot description (robot.toml or .urdf).
     pub path: PathBuf,
-    /// inverse-dynamics, mass-matrix, coriolis, gravity, fk:FRAME, jacobian:FRAME or
-    /// jacobian-body:FRAME.
+    /// inverse-dynamics, mass-matrix, coriolis, gravity, fk:FRAME, jacobian:FRAME,
+    /// jacobian-body:FRAME, inverse-dynamics-derivatives, forward-dynamics-derivatives
+    /// or jacobian-dot:FRAME.
     #[arg(long)]
     pub function: String,
-    /// CSV file of states: header `q_<joint>…, qd_<joint>…, qdd_<joint>…`.
+    /// CSV file of states: header `q_<joint>…, qd_<joint>…, qdd_<joint>…` (`tau_<joint>…`
+    /// for forward-dynamics-derivatives).
     #[arg(long)]
     pub states: PathBuf,
     /// Output format.
@@ -64,6 +76,12 @@ pub enum Function {
     Jacobian(String),
     /// The body-aligned Jacobian of a frame.
     JacobianBody(String),
+    /// τ, ∂τ/∂q, ∂τ/∂q̇ (the generated `inverse_dynamics_derivatives`).
+    InverseDynamicsDerivatives,
+    /// q̈, ∂q̈/∂q, ∂q̈/∂q̇, ∂q̈/∂τ (the generated `forward_dynamics_derivatives`).
+    ForwardDynamicsDerivatives,
+    /// J̇ of a frame (the generated `jacobian_dot_FRAME`).
+    JacobianDot(String),
 }
 
 impl Function {
@@ -81,6 +99,8 @@ impl Function {
             "mass-matrix" => Function::MassMatrix,
             "coriolis" => Function::Coriolis,
             "gravity" => Function::Gravity,
+            "inverse-dynamics-derivatives" => Function::InverseDynamicsDerivatives,
+            "forward-dynamics-derivatives" => Function::ForwardDynamicsDerivatives,
             _ => {
                 if let Some(f) = text.strip_prefix("fk:") {
                     Function::Fk(frame(f)?)
@@ -88,27 +108,45 @@ impl Function {
                     Function::Jacobian(frame(f)?)
                 } else if let Some(f) = text.strip_prefix("jacobian-body:") {
                     Function::JacobianBody(frame(f)?)
+                } else if let Some(f) = text.strip_prefix("jacobian-dot:") {
+                    Function::JacobianDot(frame(f)?)
                 } else {
                     return Err(format!(
                         "unknown function `{text}`; expected inverse-dynamics, mass-matrix, coriolis, \
-                         gravity, fk:FRAME, jacobian:FRAME or jacobian-body:FRAME"
+                         gravity, fk:FRAME, jacobian:FRAME, jacobian-body:FRAME, \
+                         inverse-dynamics-derivatives, forward-dynamics-derivatives or \
+                         jacobian-dot:FRAME"
                     ));
                 }
             }
         })
     }
 
-    /// How many derivatives of q the function reads: 0 (q), 1 (q, q̇) or 2.
-    fn order(&self) -> usize {
+    /// The input arrays the function reads, in order (the column prefixes).
+    fn arrays(&self) -> &'static [&'static str] {
         match self {
-            Function::InverseDynamics => 2,
-            Function::Coriolis => 1,
-            _ => 0,
+            Function::InverseDynamics | Function::InverseDynamicsDerivatives => &["q", "qd", "qdd"],
+            Function::ForwardDynamicsDerivatives => &["q", "qd", "tau"],
+            Function::Coriolis | Function::JacobianDot(_) => &["q", "qd"],
+            _ => &["q"],
+        }
+    }
+
+    /// The generated function's name, for the functions evaluated as optimised programs.
+    fn generated(&self) -> Option<String> {
+        match self {
+            Function::InverseDynamicsDerivatives => Some("inverse_dynamics_derivatives".into()),
+            Function::ForwardDynamicsDerivatives => Some("forward_dynamics_derivatives".into()),
+            Function::JacobianDot(f) => Some(format!("jacobian_dot_{f}")),
+            _ => None,
         }
     }
 
     fn options(&self) -> DeriveOptions {
         let mut o = DeriveOptions::none();
+        if let Some(name) = self.generated() {
+            return sdem_codegen::builder::derive_options(&[name]);
+        }
         match self {
             Function::InverseDynamics => o.inverse_dynamics = true,
             Function::MassMatrix => o.mass_matrix = true,
@@ -119,29 +157,34 @@ impl Function {
                 o.frames = FrameSelection::Named(vec![f.clone()]);
                 o.jacobians = true;
             }
+            Function::InverseDynamicsDerivatives
+            | Function::ForwardDynamicsDerivatives
+            | Function::JacobianDot(_) => {}
         }
         o
     }
 }
 
-/// The states read from a CSV file: one `(q, qd, qdd)` per data line.
+/// The states read from a CSV file: one `(q, qd, qdd)` (or `(q, qd, tau)`) per data line.
 #[derive(Clone, Debug, PartialEq)]
 pub struct States {
     /// Positions, one vector per state.
     pub q: Vec<Vec<f64>>,
     /// Velocities (empty vectors when not needed).
     pub qd: Vec<Vec<f64>>,
-    /// Accelerations (empty vectors when not needed).
+    /// Accelerations, or joint forces when the third array read is `tau` (empty
+    /// vectors when not needed).
     pub qdd: Vec<Vec<f64>>,
 }
 
 /// Parses CSV `text` (named `file` in messages) for the `joints` (in order),
-/// reading velocities when `order ≥ 1` and accelerations when `order ≥ 2`.
+/// reading the columns `<array>_<joint>` of each of `arrays` (`q` first, then
+/// `qd`, then `qdd` or `tau`).
 pub fn parse_states(
     text: &str,
     file: &str,
     joints: &[&str],
-    order: usize,
+    arrays: &[&str],
 ) -> Result<States, String> {
     let mut lines = text
         .lines()
@@ -152,11 +195,16 @@ pub fn parse_states(
     };
     let names: Vec<&str> = header.split(',').map(str::trim).collect();
     let mut columns: Vec<Vec<usize>> = Vec::new();
-    for (prefix, needed) in [("q", true), ("qd", order >= 1), ("qdd", order >= 2)] {
-        if !needed {
+    let needs: String = arrays
+        .iter()
+        .map(|a| format!("{a}_<joint>"))
+        .collect::<Vec<_>>()
+        .join(", ");
+    for k in 0..3 {
+        let Some(prefix) = arrays.get(k) else {
             columns.push(Vec::new());
             continue;
-        }
+        };
         let mut idx = Vec::new();
         for j in joints {
             let want = format!("{prefix}_{j}");
@@ -164,10 +212,8 @@ pub fn parse_states(
                 Some(i) => idx.push(i),
                 None => {
                     return Err(format!(
-                        "{file}:{}: missing column `{want}` (the header needs q_<joint>{}{} for joints {})",
+                        "{file}:{}: missing column `{want}` (the header needs {needs} for joints {})",
                         header_line + 1,
-                        if order >= 1 { ", qd_<joint>" } else { "" },
-                        if order >= 2 { ", qdd_<joint>" } else { "" },
                         joints.join(", ")
                     ))
                 }
@@ -286,6 +332,10 @@ fn outputs<'m>(model: &'m Model, function: &Function) -> (Vec<&'m Poly>, Vec<Str
                 None => (Vec::new(), Vec::new()),
             }
         }
+        // Evaluated as optimised programs (`run_generated`), not polynomials.
+        Function::InverseDynamicsDerivatives
+        | Function::ForwardDynamicsDerivatives
+        | Function::JacobianDot(_) => (Vec::new(), Vec::new()),
     }
 }
 
@@ -299,16 +349,22 @@ pub fn evaluate(
 ) -> Result<String, String> {
     let model = Model::derive(robot, &function.options()).map_err(|e| e.to_string())?;
     let joints = model.symbols.coordinate_names();
-    let states = parse_states(states_text, file, &joints, function.order())?;
-    let (polys, names) = outputs(&model, function);
-    let mut rows = Vec::with_capacity(states.q.len());
-    for i in 0..states.q.len() {
-        let p: Point = model
-            .symbols
-            .point(&states.q[i], &states.qd[i], &states.qdd[i])
-            .map_err(|e| e.to_string())?;
-        rows.push(polys.iter().map(|e| e.eval(&p)).collect::<Vec<f64>>());
-    }
+    let states = parse_states(states_text, file, &joints, function.arrays())?;
+    let (names, rows) = match function.generated() {
+        Some(name) => run_generated(robot, &model, &name, &states)?,
+        None => {
+            let (polys, names) = outputs(&model, function);
+            let mut rows = Vec::with_capacity(states.q.len());
+            for i in 0..states.q.len() {
+                let p: Point = model
+                    .symbols
+                    .point(&states.q[i], &states.qd[i], &states.qdd[i])
+                    .map_err(|e| e.to_string())?;
+                rows.push(polys.iter().map(|e| e.eval(&p)).collect::<Vec<f64>>());
+            }
+            (names, rows)
+        }
+    };
     let mut out = String::new();
     match format {
         Format::Csv => {
@@ -350,6 +406,57 @@ pub fn evaluate(
     Ok(out)
 }
 
+/// Runs the optimised program of the generated function `name` (as `sdem build`
+/// makes it, `-O2`, `--method auto`) at every state; column names and rows.
+fn run_generated(
+    robot: &sdem_dynamics::Robot,
+    model: &Model,
+    name: &str,
+    states: &States,
+) -> Result<(Vec<String>, Vec<Vec<f64>>), String> {
+    let outputs = RobotOutputs::from_model(model)
+        .map_err(|e| e.to_string())?
+        .with_robot(robot);
+    let kinds = outputs
+        .select(&[name.to_string()])
+        .map_err(|e| e.to_string())?;
+    let (unit, _) = outputs
+        .compile(&kinds, &Pipeline::new(OptLevel::O2))
+        .map_err(|e| e.to_string())?;
+    let program = &unit.functions[0].program;
+    let joints: Vec<String> = outputs.joints.iter().map(|j| j.name.clone()).collect();
+    let twist = ["vx", "vy", "vz", "wx", "wy", "wz"].map(String::from);
+    let mut names = Vec::new();
+    for o in &program.outputs {
+        match o.shape.as_slice() {
+            [_] => names.extend(joints.iter().map(|j| format!("{}_{j}", o.name))),
+            [r, _] => {
+                let rows: &[String] = if o.name == "Jdot" && *r == 6 {
+                    &twist
+                } else {
+                    &joints
+                };
+                for row in rows {
+                    names.extend(joints.iter().map(|j| format!("{}_{row}_{j}", o.name)));
+                }
+            }
+            _ => return Err(format!("{name}: output {} has an unexpected shape", o.name)),
+        }
+    }
+    let mut ev = Evaluator::new(program).map_err(|e| e.to_string())?;
+    let mut rows = Vec::with_capacity(states.q.len());
+    for i in 0..states.q.len() {
+        let all = [&states.q[i], &states.qd[i], &states.qdd[i]];
+        let inputs: Vec<&[f64]> = all[..program.inputs.len()]
+            .iter()
+            .map(|v| v.as_slice())
+            .collect();
+        let out = ev.eval_to_vecs(&inputs).map_err(|e| e.to_string())?;
+        rows.push(out.concat());
+    }
+    Ok((names, rows))
+}
+
 fn function_name(f: &Function) -> String {
     match f {
         Function::InverseDynamics => "inverse-dynamics".into(),
@@ -359,6 +466,9 @@ fn function_name(f: &Function) -> String {
         Function::Fk(n) => format!("fk:{n}"),
         Function::Jacobian(n) => format!("jacobian:{n}"),
         Function::JacobianBody(n) => format!("jacobian-body:{n}"),
+        Function::InverseDynamicsDerivatives => "inverse-dynamics-derivatives".into(),
+        Function::ForwardDynamicsDerivatives => "forward-dynamics-derivatives".into(),
+        Function::JacobianDot(n) => format!("jacobian-dot:{n}"),
     }
 }
 
@@ -435,6 +545,14 @@ mod tests {
             Function::JacobianBody("t".into())
         );
         assert!(Function::parse("fk:").is_err());
+        assert_eq!(
+            Function::parse("jacobian-dot:tool").unwrap(),
+            Function::JacobianDot("tool".into())
+        );
+        assert_eq!(
+            Function::parse("forward-dynamics-derivatives").unwrap(),
+            Function::ForwardDynamicsDerivatives
+        );
         assert!(Function::parse("energy")
             .unwrap_err()
             .contains("unknown function"));
@@ -443,16 +561,22 @@ mod tests {
     #[test]
     fn states_parse_and_report_errors_with_lines() {
         let text = "# comment\nt,q_a,q_b,qd_a,qd_b\n0,1,2,3,4\n\n1,5,6,7,8\n";
-        let s = parse_states(text, "s.csv", &["a", "b"], 1).unwrap();
+        let s = parse_states(text, "s.csv", &["a", "b"], &["q", "qd"]).unwrap();
         assert_eq!(s.q, vec![vec![1.0, 2.0], vec![5.0, 6.0]]);
         assert_eq!(s.qd, vec![vec![3.0, 4.0], vec![7.0, 8.0]]);
         assert!(s.qdd.iter().all(Vec::is_empty));
-        let e = parse_states(text, "s.csv", &["a", "b"], 2).unwrap_err();
+        let e = parse_states(text, "s.csv", &["a", "b"], &["q", "qd", "qdd"]).unwrap_err();
         assert!(e.starts_with("s.csv:2: missing column `qdd_a`"), "{e}");
-        let e = parse_states("q_a\n1\nx\n", "s.csv", &["a"], 0).unwrap_err();
+        let e = parse_states(text, "s.csv", &["a", "b"], &["q", "qd", "tau"]).unwrap_err();
+        assert_eq!(
+            e,
+            "s.csv:2: missing column `tau_a` (the header needs q_<joint>, qd_<joint>, \
+             tau_<joint> for joints a, b)"
+        );
+        let e = parse_states("q_a\n1\nx\n", "s.csv", &["a"], &["q"]).unwrap_err();
         assert_eq!(e, "s.csv:3: column `q_a`: `x` is not a number");
-        let e = parse_states("q_a,q_b\n1\n", "s.csv", &["a", "b"], 0).unwrap_err();
+        let e = parse_states("q_a,q_b\n1\n", "s.csv", &["a", "b"], &["q"]).unwrap_err();
         assert_eq!(e, "s.csv:2: 1 fields, the header has 2");
-        assert!(parse_states("", "s.csv", &["a"], 0).is_err());
+        assert!(parse_states("", "s.csv", &["a"], &["q"]).is_err());
     }
 }

@@ -14,7 +14,7 @@ use std::process::ExitCode;
 use sdem_cli::verify::{compare, evaluate_generated_c, evaluate_in_process, random_states, Row};
 use sdem_codegen::backend::{c, Precision};
 use sdem_codegen::builder::derive_options;
-use sdem_codegen::robot::{Kind, RobotOutputs};
+use sdem_codegen::robot::{Kind, Method, RobotOutputs};
 use sdem_codegen::{OptLevel, Pipeline};
 use sdem_dynamics::Model;
 use sdem_num::Oracle;
@@ -45,6 +45,10 @@ pub struct Args {
     /// Largest relative error accepted (default 1e-9, or 1e-4 for f32 code).
     #[arg(long)]
     pub tol: Option<f64>,
+    /// The derivation route, as for `sdem build --method` (the generated C must have
+    /// been built with the same).
+    #[arg(long, default_value = "auto", value_name = "le|ne|auto")]
+    pub method: Method,
 }
 
 /// Runs `sdem verify`.
@@ -68,7 +72,8 @@ fn verify(args: &Args) -> Result<bool, String> {
         .map_err(|e| format!("deriving the model: {e}"))?;
     let outputs = RobotOutputs::from_model(&model)
         .map_err(|e| e.to_string())?
-        .with_robot(&robot);
+        .with_robot(&robot)
+        .with_method(args.method);
     let kinds: Vec<Kind> = if args.functions.is_empty() {
         outputs.kinds()
     } else {

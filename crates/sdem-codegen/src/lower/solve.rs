@@ -8,12 +8,104 @@
 //! and generate no code at all. Each pivot is inverted once (one division per
 //! coordinate); the rest is multiplications and subtractions. Then, with
 //! `b = forces − bias`, `Lᵀ y = b`, `z = D⁻¹ y`, `L x = z`.
+//!
+//! [`Factorisation`] is the factorisation alone, for several right-hand sides
+//! (the forward-dynamics derivatives solve `M X = −∂τ/∂q`, `−∂τ/∂q̇` and `I`
+//! with the one factorisation that gives q̈).
 
 use crate::ir::{Builder, Expr, Handle, OutputArray};
 use crate::sop::Solve;
 use crate::{Error, Result};
 
-type Entry = Option<Handle<Expr>>;
+/// An entry of a matrix or vector being solved for: `None` is a structural zero.
+pub type Entry = Option<Handle<Expr>>;
+
+fn zero_or(b: &Builder, h: Handle<Expr>) -> Entry {
+    match b.constant_of(h) {
+        Some(0.0) => None,
+        _ => Some(h),
+    }
+}
+
+/// The unrolled factorisation `M = Lᵀ·D·L` of a symmetric positive-definite
+/// matrix, written into a builder once and used for any number of right-hand
+/// sides ([`Factorisation::solve`]).
+#[derive(Clone, Debug)]
+pub struct Factorisation {
+    /// `l[i][j]` for `j < i`: `L`'s strict lower triangle; `l[i][i]` unused.
+    l: Vec<Vec<Entry>>,
+    /// `1 / D_kk`.
+    recip: Vec<Handle<Expr>>,
+}
+
+impl Factorisation {
+    /// Factors the `n × n` matrix `m` (row-major handles; the lower triangle is read).
+    pub fn new(b: &mut Builder, m: &[Handle<Expr>], n: usize) -> Result<Factorisation> {
+        if m.len() != n * n {
+            return Err(Error::Function("solve: the matrix is not n x n".into()));
+        }
+        // h[i][j] for j <= i: the working lower triangle, read from M's lower triangle.
+        let mut h: Vec<Vec<Entry>> = (0..n)
+            .map(|i| (0..=i).map(|j| zero_or(b, m[i * n + j])).collect())
+            .collect();
+        let one = b.constant(1.0);
+        let mut recip: Vec<Handle<Expr>> = vec![one; n];
+        for k in (0..n).rev() {
+            let d = h[k][k]
+                .ok_or_else(|| Error::Function(format!("solve: pivot {k} is structurally zero")))?;
+            recip[k] = b.add(Expr::Div(one, d));
+            for i in (0..k).rev() {
+                let Some(hki) = h[k][i] else { continue };
+                let a = b.product(hki, recip[k]);
+                for j in (0..=i).rev() {
+                    let Some(hkj) = h[k][j] else { continue };
+                    let t = b.product(hkj, a);
+                    h[i][j] = Some(match h[i][j] {
+                        Some(x) => b.difference(x, t),
+                        None => b.add(Expr::Neg(t)),
+                    });
+                }
+                h[k][i] = Some(a);
+            }
+        }
+        Ok(Factorisation { l: h, recip })
+    }
+
+    /// The solution `x` of `M x = rhs` (structural zeros in `rhs` cost nothing).
+    pub fn solve(&self, b: &mut Builder, rhs: Vec<Entry>) -> Vec<Entry> {
+        let (h, recip) = (&self.l, &self.recip);
+        let n = recip.len();
+        // Lᵀ y = rhs, from the last coordinate up.
+        let mut y: Vec<Entry> = rhs;
+        for i in (0..n).rev() {
+            for k in i + 1..n {
+                if let (Some(lki), Some(yk)) = (h[k][i], y[k]) {
+                    let t = b.product(lki, yk);
+                    y[i] = Some(match y[i] {
+                        Some(x) => b.difference(x, t),
+                        None => b.add(Expr::Neg(t)),
+                    });
+                }
+            }
+        }
+        // z = D⁻¹ y, then L x = z from the first coordinate down.
+        let mut x: Vec<Entry> = (0..n)
+            .map(|i| y[i].map(|yi| b.product(yi, recip[i])))
+            .collect();
+        for i in 0..n {
+            for j in 0..i {
+                if let (Some(lij), Some(xj)) = (h[i][j], x[j]) {
+                    let t = b.product(lij, xj);
+                    x[i] = Some(match x[i] {
+                        Some(v) => b.difference(v, t),
+                        None => b.add(Expr::Neg(t)),
+                    });
+                }
+            }
+        }
+        x
+    }
+}
 
 /// Replaces the outputs named by `solve` with the solution output.
 pub fn lower_solve(
@@ -39,21 +131,7 @@ pub fn lower_solve(
         .ok_or_else(|| {
             Error::Function(format!("solve: no input {:?} of length {n}", solve.forces))
         })?;
-    let zero_or = |b: &Builder, h: Handle<Expr>| -> Entry {
-        match b.constant_of(h) {
-            Some(0.0) => None,
-            _ => Some(h),
-        }
-    };
-    // h[i][j] for j <= i: the working lower triangle, read from M's lower triangle.
-    let mut h: Vec<Vec<Entry>> = (0..n)
-        .map(|i| {
-            (0..=i)
-                .map(|j| zero_or(b, outputs[mi].values[i * n + j]))
-                .collect()
-        })
-        .collect();
-    // rhs = forces − bias
+    // rhs = forces − bias (built before the factorisation: node order as ever)
     let mut rhs: Vec<Entry> = Vec::with_capacity(n);
     for (i, &v) in outputs[ri].values.iter().enumerate() {
         let f = b.input(fi, i);
@@ -62,54 +140,8 @@ pub fn lower_solve(
             None => f,
         }));
     }
-    let one = b.constant(1.0);
-    let mut recip: Vec<Handle<Expr>> = vec![one; n];
-    for k in (0..n).rev() {
-        let d = h[k][k]
-            .ok_or_else(|| Error::Function(format!("solve: pivot {k} is structurally zero")))?;
-        recip[k] = b.add(Expr::Div(one, d));
-        for i in (0..k).rev() {
-            let Some(hki) = h[k][i] else { continue };
-            let a = b.product(hki, recip[k]);
-            for j in (0..=i).rev() {
-                let Some(hkj) = h[k][j] else { continue };
-                let t = b.product(hkj, a);
-                h[i][j] = Some(match h[i][j] {
-                    Some(x) => b.difference(x, t),
-                    None => b.add(Expr::Neg(t)),
-                });
-            }
-            h[k][i] = Some(a);
-        }
-    }
-    // Lᵀ y = rhs, from the last coordinate up.
-    let mut y: Vec<Entry> = rhs;
-    for i in (0..n).rev() {
-        for k in i + 1..n {
-            if let (Some(lki), Some(yk)) = (h[k][i], y[k]) {
-                let t = b.product(lki, yk);
-                y[i] = Some(match y[i] {
-                    Some(x) => b.difference(x, t),
-                    None => b.add(Expr::Neg(t)),
-                });
-            }
-        }
-    }
-    // z = D⁻¹ y, then L x = z from the first coordinate down.
-    let mut x: Vec<Entry> = (0..n)
-        .map(|i| y[i].map(|yi| b.product(yi, recip[i])))
-        .collect();
-    for i in 0..n {
-        for j in 0..i {
-            if let (Some(lij), Some(xj)) = (h[i][j], x[j]) {
-                let t = b.product(lij, xj);
-                x[i] = Some(match x[i] {
-                    Some(v) => b.difference(v, t),
-                    None => b.add(Expr::Neg(t)),
-                });
-            }
-        }
-    }
+    let fact = Factorisation::new(b, &outputs[mi].values, n)?;
+    let x = fact.solve(b, rhs);
     let zero = b.constant(0.0);
     let result = OutputArray {
         name: solve.result.clone(),
