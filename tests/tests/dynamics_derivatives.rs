@@ -5,7 +5,8 @@
 //!   `M · ∂q̈/∂q̇ = −∂τ/∂q̇` with `∂τ` from `inverse_dynamics_derivatives` at the
 //!   computed q̈ (consistency with the inverse derivatives), and every block
 //!   against central differences of the generated `forward_dynamics` (step
-//!   `h = 1e-6 · max(1, |x|)`, relative error ≤ 1e-6 of `max(1, |ref|∞)`);
+//!   `h = 1e-6 · max(1, |x|)`, error ≤ 1e-6 of `max(1, |q̈|∞, |ref|∞)`, as
+//!   `sdem verify` measures it);
 //! - `inverse_dynamics_derivatives`: both routes (the Lagrange–Euler
 //!   polynomials differentiated in the ring, the Newton–Euler DAG in forward
 //!   mode) agree, and `auto` keeps the cheaper.
@@ -77,7 +78,12 @@ fn differences(x: &[f64], mut f: impl FnMut(&[f64]) -> Vec<f64>) -> Vec<f64> {
         y[k] = x[k] - h;
         let m = f(&y);
         y[k] = x[k];
-        cols.push(p.iter().zip(&m).map(|(a, b)| (a - b) / (2.0 * h)).collect::<Vec<_>>());
+        cols.push(
+            p.iter()
+                .zip(&m)
+                .map(|(a, b)| (a - b) / (2.0 * h))
+                .collect::<Vec<_>>(),
+        );
     }
     (0..cols[0].len())
         .flat_map(|i| cols.iter().map(move |c| c[i]))
@@ -120,17 +126,28 @@ fn check_forward(robot: &Robot, method: Method, states: usize, seed: u64) {
         for (d, dt, name) in [(dq, &inv[1], "dq"), (dqd, &inv[2], "dqd")] {
             let minus: Vec<f64> = dt.iter().map(|x| -x).collect();
             let tol = 1e-9 * scale(m) * scale(d) / scale(&minus);
-            assert_close(&mul(m, d, n), &minus, tol, &what(&format!("M dqdd_{name} = -dtau_{name}")));
+            assert_close(
+                &mul(m, d, n),
+                &minus,
+                tol,
+                &what(&format!("M dqdd_{name} = -dtau_{name}")),
+            );
         }
         let mut fwd = |q: &[f64], qd: &[f64], tau: &[f64]| {
             ev[1].eval_to_vecs(&[q, qd, tau]).unwrap().remove(0)
         };
+        // The differences' rounding error grows with |q̈| (up to 1e5 where the PUMA's
+        // light wrist meets τ of 10 N m): errors relative to max(1, |q̈|∞, |ref|∞).
+        let fd_close = |got: &[f64], num: &[f64], what: &str| {
+            let tol = 1e-6 * scale(qdd).max(scale(num)) / scale(num);
+            assert_close(got, num, tol, what);
+        };
         let num = differences(&q, |x| fwd(x, &qd, &tau));
-        assert_close(dq, &num, 1e-6, &what("dqdd_dq vs differences"));
+        fd_close(dq, &num, &what("dqdd_dq vs differences"));
         let num = differences(&qd, |x| fwd(&q, x, &tau));
-        assert_close(dqd, &num, 1e-6, &what("dqdd_dqd vs differences"));
+        fd_close(dqd, &num, &what("dqdd_dqd vs differences"));
         let num = differences(&tau, |x| fwd(&q, &qd, x));
-        assert_close(dtau, &num, 1e-6, &what("dqdd_dtau vs differences"));
+        fd_close(dtau, &num, &what("dqdd_dtau vs differences"));
     }
 }
 
@@ -167,21 +184,35 @@ fn inverse_derivative_routes_agree_and_auto_keeps_the_cheaper() {
         let (le, le_route) = programs(&out, &kinds, Method::LagrangeEuler);
         let (ne, ne_route) = programs(&out, &kinds, Method::Recursive);
         let (auto, auto_route) = programs(&out, &kinds, Method::Auto);
-        assert_eq!((le_route[0], ne_route[0]), (Route::LagrangeEuler, Route::Recursive));
+        assert_eq!(
+            (le_route[0], ne_route[0]),
+            (Route::LagrangeEuler, Route::Recursive)
+        );
         let (cl, cn, ca) = (
             le[0].op_counts().cost(),
             ne[0].op_counts().cost(),
             auto[0].op_counts().cost(),
         );
-        assert_eq!(ca, cl.min(cn), "{}: auto {ca}, le {cl}, ne {cn}", robot.name);
+        assert_eq!(
+            ca,
+            cl.min(cn),
+            "{}: auto {ca}, le {cl}, ne {cn}",
+            robot.name
+        );
         assert_eq!(auto_route[0] == Route::Recursive, cn < cl, "{}", robot.name);
-        let (mut a, mut b) = (Evaluator::new(&le[0]).unwrap(), Evaluator::new(&ne[0]).unwrap());
+        let (mut a, mut b) = (
+            Evaluator::new(&le[0]).unwrap(),
+            Evaluator::new(&ne[0]).unwrap(),
+        );
         let n = robot.dof();
         let mut rng = SplitMix64::new(60 + k as u64);
         for _ in 0..50 {
             let x: Vec<Vec<f64>> = (0..3).map(|_| rng.vector(n, -3.0, 3.0)).collect();
             let inputs: Vec<&[f64]> = x.iter().map(Vec::as_slice).collect();
-            let (u, v) = (a.eval_to_vecs(&inputs).unwrap(), b.eval_to_vecs(&inputs).unwrap());
+            let (u, v) = (
+                a.eval_to_vecs(&inputs).unwrap(),
+                b.eval_to_vecs(&inputs).unwrap(),
+            );
             for (uo, vo) in u.iter().zip(&v) {
                 assert_close(vo, uo, 1e-9, &format!("{} ne vs le", robot.name));
             }

@@ -12,8 +12,7 @@
 use std::path::PathBuf;
 use std::process::{Command, Output};
 
-const FUNCTIONS: &str =
-    "inverse_dynamics_derivatives,forward_dynamics_derivatives,jacobian_dot";
+const FUNCTIONS: &str = "inverse_dynamics_derivatives,forward_dynamics_derivatives,jacobian_dot";
 
 fn example(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -167,7 +166,14 @@ xyz = [0.2, 0.0, 0.0]
     }
     let o = sdem(&["build", path, "-o", out]);
     assert!(o.status.success(), "{}", text(&o));
-    let o = sdem(&["build", path, "--functions", "jacobian_dot_dot_x", "-o", out]);
+    let o = sdem(&[
+        "build",
+        path,
+        "--functions",
+        "jacobian_dot_dot_x",
+        "-o",
+        out,
+    ]);
     assert!(o.status.success(), "{}", text(&o));
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -201,3 +201,129 @@ fn bad_state_files_are_reported_with_line_numbers() {
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("no frame or body named `nowhere`"));
 }
+
+/// Runs `sdem eval` on the PUMA 560 with a state file of `columns`; header and rows.
+fn eval_rows(
+    function: &str,
+    file: &str,
+    columns: &[&str],
+    states: &[Vec<f64>],
+) -> (String, Vec<Vec<f64>>) {
+    let mut cols = Vec::new();
+    for p in columns {
+        for j in JOINTS {
+            cols.push(format!("{p}_{j}"));
+        }
+    }
+    let mut text = cols.join(",") + "\n";
+    for s in states {
+        let cells: Vec<String> = s.iter().map(|x| x.to_string()).collect();
+        text += &(cells.join(",") + "\n");
+    }
+    let csv = scratch(file, &text);
+    let puma = example("puma560.toml");
+    let out = sdem(&[
+        "eval",
+        puma.to_str().unwrap(),
+        "--function",
+        function,
+        "--states",
+        csv.to_str().unwrap(),
+    ]);
+    let stdout = String::from_utf8_lossy(&out.stdout).to_string();
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{stdout}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let mut lines = stdout.lines();
+    let header = lines.next().unwrap().to_string();
+    let rows = lines
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    (header, rows)
+}
+
+/// `∂f/∂x_k` by central differences (step 1e-6).
+fn column(x: &[f64], k: usize, mut f: impl FnMut(&[f64]) -> Vec<f64>) -> Vec<f64> {
+    let h = 1e-6;
+    let mut y = x.to_vec();
+    y[k] += h;
+    let p = f(&y);
+    y[k] -= 2.0 * h;
+    let m = f(&y);
+    p.iter().zip(&m).map(|(a, b)| (a - b) / (2.0 * h)).collect()
+}
+
+#[test]
+fn derivative_functions_match_differences_of_the_oracle() {
+    let robot = sdem_dynamics::model::load(example("puma560.toml")).unwrap();
+    let mut oracle = Oracle::new(&robot).unwrap();
+    let mut rng = SplitMix64::new(9);
+    let states: Vec<Vec<f64>> = (0..3).map(|_| rng.vector(18, -1.5, 1.5)).collect();
+    let (header, rows) = eval_rows(
+        "inverse-dynamics-derivatives",
+        "idd.csv",
+        &["q", "qd", "qdd"],
+        &states,
+    );
+    let names: Vec<&str> = header.split(',').collect();
+    assert_eq!(names.len(), 6 + 2 * 36);
+    assert_eq!(
+        (names[0], names[6], names[7], names[42]),
+        ("tau_j1", "dtau_dq_j1_j1", "dtau_dq_j1_j2", "dtau_dqd_j1_j1")
+    );
+    for (s, row) in states.iter().zip(&rows) {
+        let (q, qd, qdd) = (&s[0..6], &s[6..12], &s[12..18]);
+        for k in 0..6 {
+            let dq = column(q, k, |x| {
+                oracle
+                    .inverse_dynamics(x, qd, qdd)
+                    .unwrap()
+                    .as_slice()
+                    .to_vec()
+            });
+            let dqd = column(qd, k, |x| {
+                oracle
+                    .inverse_dynamics(q, x, qdd)
+                    .unwrap()
+                    .as_slice()
+                    .to_vec()
+            });
+            for i in 0..6 {
+                assert!(
+                    (row[6 + i * 6 + k] - dq[i]).abs() < 1e-6 * (1.0 + dq[i].abs()),
+                    "{row:?}"
+                );
+                assert!(
+                    (row[42 + i * 6 + k] - dqd[i]).abs() < 1e-6 * (1.0 + dqd[i].abs()),
+                    "{row:?}"
+                );
+            }
+        }
+    }
+    // Forward dynamics: the columns tau_<joint>; the last block is M⁻¹.
+    let (header, rows) = eval_rows(
+        "forward-dynamics-derivatives",
+        "fdd.csv",
+        &["q", "qd", "tau"],
+        &states,
+    );
+    let names: Vec<&str> = header.split(',').collect();
+    assert_eq!(names.len(), 6 + 3 * 36);
+    assert_eq!((names[0], names[6 + 72]), ("qdd_j1", "dqdd_dtau_j1_j1"));
+    for (s, row) in states.iter().zip(&rows) {
+        let (q, qd, tau) = (&s[0..6], &s[6..12], &s[12..18]);
+        let m = oracle.mass_matrix(q).unwrap();
+        let id = oracle.inverse_dynamics(q, qd, &row[0..6]).unwrap();
+        for i in 0..6 {
+            assert!((id[i] - tau[i]).abs() < 1e-8, "tau(qdd) {id} vs {tau:?}");
+            for k in 0..6 {
+                let mi: f64 = (0..6).map(|j| m[(i, j)] * row[78 + j * 6 + k]).sum();
+                let want = if i == k { 1.0 } else { 0.0 };
+                assert!((mi - want).abs() < 1e-8, "M dqdd_dtau [{i}][{k}] = {mi}");
+            }
+        }
+    }
+}

@@ -159,22 +159,23 @@ pub fn forward_dynamics_derivatives(mass_matrix: &Program, inverse: &Program) ->
         values: qdd,
         symmetric: false,
     }];
-    let mut solve_columns = |b: &mut Builder, name: &str, column: &dyn Fn(&mut Builder, usize, usize) -> Entry| {
-        let cols: Vec<Vec<Entry>> = (0..n)
-            .map(|k| {
-                let rhs = (0..n).map(|i| column(b, i, k)).collect();
-                fact.solve(b, rhs)
-            })
-            .collect();
-        outputs.push(OutputArray {
-            name: name.into(),
-            shape: vec![n, n],
-            values: (0..n * n)
-                .map(|e| cols[e % n][e / n].unwrap_or(zero))
-                .collect(),
-            symmetric: false,
-        });
-    };
+    let mut solve_columns =
+        |b: &mut Builder, name: &str, column: &dyn Fn(&mut Builder, usize, usize) -> Entry| {
+            let cols: Vec<Vec<Entry>> = (0..n)
+                .map(|k| {
+                    let rhs = (0..n).map(|i| column(b, i, k)).collect();
+                    fact.solve(b, rhs)
+                })
+                .collect();
+            outputs.push(OutputArray {
+                name: name.into(),
+                shape: vec![n, n],
+                values: (0..n * n)
+                    .map(|e| cols[e % n][e / n].unwrap_or(zero))
+                    .collect(),
+                symmetric: false,
+            });
+        };
     for (from, to) in [("dtau_dq", "dqdd_dq"), ("dtau_dqd", "dqdd_dqd")] {
         let d = tangent::output_values(inverse, &map, from)?;
         if d.len() != n * n {

@@ -212,10 +212,10 @@ pub fn parse_states(
                 Some(i) => idx.push(i),
                 None => {
                     return Err(format!(
-                        "{file}:{}: missing column `{want}` (the header needs {needs} for joints {})",
-                        header_line + 1,
-                        joints.join(", ")
-                    ))
+                    "{file}:{}: missing column `{want}` (the header needs {needs} for joints {})",
+                    header_line + 1,
+                    joints.join(", ")
+                ))
                 }
             }
         }
