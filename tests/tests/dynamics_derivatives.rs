@@ -219,3 +219,39 @@ fn inverse_derivative_routes_agree_and_auto_keeps_the_cheaper() {
         }
     }
 }
+
+/// `--method ne` derives no Lagrange–Euler polynomials, and the derivative functions
+/// still build (from the recursions alone) and equal those built with them.
+#[test]
+fn derivatives_without_lagrange_euler_polynomials() {
+    let robot = example("arm7.urdf");
+    let names = [
+        "inverse_dynamics_derivatives".to_string(),
+        "forward_dynamics_derivatives".to_string(),
+    ];
+    let options = sdem_codegen::builder::derive_options_for(&names, Method::Recursive, &robot);
+    assert!(!options.mass_matrix && !options.inverse_dynamics);
+    let model = Model::derive(&robot, &options).unwrap();
+    let bare = RobotOutputs::from_model(&model).unwrap().with_robot(&robot);
+    assert!(!bare.has_lagrange_euler_dynamics());
+    let kinds = [
+        Kind::InverseDynamicsDerivatives,
+        Kind::ForwardDynamicsDerivatives,
+    ];
+    let (a, routes) = programs(&bare, &kinds, Method::Recursive);
+    assert_eq!(routes, [Route::Recursive, Route::Recursive]);
+    let (b, _) = programs(&outputs(&robot), &kinds, Method::Recursive);
+    let mut rng = SplitMix64::new(77);
+    for (pa, pb) in a.iter().zip(&b) {
+        let (mut ea, mut eb) = (Evaluator::new(pa).unwrap(), Evaluator::new(pb).unwrap());
+        for _ in 0..20 {
+            let x: Vec<Vec<f64>> = (0..3).map(|_| rng.vector(7, -3.0, 3.0)).collect();
+            let inputs: Vec<&[f64]> = x.iter().map(Vec::as_slice).collect();
+            let (u, v) = (
+                ea.eval_to_vecs(&inputs).unwrap(),
+                eb.eval_to_vecs(&inputs).unwrap(),
+            );
+            assert_eq!(u, v, "{}", pa.name);
+        }
+    }
+}
