@@ -193,6 +193,7 @@ pub fn puma_like() -> Robot {
             post,
             limits: Limits::default(),
             actuated: true,
+            friction: None,
         });
         let k = i as f64;
         let m = if masses[i] > 0.0 { masses[i] } else { 2.0 };

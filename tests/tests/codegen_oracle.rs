@@ -94,7 +94,11 @@ fn close(got: &[f64], want: &[f64], tol: f64, what: &str) {
 /// (`double` with cc, `float` with cc, and `double` with clang too when `clang`).
 fn check_robot(robot: &Robot, seed: u64, states: usize, clang: bool) {
     let model = Model::derive(robot, &DeriveOptions::default()).unwrap();
-    let outputs = RobotOutputs::from_model(&model).unwrap().with_robot(robot);
+    let outputs = RobotOutputs::from_model(&model)
+        .unwrap()
+        .with_robot(robot)
+        .with_friction(robot)
+        .unwrap();
     let kinds = outputs.kinds();
     let (unit, _) = outputs
         .compile(&kinds, &Pipeline::new(OptLevel::O2))
@@ -218,6 +222,18 @@ fn example_robots_generated_c_matches_oracle() {
         }
         check_robot(&robot, 100 + k as u64, 1000, false);
     }
+}
+
+/// Joint friction (viscous and Coulomb, on some joints, a prismatic one included) in
+/// the generated C: inverse and forward dynamics, the friction function and the
+/// regressor's friction columns against the oracle, which adds the same friction.
+#[test]
+fn friction_in_compiled_c_matches_the_oracle() {
+    let mut robot = random_chain(31, 5);
+    for (j, viscous, coulomb) in [(0, 0.8, 1.5), (2, 0.0, 0.4), (4, 2.0, 0.0)] {
+        robot.joints[j].friction = Some(sdem_dynamics::Friction { viscous, coulomb });
+    }
+    check_robot(&robot, 77, 200, false);
 }
 
 /// The op counts the optimiser reaches on the PUMA-like arm (general inertias):

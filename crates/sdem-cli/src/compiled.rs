@@ -36,6 +36,8 @@ pub struct CompiledModel {
     gravity: Evaluator,
     potential: Evaluator,
     loops: Option<LoopPrograms>,
+    /// Joint friction `τ_f(q̇)`, part of the bias, for robots that model it.
+    friction: Option<Evaluator>,
     /// Scratch: the mass matrix for the kinetic energy, the gravity terms for the bias.
     d: Vec<f64>,
     g: Vec<f64>,
@@ -59,7 +61,9 @@ impl CompiledModel {
         let model = Model::derive(robot, &options).map_err(model_error)?;
         let outputs = RobotOutputs::from_model(&model)
             .map_err(model_error)?
-            .with_robot(robot);
+            .with_robot(robot)
+            .with_friction(robot)
+            .map_err(model_error)?;
         let mut kinds = vec![
             Kind::MassMatrix,
             Kind::Coriolis,
@@ -68,6 +72,10 @@ impl CompiledModel {
         ];
         if outputs.loops.is_some() {
             kinds.extend([Kind::LoopResidual, Kind::LoopJacobian, Kind::LoopGamma]);
+        }
+        let friction = !outputs.friction.is_empty();
+        if friction {
+            kinds.push(Kind::Friction);
         }
         let (unit, _) = outputs
             .compile(&kinds, &Pipeline::new(level))
@@ -85,6 +93,7 @@ impl CompiledModel {
             jacobian: next(),
             gamma: next(),
         });
+        let friction = friction.then(next);
         let dof = outputs.dof();
         Ok(CompiledModel {
             names: outputs.joints.iter().map(|j| j.name.clone()).collect(),
@@ -95,6 +104,7 @@ impl CompiledModel {
             gravity,
             potential,
             loops,
+            friction,
             d: vec![0.0; dof * dof],
             g: vec![0.0; dof],
         })
@@ -145,6 +155,12 @@ impl DynamicsModel for CompiledModel {
         run(&mut self.gravity, &[q], &mut self.g)?;
         for (b, g) in out.iter_mut().zip(&self.g) {
             *b += g;
+        }
+        if let Some(friction) = self.friction.as_mut() {
+            run(friction, &[qd], &mut self.g)?;
+            for (b, f) in out.iter_mut().zip(&self.g) {
+                *b += f;
+            }
         }
         Ok(())
     }

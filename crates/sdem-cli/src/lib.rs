@@ -1,6 +1,7 @@
 //! The library side of the `sdem` command: what the subcommands share with
 //! benchmarks and tests.
 //!
+//! - [`base`]: the numeric base parameters as the code generator's base map.
 //! - [`compiled`]: a [`sdem_num::DynamicsModel`] backed by the code generator's
 //!   optimised programs, evaluated in process (what `sdem simulate` runs on by
 //!   default).
@@ -11,6 +12,7 @@
 
 #![deny(missing_docs)]
 
+pub mod base;
 pub mod compiled;
 pub mod verify;
 pub mod view;

@@ -108,7 +108,13 @@ pub fn expected(
                 .frame_jacobian(&st.q, &outputs.frames[*f].name, Alignment::World)
                 .map_err(e)?,
         ),
-        Kind::Regressor => row_major(&oracle.regressor(&st.q, &st.qd, &st.qdd).map_err(e)?),
+        Kind::Regressor => row_major(&oracle.full_regressor(&st.q, &st.qd, &st.qdd).map_err(e)?),
+        Kind::Friction => oracle.friction(&st.qd).map_err(e)?.as_slice().to_vec(),
+        Kind::BaseRegressor => {
+            let b = outputs.base.as_ref().ok_or("no base regressor")?;
+            let y = oracle.full_regressor(&st.q, &st.qd, &st.qdd).map_err(e)?;
+            row_major(&y.select_columns(&b.columns))
+        }
         Kind::PotentialEnergy => vec![oracle.potential_energy(&st.q).map_err(e)?],
         Kind::LoopResidual => oracle.loop_residual(&st.q).map_err(e)?.as_slice().to_vec(),
         Kind::LoopJacobian => row_major(&oracle.loop_jacobian(&st.q).map_err(e)?),

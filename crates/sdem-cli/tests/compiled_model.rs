@@ -106,3 +106,51 @@ fn simulations_agree_on_both_engines() {
         }
     }
 }
+
+/// A robot with joint friction: the compiled model's bias includes it as the oracle's
+/// does, and a passive simulation loses energy to it (without friction the same run
+/// keeps its energy).
+#[test]
+fn friction_is_simulated_on_both_engines() {
+    let mut robot = examples()
+        .into_iter()
+        .find(|(_, r)| r.name == "puma560")
+        .expect("the PUMA 560 example")
+        .1;
+    let frictionless = robot.clone();
+    for j in [1, 2] {
+        robot.joints[j].friction = Some(sdem_dynamics::Friction {
+            viscous: 2.0,
+            coulomb: 0.5,
+        });
+    }
+    let mut compiled = CompiledModel::new(&robot, OptLevel::O2).unwrap();
+    let mut oracle = OracleModel::new(&robot).unwrap();
+    let n = oracle.dof();
+    let q0: Vec<f64> = (0..n).map(|i| 0.2 + 0.1 * i as f64).collect();
+    let qd0: Vec<f64> = (0..n).map(|i| 0.5 - 0.2 * i as f64).collect();
+    let (mut a, mut b) = (vec![0.0; n], vec![0.0; n]);
+    compiled.bias(&q0, &qd0, &mut a).unwrap();
+    oracle.bias(&q0, &qd0, &mut b).unwrap();
+    close(&a, &b, "bias with friction");
+    let settings = Settings {
+        method: Method::Rk4,
+        duration: 0.3,
+        dt: 1e-3,
+        ..Settings::default()
+    };
+    let x = simulate(&mut compiled, &q0, &qd0, &Torque::Zero, &settings).unwrap();
+    let y = simulate(&mut oracle, &q0, &qd0, &Torque::Zero, &settings).unwrap();
+    for (s, t) in x.samples.iter().zip(&y.samples) {
+        close(&s.q, &t.q, &format!("q at t = {}", s.t));
+    }
+    let energy = |tr: &sdem_num::simulate::Trajectory, k: usize| tr.samples[k].energy();
+    let last = x.samples.len() - 1;
+    assert!(
+        energy(&x, last) < energy(&x, 0) - 1e-3,
+        "friction dissipates"
+    );
+    let mut plain = CompiledModel::new(&frictionless, OptLevel::O2).unwrap();
+    let z = simulate(&mut plain, &q0, &qd0, &Torque::Zero, &settings).unwrap();
+    assert!((energy(&z, last) - energy(&z, 0)).abs() < 1e-6 * energy(&z, 0).abs().max(1.0));
+}

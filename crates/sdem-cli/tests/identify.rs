@@ -325,3 +325,66 @@ fn excite_writes_a_trajectory_that_identifies_the_robot() {
         "{reported} vs {condition}"
     );
 }
+
+#[test]
+fn modelled_friction_is_identified_weighted_and_written() {
+    // The PUMA with friction on two joints in its robot.toml; torques from the oracle,
+    // which adds that friction.
+    let text = std::fs::read_to_string(example("puma560.toml")).unwrap();
+    let marker = "name = \"j2\"\n";
+    assert!(text.contains(marker));
+    let with_friction = text
+        .replacen(
+            marker,
+            "name = \"j2\"\nfriction = { viscous = 1.5, coulomb = 0.8 }\n",
+            1,
+        )
+        .replacen(
+            "name = \"j5\"\n",
+            "name = \"j5\"\nfriction = { viscous = 0.25, coulomb = 0.1 }\n",
+            1,
+        );
+    let path = scratch("puma_friction.toml", &with_friction);
+    let robot = sdem_dynamics::model::load(&path).unwrap();
+    assert_eq!(robot.friction_joints(), vec![1, 4]);
+    let csv = scratch("puma_friction.csv", &data_csv(&robot, 1500, 1e-4, true));
+    let written = std::env::temp_dir()
+        .join(format!("sdem-identify-test-{}", std::process::id()))
+        .join("identified_friction.toml");
+    let out = sdem(&[
+        "identify",
+        path.to_str().unwrap(),
+        csv.to_str().unwrap(),
+        "--weighted",
+        "--consistent",
+        "-o",
+        written.to_str().unwrap(),
+    ]);
+    let stdout = text_of(&out.stdout);
+    assert!(out.status.success(), "{}\n{stdout}", text_of(&out.stderr));
+    assert!(
+        stdout.contains("weighted least squares, joint noise estimates: j1 "),
+        "{stdout}"
+    );
+    let value = |name: &str| -> f64 {
+        let row = stdout.lines().find(|l| l.ends_with(name)).unwrap();
+        row.split_whitespace().nth(1).unwrap().parse().unwrap()
+    };
+    for (name, want) in [
+        ("fv_j2 (viscous friction)", 1.5),
+        ("fc_j2 (Coulomb friction)", 0.8),
+        ("fv_j5 (viscous friction)", 0.25),
+        ("fc_j5 (Coulomb friction)", 0.1),
+    ] {
+        let got = value(name);
+        assert!((got - want).abs() < 0.01 * want, "{name}: {got}");
+    }
+    assert!(!stdout.contains("fv_j1"), "{stdout}");
+    let identified = sdem_dynamics::model::load(&written).unwrap();
+    let f = identified.joints[1].friction.unwrap();
+    assert!(
+        (f.viscous - 1.5).abs() < 0.015 && (f.coulomb - 0.8).abs() < 0.008,
+        "{f:?}"
+    );
+    assert_eq!(identified.joints[0].friction, None);
+}

@@ -20,6 +20,7 @@ use sdem_dynamics::model::{self, Diagnostics};
 use sdem_dynamics::{DeriveOptions, FrameSelection, Model, Robot};
 
 use crate::backend::{c, rust, wgsl, write_files, Precision, Target};
+use crate::base::BaseParameterSource;
 use crate::passes::{OptLevel, Pipeline};
 use crate::robot::{Kind, Method, Parameters, RobotOutputs};
 
@@ -91,7 +92,7 @@ pub fn compile(path: impl AsRef<Path>) -> Result<Vec<PathBuf>, BuildError> {
 }
 
 /// Configures a code generation run (see the crate documentation for a walkthrough).
-#[derive(Clone, Debug)]
+#[derive(Clone)]
 pub struct Builder {
     target: Target,
     functions: Vec<String>,
@@ -106,6 +107,28 @@ pub struct Builder {
     method: Method,
     max_terms: Option<usize>,
     parameters: Parameters,
+    base: Option<std::sync::Arc<dyn BaseParameterSource>>,
+}
+
+impl std::fmt::Debug for Builder {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Builder")
+            .field("target", &self.target)
+            .field("functions", &self.functions)
+            .field("precision", &self.precision)
+            .field("opt", &self.opt)
+            .field("out_dir", &self.out_dir)
+            .field("file_name", &self.file_name)
+            .field("no_std", &self.no_std)
+            .field("model_impl", &self.model_impl)
+            .field("workgroup_size", &self.workgroup_size)
+            .field("cargo_metadata", &self.cargo_metadata)
+            .field("method", &self.method)
+            .field("max_terms", &self.max_terms)
+            .field("parameters", &self.parameters)
+            .field("base", &self.base.is_some())
+            .finish()
+    }
 }
 
 impl Default for Builder {
@@ -132,6 +155,7 @@ impl Builder {
             method: Method::Auto,
             max_terms: None,
             parameters: Parameters::Constant,
+            base: None,
         }
     }
 
@@ -204,6 +228,16 @@ impl Builder {
         self
     }
 
+    /// Where the base parameters come from: with a source, the robot's
+    /// `base_regressor` is generated too (and [`Parameters::RuntimeBase`] is
+    /// possible). sdem-codegen does not compute them itself (that is numeric linear
+    /// algebra, in sdem-num): pass `sdem_cli::base::NumericBase`, or a closure over
+    /// `sdem_num::identify::BaseParameters` (see [`crate::base`]).
+    pub fn base_parameters(&mut self, source: impl BaseParameterSource + 'static) -> &mut Self {
+        self.base = Some(std::sync::Arc::new(source));
+        self
+    }
+
     /// Rust only: also emit `pub struct Model` with an `impl sdem_num::DynamicsModel`
     /// over the generated functions (the selection must include `mass_matrix`,
     /// and `coriolis` + `gravity` or `inverse_dynamics`; for a closed chain also
@@ -270,13 +304,22 @@ impl Builder {
                 .map(PathBuf::from)
                 .ok_or(BuildError::NoOutDir)?,
         };
-        let runtime = self.parameters == Parameters::Runtime;
+        let runtime = self.parameters != Parameters::Constant;
+        if self.parameters == Parameters::RuntimeBase && self.base.is_none() {
+            return Err(BuildError::Codegen {
+                path: shown,
+                source: crate::Error::Function(
+                    "runtime base parameters need a base-parameter source (Builder::base_parameters)"
+                        .into(),
+                ),
+            });
+        }
         if runtime && self.model_impl {
             return Err(BuildError::ModelImplNeedsConstantParameters { path: shown });
         }
         let robot = model::load(path).map_err(BuildError::Description)?;
         let mut options = derive_options_for(&self.functions, self.method, &robot);
-        options.regressor |= runtime;
+        options.regressor |= runtime || self.base.is_some();
         let model = Model::derive(&robot, &options).map_err(|e| BuildError::Derive {
             path: shown.clone(),
             message: e.to_string(),
@@ -288,11 +331,21 @@ impl Builder {
         let mut outputs = RobotOutputs::from_model(&model)
             .map_err(codegen)?
             .with_robot(&robot)
+            .with_friction(&robot)
+            .map_err(codegen)?
             .with_method(self.method)
             .with_max_terms(self.max_terms);
-        if runtime {
-            outputs = outputs.with_runtime_parameters().map_err(codegen)?;
+        if let Some(source) = &self.base {
+            let map = source
+                .base_map(&robot)
+                .map_err(|e| codegen(crate::Error::Function(format!("base parameters: {e}"))))?;
+            outputs = outputs.with_base_parameters(&map).map_err(codegen)?;
         }
+        outputs = match self.parameters {
+            Parameters::Constant => outputs,
+            Parameters::Runtime => outputs.with_runtime_parameters().map_err(codegen)?,
+            Parameters::RuntimeBase => outputs.with_runtime_base_parameters().map_err(codegen)?,
+        };
         let kinds = if self.functions.is_empty() {
             outputs.kinds()
         } else {
@@ -349,7 +402,7 @@ pub fn derive_options(functions: &[String]) -> DeriveOptions {
             FrameSelection::Named(Vec::new())
         },
         jacobians: wants(&|f| f.starts_with("jacobian")),
-        regressor: wants(&|f| f == "regressor"),
+        regressor: wants(&|f| f == "regressor" || f == "base_regressor"),
         loops: wants(&|f| f.starts_with("loop")),
         ..DeriveOptions::dynamics()
     }

@@ -135,6 +135,13 @@ pub enum Source {
         /// Element.
         index: usize,
     },
+    /// `sign(array[index])`: `1`, `-1`, or `0` for zero (Coulomb friction).
+    Sign {
+        /// Input array name.
+        array: String,
+        /// Element.
+        index: usize,
+    },
 }
 
 impl Source {
@@ -161,6 +168,14 @@ impl Source {
     /// `array[index]`.
     pub fn value(array: &str, index: usize) -> Self {
         Source::Value {
+            array: array.into(),
+            index,
+        }
+    }
+
+    /// `sign(array[index])`.
+    pub fn sign(array: &str, index: usize) -> Self {
+        Source::Sign {
             array: array.into(),
             index,
         }
@@ -251,6 +266,10 @@ impl Function {
                                     Source::Value { array, index } => {
                                         let (array, index) = check(array, *index)?;
                                         Sym::Value { array, index }
+                                    }
+                                    Source::Sign { array, index } => {
+                                        let (array, index) = check(array, *index)?;
+                                        Sym::Sign { array, index }
                                     }
                                     Source::Cos {
                                         array,

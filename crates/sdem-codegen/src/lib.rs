@@ -76,10 +76,12 @@
 #![deny(missing_docs)]
 
 pub mod backend;
+pub mod base;
 pub mod builder;
 mod chain;
 pub mod crba;
 pub mod derivatives;
+pub mod friction;
 pub mod function;
 pub mod ir;
 pub mod lower;

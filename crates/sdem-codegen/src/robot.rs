@@ -11,10 +11,12 @@
 //! | `fk_FRAME` | q | T (4×4) |
 //! | `jacobian_FRAME` | q | J (6×n) |
 //! | `regressor` | q, qd, qdd | Y (n×p) with tau = Y·π |
+//! | `base_regressor` | q, qd, qdd | Yb (n×n_b) with tau = Yb·π_b (with a [`crate::base::BaseMap`] only) |
 //! | `potential_energy` | q | V, with g = ∂V/∂q |
 //! | `loop_residual` | q | phi (m): the loop-closure equations Φ(q), all loops stacked |
 //! | `loop_jacobian` | q | phi_q (m×n) = ∂Φ/∂q |
 //! | `loop_gamma` | q, qd | gam (m) = γ = −(Φ_q qd)_q qd, so that Φ_q qdd = γ |
+//! | `friction` | qd | tau_f = F_v qd + F_c sign(qd) (robots with joint friction only) |
 //! | `inverse_dynamics_derivatives` | q, qd, qdd | tau, dtau_dq (n×n), dtau_dqd (n×n) |
 //! | `forward_dynamics_derivatives` | q, qd, tau | qdd, dqdd_dq, dqdd_dqd, dqdd_dtau = M⁻¹ (n×n each) |
 //! | `jacobian_dot_FRAME` | q, qd | Jdot (6×n) = dJ/dt |
@@ -31,11 +33,18 @@
 //! With runtime parameters ([`RobotOutputs::with_runtime_parameters`]) the five
 //! dynamics functions take one more input `pi` (p), after the others: the
 //! standard inertial parameters in the regressor's column order ([`crate::params`]).
+//!
+//! Joint friction ([`RobotOutputs::with_friction`], [`crate::friction`]) adds
+//! `tau_f` to `inverse_dynamics` (and its derivatives) and to the bias of
+//! `forward_dynamics`, two columns per joint with friction to the regressor, and
+//! the function `friction`.
 
 use sdem_dynamics::{Model, Robot, Symbol};
 use sdem_poly::{Poly, Var};
 
 use crate::backend::{JointKind, Unit, UnitFunction, UnitJoint};
+use crate::base::{BaseMap, BaseOutputs};
+use crate::friction::FrictionOutputs;
 use crate::function::{Function, Input, Output, Solve, Source, VarMap};
 use crate::ir::Program;
 use crate::passes::{OptLevel, PassStat, Pipeline, Report, Route};
@@ -102,6 +111,14 @@ pub struct RobotOutputs {
     /// `Some(p)` when the inertial parameters are the runtime input `pi` (p) of the
     /// dynamics functions; see [`RobotOutputs::with_runtime_parameters`].
     pub runtime_parameters: Option<usize>,
+    /// Joint friction (empty without); see [`RobotOutputs::with_friction`].
+    pub friction: FrictionOutputs,
+    /// The base regressor, when a base map was given
+    /// ([`RobotOutputs::with_base_parameters`]).
+    pub base: Option<BaseOutputs>,
+    /// Whether `pi` holds the base parameters rather than the standard ones
+    /// ([`RobotOutputs::with_runtime_base_parameters`]).
+    pub runtime_base: bool,
 }
 
 /// Which derivation `inverse_dynamics`, `mass_matrix`, `coriolis`, `gravity` and
@@ -131,7 +148,7 @@ impl std::str::FromStr for Method {
     }
 }
 
-/// Where the inertial parameters live (`sdem build --params constant|runtime`).
+/// Where the inertial parameters live (`sdem build --params constant|runtime|runtime-base`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum Parameters {
     /// `constant` (the default): the description's values, folded into the code.
@@ -140,6 +157,9 @@ pub enum Parameters {
     /// `runtime`: an input `pi` of every dynamics function
     /// ([`RobotOutputs::with_runtime_parameters`]).
     Runtime,
+    /// `runtime-base`: the base parameters `π_b` are the input `pi` of every dynamics
+    /// function ([`RobotOutputs::with_runtime_base_parameters`]).
+    RuntimeBase,
 }
 
 impl std::str::FromStr for Parameters {
@@ -148,7 +168,10 @@ impl std::str::FromStr for Parameters {
         match s {
             "constant" => Ok(Parameters::Constant),
             "runtime" => Ok(Parameters::Runtime),
-            other => Err(format!("unknown parameters {other:?} (constant, runtime)")),
+            "runtime-base" => Ok(Parameters::RuntimeBase),
+            other => Err(format!(
+                "unknown parameters {other:?} (constant, runtime, runtime-base)"
+            )),
         }
     }
 }
@@ -186,6 +209,10 @@ pub enum Kind {
     JacobianDot(usize),
     /// `forward_dynamics_derivatives(q, qd, tau, qdd, dqdd_dq, dqdd_dqd, dqdd_dtau)`.
     ForwardDynamicsDerivatives,
+    /// `friction(qd, tau_f)`.
+    Friction,
+    /// `base_regressor(q, qd, qdd, Yb)`.
+    BaseRegressor,
 }
 
 impl RobotOutputs {
@@ -212,11 +239,17 @@ impl RobotOutputs {
         if self.regressor.is_some() {
             k.push(Kind::Regressor);
         }
+        if self.base.is_some() {
+            k.push(Kind::BaseRegressor);
+        }
         if self.potential_energy.is_some() {
             k.push(Kind::PotentialEnergy);
         }
         if self.loops.is_some() {
             k.extend([Kind::LoopResidual, Kind::LoopJacobian, Kind::LoopGamma]);
+        }
+        if !self.friction.is_empty() {
+            k.push(Kind::Friction);
         }
         k
     }
@@ -259,6 +292,8 @@ impl RobotOutputs {
             Kind::InverseDynamicsDerivatives => "inverse_dynamics_derivatives".into(),
             Kind::JacobianDot(k) => format!("jacobian_dot_{}", self.frames[*k].name),
             Kind::ForwardDynamicsDerivatives => "forward_dynamics_derivatives".into(),
+            Kind::Friction => "friction".into(),
+            Kind::BaseRegressor => "base_regressor".into(),
         }
     }
 
@@ -353,16 +388,28 @@ impl RobotOutputs {
             || self.dof() == 0
     }
 
-    /// τ = M·qdd + c + g as polynomials; empty when M, c and g were not derived
+    /// c + g, plus the joint friction where modelled (as many entries as both c and g
+    /// have: none when they were not derived).
+    fn bias_polys(&self) -> Vec<Poly> {
+        (0..self.coriolis.len().min(self.gravity.len()))
+            .map(|i| {
+                let b = &self.coriolis[i] + &self.gravity[i];
+                match self.friction.torque.get(i) {
+                    Some(f) => &b + f,
+                    None => b,
+                }
+            })
+            .collect()
+    }
+
+    /// τ = M·qdd + c + g (+ τ_f) as polynomials; empty when M, c and g were not derived
     /// (the recursive route alone makes `inverse_dynamics` then).
     fn tau_polys(&self) -> Result<Vec<Poly>> {
         let n = self.dof();
         if !self.has_lagrange_euler_dynamics() {
             return Ok(Vec::new());
         }
-        let mut tau: Vec<Poly> = (0..n)
-            .map(|i| &self.coriolis[i] + &self.gravity[i])
-            .collect();
+        let mut tau = self.bias_polys();
         for k in 0..n {
             let x = Poly::var(self.qdd_var(k)?);
             for (i, t) in tau.iter_mut().enumerate() {
@@ -404,11 +451,7 @@ impl RobotOutputs {
             outputs,
             solve: None,
         };
-        let bias = || -> Vec<Poly> {
-            (0..self.coriolis.len().min(self.gravity.len()))
-                .map(|i| &self.coriolis[i] + &self.gravity[i])
-                .collect()
-        };
+        let bias = || self.bias_polys();
         Ok(match kind {
             Kind::InverseDynamics => (
                 f(
@@ -540,6 +583,35 @@ impl RobotOutputs {
                     "Identification regressor Y(q, qd, qdd): tau = Y pi.".into(),
                 )
             }
+            Kind::BaseRegressor => {
+                let b = self
+                    .base
+                    .as_ref()
+                    .ok_or_else(|| Error::Function("no base map was given".into()))?;
+                check("the base regressor", &b.regressor, n * b.count)?;
+                let mut doc = String::from(
+                    "Base regressor Yb(q, qd, qdd): tau = Yb pi_b, with the base parameters",
+                );
+                for (k, e) in b.expressions.iter().enumerate() {
+                    doc.push_str(&format!(" pi_b[{k}] = {e};"));
+                }
+                (
+                    f(
+                        vec![q(), qd(), qdd()],
+                        vec![Output::matrix("Yb", n, b.count, b.regressor.clone())],
+                    ),
+                    doc,
+                )
+            }
+            Kind::Friction => (
+                f(
+                    with_pi(vec![qd()]),
+                    vec![Output::vector("tau_f", self.friction.torque.clone())],
+                ),
+                "Joint friction tau_f = F_v qd + F_c sign(qd) (sign(0) = 0), included in \
+                 inverse_dynamics and forward_dynamics."
+                    .into(),
+            ),
             Kind::PotentialEnergy => {
                 let v = self
                     .potential_energy
@@ -617,7 +689,20 @@ impl RobotOutputs {
             }
             let (f, mut summary) = self.function(kind)?;
             if f.inputs.iter().any(|i| i.name == "pi") {
-                summary.push_str(PI_NOTE);
+                match (&self.base, self.runtime_base) {
+                    (Some(b), true) => {
+                        summary.push_str(" pi: the base parameters,");
+                        for (k, e) in b.expressions.iter().enumerate() {
+                            summary.push_str(&format!(" pi[{k}] = {e};"));
+                        }
+                    }
+                    _ => {
+                        summary.push_str(PI_NOTE);
+                        if !self.friction.is_empty() {
+                            summary.push_str(PI_FRICTION_NOTE);
+                        }
+                    }
+                }
             }
             let only_recursive = !self.has_lagrange_euler_dynamics() && is_dynamics(kind);
             let recursive = match self.method {
@@ -758,6 +843,12 @@ impl RobotOutputs {
             ),
             _ => (None, crate::rnea::INFO),
         };
+        let program = match (kind, program) {
+            (Kind::InverseDynamics, Some(p)) if !self.friction.is_empty() => {
+                Some(self.add_friction(p, "tau")?)
+            }
+            (_, program) => program,
+        };
         match program {
             Some(p) => {
                 let (p, report) = pipeline.run_program(p)?;
@@ -791,6 +882,10 @@ const FDD_SUMMARY: &str = "Forward dynamics and its derivatives: qdd = M^-1 (tau
 const PI_NOTE: &str = " pi: the standard inertial parameters, 10 per body (bodies in order, \
      the root excluded): m, m*cx, m*cy, m*cz, Ixx, Ixy, Ixz, Iyy, Iyz, Izz, inertia about the \
      body origin in body axes (the regressor's columns).";
+
+/// The friction entries of `pi`, added after [`PI_NOTE`] for robots with friction.
+const PI_FRICTION_NOTE: &str = " Then the viscous coefficient F_v of each joint with \
+     friction, in joint order, then their Coulomb coefficients F_c.";
 
 /// What a ring variable of the deriver means, as a [`Source`].
 fn source_of(symbol: Symbol) -> Source {
@@ -897,6 +992,9 @@ impl RobotOutputs {
             method: Method::Auto,
             max_terms: None,
             runtime_parameters: None,
+            friction: FrictionOutputs::default(),
+            base: None,
+            runtime_base: false,
         })
     }
 
@@ -966,6 +1064,7 @@ impl RobotOutputs {
         let mut b = crate::ir::Builder::new("forward_dynamics", inputs);
         let mut mv = b.import(&m, &[0]);
         let mut bv = b.import(&bias, &[0, 1]);
+        crate::friction::add_to(&mut b, &self.friction, 1, &mut bv[0]);
         let outputs = vec![
             crate::ir::OutputArray {
                 name: "M".into(),
@@ -1008,10 +1107,35 @@ impl RobotOutputs {
     /// ([`crate::params`]), so each function is optimised as a whole. Needs the
     /// regressor; drops the Newton–Euler route (its inertias are constants) and
     /// the potential energy (not expressible through `Y`).
-    pub fn with_runtime_parameters(mut self) -> Result<Self> {
+    pub fn with_runtime_parameters(self) -> Result<Self> {
         let (y, p) = self.regressor.clone().ok_or_else(|| {
             Error::Function("runtime parameters need the regressor to be derived".into())
         })?;
+        self.runtime_from(y, p)
+    }
+
+    /// Makes the base parameters `π_b` ([`RobotOutputs::with_base_parameters`]) the
+    /// runtime input `pi` of the dynamics functions (`sdem build --params
+    /// runtime-base`): like [`RobotOutputs::with_runtime_parameters`] with the base
+    /// regressor in place of the regressor, so `τ(q, q̇, q̈, π_b) = Y_b π_b`. `pi` has
+    /// the base regressor's columns: the base parameters, then the friction
+    /// coefficients of the joints with friction.
+    pub fn with_runtime_base_parameters(self) -> Result<Self> {
+        let b = self
+            .base
+            .clone()
+            .ok_or_else(|| Error::Function("runtime base parameters need a base map".into()))?;
+        let mut out = self.runtime_from(b.regressor, b.count)?;
+        out.runtime_base = true;
+        Ok(out)
+    }
+
+    /// The dynamics rebuilt from a regressor `y` (n × p, the friction columns last) as
+    /// polynomials in the state and the runtime input `pi` (p).
+    fn runtime_from(mut self, y: Vec<Poly>, p: usize) -> Result<Self> {
+        if self.runtime_parameters.is_some() {
+            return Err(Error::Function("runtime parameters are already set".into()));
+        }
         let n = self.dof();
         let find = |array: &str| -> Vec<Option<Var>> {
             (0..n)
@@ -1020,7 +1144,16 @@ impl RobotOutputs {
         };
         let (qd, qdd) = (find("qd"), find("qdd"));
         let pi = crate::params::parameter_vars(&mut self.vars, p)?;
-        let d = crate::params::parametric_dynamics(&y, n, &qd, &qdd, &pi)?;
+        // The friction columns are the last 2F: τ_f comes from them alone.
+        let nf = self.friction.parameters();
+        let inertial = p - nf;
+        let y_inertial: Vec<Poly> = (0..n)
+            .flat_map(|i| y[i * p..i * p + inertial].iter().cloned())
+            .collect();
+        let d = crate::params::parametric_dynamics(&y_inertial, n, &qd, &qdd, &pi[..inertial])?;
+        if nf > 0 {
+            self.friction.torque = self.friction.torque_with(n, &pi[inertial..]);
+        }
         self.mass_matrix = d.mass_matrix;
         self.coriolis = d.coriolis;
         self.gravity = d.gravity;
@@ -1035,6 +1168,99 @@ impl RobotOutputs {
     /// without couplings, whose coordinates are the joints'.
     pub fn recursion_applies(robot: &Robot) -> bool {
         robot.couplings.is_empty()
+    }
+
+    /// Adds the base regressor `Y_b` (the function `base_regressor`) from `map`, the
+    /// base parameters of the robot the model was derived from ([`crate::base`]); call
+    /// it after [`RobotOutputs::with_friction`]. Fails when the map does not reduce
+    /// this robot's regressor (`Y ≠ Y_b K`) or there is no regressor.
+    pub fn with_base_parameters(mut self, map: &BaseMap) -> Result<Self> {
+        let (y, cols) = self.regressor.as_ref().ok_or_else(|| {
+            Error::Function("the base regressor needs the regressor to be derived".into())
+        })?;
+        if self.runtime_parameters.is_some() {
+            return Err(Error::Function(
+                "give the base map before making the parameters runtime inputs".into(),
+            ));
+        }
+        let n = self.dof();
+        let extra = self.friction.parameters();
+        let regressor = map.reduce(y, n, *cols, extra)?;
+        let mut expressions = map.expressions.clone();
+        for kind in ["fv", "fc"] {
+            for f in &self.friction.joints {
+                expressions.push(format!("{kind}_{}", self.joints[f.coordinate].name));
+            }
+        }
+        let columns = map
+            .independent
+            .iter()
+            .copied()
+            .chain(map.standard..map.standard + extra)
+            .collect();
+        self.base = Some(BaseOutputs {
+            regressor,
+            count: map.count() + extra,
+            columns,
+            expressions,
+        });
+        Ok(self)
+    }
+
+    /// Adds the joint friction of `robot` (the robot the model was derived from; see
+    /// [`crate::friction`]): `tau_f` in `inverse_dynamics` and the bias of
+    /// `forward_dynamics`, the regressor's friction columns and the function
+    /// `friction`. Call it before [`RobotOutputs::with_runtime_parameters`]. A robot
+    /// without friction changes nothing.
+    pub fn with_friction(mut self, robot: &Robot) -> Result<Self> {
+        if robot.friction_joints().is_empty() {
+            return Ok(self);
+        }
+        if self.runtime_parameters.is_some() || !self.friction.is_empty() {
+            return Err(Error::Function(
+                "friction must be added once, before runtime parameters".into(),
+            ));
+        }
+        if robot.dof() != self.dof() {
+            return Err(Error::Function(format!(
+                "the robot has {} coordinates, the model {}",
+                robot.dof(),
+                self.dof()
+            )));
+        }
+        let n = self.dof();
+        let qd: Vec<Option<Var>> = (0..n)
+            .map(|k| self.vars.find(&Source::value("qd", k)))
+            .collect();
+        self.friction = FrictionOutputs::of(robot, &mut self.vars, &qd)?;
+        if let Some((y, p)) = self.regressor.as_mut() {
+            *p = self.friction.extend_regressor(y, n, *p);
+        }
+        Ok(self)
+    }
+
+    /// `program` with the joint friction added to its output `output` (reading `qd`).
+    fn add_friction(&self, program: Program, output: &str) -> Result<Program> {
+        let qd = program
+            .inputs
+            .iter()
+            .position(|i| i.name == "qd")
+            .ok_or_else(|| Error::Function(format!("{} has no input qd", program.name)))?;
+        let mut b = crate::ir::Builder::new(program.name.clone(), program.inputs.clone());
+        let arrays: Vec<usize> = (0..program.inputs.len()).collect();
+        let values = b.import(&program, &arrays);
+        for (o, mut v) in program.outputs.iter().zip(values) {
+            if o.name == output {
+                crate::friction::add_to(&mut b, &self.friction, qd, &mut v);
+            }
+            b.output(crate::ir::OutputArray {
+                name: o.name.clone(),
+                shape: o.shape.clone(),
+                values: v,
+                symmetric: o.symmetric,
+            });
+        }
+        Ok(b.finish())
     }
 
     /// Chooses the derivation route (see [`Method`]).

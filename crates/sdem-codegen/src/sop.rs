@@ -31,6 +31,13 @@ pub enum Sym {
         /// Element.
         index: u32,
     },
+    /// `sign` of element `index` of input array `array` (Coulomb friction).
+    Sign {
+        /// Input array.
+        array: u32,
+        /// Element.
+        index: u32,
+    },
 }
 
 /// An angle whose cosine and sine symbols may occur.
@@ -230,7 +237,9 @@ impl SopFunction {
     /// Whether symbol `s` belongs to an outer input array.
     pub fn is_outer(&self, s: SymId) -> bool {
         match self.symbols.syms[s as usize] {
-            Sym::Value { array, .. } => self.outer.get(array as usize).copied().unwrap_or(false),
+            Sym::Value { array, .. } | Sym::Sign { array, .. } => {
+                self.outer.get(array as usize).copied().unwrap_or(false)
+            }
             _ => false,
         }
     }
@@ -268,6 +277,9 @@ impl SopFunction {
                 Sym::Cos(a) => angle_cs[a as usize].0,
                 Sym::Sin(a) => angle_cs[a as usize].1,
                 Sym::Value { array, index } => inputs[array as usize][index as usize],
+                Sym::Sign { array, index } => {
+                    sdem_dynamics::robot::sign(inputs[array as usize][index as usize])
+                }
             })
             .collect()
     }

@@ -110,6 +110,9 @@ fn planar2() -> RobotOutputs {
         method: Default::default(),
         max_terms: None,
         runtime_parameters: None,
+        friction: Default::default(),
+        base: None,
+        runtime_base: false,
     }
 }
 
@@ -320,6 +323,7 @@ fn planar2_robot() -> sdem_dynamics::Robot {
         post: Transform::identity(),
         limits: Limits::default(),
         actuated: true,
+        friction: None,
     };
     Robot {
         name: "planar2".into(),

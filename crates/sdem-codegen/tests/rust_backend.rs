@@ -141,6 +141,9 @@ fn hostile_robot() -> RobotOutputs {
         method: Default::default(),
         max_terms: None,
         runtime_parameters: None,
+        friction: Default::default(),
+        base: None,
+        runtime_base: false,
     }
 }
 

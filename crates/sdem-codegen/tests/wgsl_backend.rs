@@ -240,6 +240,9 @@ fn hostile() -> RobotOutputs {
         method: Default::default(),
         max_terms: None,
         runtime_parameters: None,
+        friction: Default::default(),
+        base: None,
+        runtime_base: false,
     }
 }
 

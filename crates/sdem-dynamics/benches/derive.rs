@@ -81,6 +81,7 @@ fn humanoid() -> Robot {
             post: Transform::identity(),
             limits: Limits::default(),
             actuated: true,
+            friction: None,
         });
         robot.bodies.push(link);
         child

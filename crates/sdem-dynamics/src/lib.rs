@@ -19,7 +19,7 @@ pub use derive::{
 pub use poly_matrix::PolyMatrix;
 pub use report::{DeriveReport, GroupReport, OutputGroup, Progress};
 pub use robot::{
-    Base, Body, BodyId, Coupling, Frame, FrameId, Inertia, Joint, JointId, JointKind, Limits,
-    LoopClosure, LoopKind, Robot, Transform,
+    Base, Body, BodyId, Coupling, Frame, FrameId, Friction, Inertia, Joint, JointId, JointKind,
+    Limits, LoopClosure, LoopKind, Robot, Transform,
 };
 pub use symbols::{JointCoordinate, Symbol, SymbolError, Symbols};

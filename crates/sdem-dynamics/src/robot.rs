@@ -202,6 +202,35 @@ pub struct Limits {
     pub effort: Option<f64>,
 }
 
+/// Joint friction: the torque (force) `τ_f = viscous · q̇ + coulomb · sign(q̇)` the
+/// joint's motor must supply on top of the rigid-body torque, with `sign(0) = 0`.
+/// Both coefficients are non-negative (N·m·s/rad and N·m, or N·s/m and N).
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct Friction {
+    /// Viscous coefficient `F_v`.
+    pub viscous: f64,
+    /// Coulomb coefficient `F_c`.
+    pub coulomb: f64,
+}
+
+impl Friction {
+    /// The friction torque at joint velocity `qd`.
+    pub fn torque(&self, qd: f64) -> f64 {
+        self.viscous * qd + self.coulomb * sign(qd)
+    }
+}
+
+/// `sign(x)`: `1`, `-1`, or `0` for `x = 0` (and for NaN).
+pub fn sign(x: f64) -> f64 {
+    if x > 0.0 {
+        1.0
+    } else if x < 0.0 {
+        -1.0
+    } else {
+        0.0
+    }
+}
+
 /// A single-DOF joint connecting `parent` to `child`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Joint {
@@ -223,6 +252,8 @@ pub struct Joint {
     pub limits: Limits,
     /// Whether a motor drives this joint.
     pub actuated: bool,
+    /// Friction, when modelled (`None`: none; never on a coupling follower).
+    pub friction: Option<Friction>,
 }
 
 impl Joint {
@@ -372,6 +403,13 @@ impl Robot {
     /// Degrees of freedom of the tree: joints that are not coupling followers.
     pub fn dof(&self) -> usize {
         self.independent_joints().len()
+    }
+
+    /// The joints with modelled friction, in coordinate order (all independent).
+    pub fn friction_joints(&self) -> Vec<JointId> {
+        (0..self.joints.len())
+            .filter(|&j| self.joints[j].friction.is_some())
+            .collect()
     }
 
     /// The frame with this name.

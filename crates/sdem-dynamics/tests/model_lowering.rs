@@ -623,3 +623,76 @@ xyz = [0.0, 0.0, 0.4]
     let expected_com = (b_origin + (b_origin + b_z * 0.5) * 3.0) / 4.0;
     assert!((a.com - expected_com).norm() < 1e-14);
 }
+
+const FRICTION_ARM: &str = r#"
+name = "arm"
+[[link]]
+name = "base"
+[[link]]
+name = "upper"
+mass = 1.0
+[[link]]
+name = "fore"
+mass = 1.0
+[[joint]]
+name = "shoulder"
+type = "revolute"
+parent = "base"
+child = "upper"
+friction = { viscous = 0.5, coulomb = 1.2 }
+[[joint]]
+name = "elbow"
+type = "revolute"
+parent = "upper"
+child = "fore"
+xyz = [1, 0, 0]
+"#;
+
+#[test]
+fn friction_reaches_the_joints() {
+    let robot = load(FRICTION_ARM);
+    let f = robot.joints[0].friction.expect("shoulder friction");
+    assert_eq!((f.viscous, f.coulomb), (0.5, 1.2));
+    assert_eq!(robot.joints[1].friction, None);
+    assert_eq!(robot.friction_joints(), vec![0]);
+    assert_eq!(f.torque(2.0), 0.5 * 2.0 + 1.2);
+    assert_eq!(f.torque(-2.0), -0.5 * 2.0 - 1.2);
+    assert_eq!(f.torque(0.0), 0.0);
+}
+
+#[test]
+fn friction_survives_the_toml_writer() {
+    let decoded = model::toml_format::decode(FRICTION_ARM);
+    let text = model::toml_writer::write(&decoded.description.expect("description"), None);
+    assert!(
+        text.contains("friction = { viscous = 0.5, coulomb = 1.2 }"),
+        "{text}"
+    );
+    assert_eq!(load(&text), load(FRICTION_ARM));
+}
+
+#[test]
+fn urdf_dynamics_is_friction() {
+    let text = r#"<?xml version="1.0"?>
+<robot name="arm">
+  <link name="base"/>
+  <link name="upper">
+    <inertial><mass value="1.0"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial>
+  </link>
+  <link name="tool"/>
+  <joint name="shoulder" type="continuous">
+    <parent link="base"/><child link="upper"/><axis xyz="0 0 1"/>
+    <dynamics damping="0.7" friction="0.25"/>
+  </joint>
+  <joint name="flange" type="fixed">
+    <parent link="upper"/><child link="tool"/>
+    <dynamics damping="0" friction="0"/>
+  </joint>
+</robot>"#;
+    let robot = match model::urdf::from_str("arm.urdf", text) {
+        Ok(loaded) => loaded.robot,
+        Err(d) => panic!("rejected:\n{d}"),
+    };
+    let f = robot.joints[0].friction.expect("friction from <dynamics>");
+    assert_eq!((f.viscous, f.coulomb), (0.7, 0.25));
+}

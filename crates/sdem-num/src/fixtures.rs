@@ -166,6 +166,7 @@ fn joint(
         post: Transform::identity(),
         limits: Limits::default(),
         actuated: true,
+        friction: None,
     }
 }
 

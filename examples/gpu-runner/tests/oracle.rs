@@ -144,6 +144,7 @@ fn check_robot(file: &str, seed: u64) {
                 ),
                 Kind::Regressor => row_major(&oracle.regressor(&st.q, &st.qd, &st.qdd).unwrap()),
                 Kind::PotentialEnergy => vec![oracle.potential_energy(&st.q).unwrap()],
+                Kind::Friction => oracle.friction(&st.qd).unwrap().as_slice().to_vec(),
                 Kind::LoopResidual => oracle.loop_residual(&st.q).unwrap().as_slice().to_vec(),
                 Kind::LoopJacobian => row_major(&oracle.loop_jacobian(&st.q).unwrap()),
                 Kind::LoopGamma => oracle
@@ -157,6 +158,7 @@ fn check_robot(file: &str, seed: u64) {
                 | Kind::JacobianDot(_) => {
                     unreachable!("derivative functions are not in the default selection")
                 }
+                Kind::BaseRegressor => unreachable!("no base map is given here"),
             };
             assert_eq!(want.len(), g.len(), "{what}");
             let scale = want.iter().fold(1.0f64, |m, x| m.max(x.abs()));

@@ -51,12 +51,14 @@ pub struct Args {
     /// form may have; larger ones take the recursive route (auto) or fail with a message.
     #[arg(long, value_name = "N")]
     pub max_terms: Option<usize>,
-    /// Inertial parameters: constant (folded into the code) or runtime (an input
-    /// `pi` of every dynamics function, 10 per body in the regressor's order).
+    /// Inertial parameters: constant (folded into the code), runtime (an input
+    /// `pi` of every dynamics function, 10 per body in the regressor's order, then the
+    /// friction coefficients) or runtime-base (`pi` holds the base parameters, as
+    /// base_regressor's columns).
     #[arg(
         long = "params",
         default_value = "constant",
-        value_name = "constant|runtime"
+        value_name = "constant|runtime|runtime-base"
     )]
     pub params: Parameters,
     /// Floating-point precision of the generated code (default: f64; f32 for wgsl,
@@ -136,9 +138,12 @@ fn build(args: &Args) -> Result<(), String> {
 
     let t = Instant::now();
     let mut line = ProgressLine::on_terminal();
-    let runtime = args.params == Parameters::Runtime;
+    let runtime = args.params != Parameters::Constant;
+    // The base regressor needs the numeric base parameters: only when asked for.
+    let base = args.params == Parameters::RuntimeBase
+        || args.functions.iter().any(|f| f == "base_regressor");
     let mut options = derive_options_for(&args.functions, args.method, &robot);
-    options.regressor |= runtime;
+    options.regressor |= runtime || base;
     let model = Model::derive_with_progress(&robot, &options, &mut |p| {
         let detail = format!("{}/{}", p.done, p.total);
         line.show(
@@ -153,13 +158,25 @@ fn build(args: &Args) -> Result<(), String> {
     let mut outputs = RobotOutputs::from_model(&model)
         .map_err(|e| e.to_string())?
         .with_robot(&robot)
+        .with_friction(&robot)
+        .map_err(|e| e.to_string())?
         .with_method(args.method)
         .with_max_terms(args.max_terms);
-    if runtime {
+    if base {
+        let map = sdem_cli::base::base_map(&robot).map_err(|e| format!("base parameters: {e}"))?;
         outputs = outputs
-            .with_runtime_parameters()
+            .with_base_parameters(&map)
             .map_err(|e| e.to_string())?;
     }
+    outputs = match args.params {
+        Parameters::Constant => outputs,
+        Parameters::Runtime => outputs
+            .with_runtime_parameters()
+            .map_err(|e| e.to_string())?,
+        Parameters::RuntimeBase => outputs
+            .with_runtime_base_parameters()
+            .map_err(|e| e.to_string())?,
+    };
     phases.push(("derive", t.elapsed()));
 
     let t = Instant::now();

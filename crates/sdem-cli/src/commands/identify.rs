@@ -12,9 +12,17 @@
 //! The base parameters are fitted by ordinary least squares and printed with their
 //! standard deviations, the condition number of the stacked regressor and the torque
 //! residual RMS. `--consistent` adds the physically consistent fit (a semidefinite
-//! program: every body's pseudo-inertia positive semi-definite). `--friction` adds a
-//! viscous and a Coulomb coefficient per joint, `τ_f = fv q̇ + fc sign(q̇)` (non-negative
-//! in the consistent fit; robot.toml has no friction fields, so `-o` does not write them).
+//! program: every body's pseudo-inertia positive semi-definite). Joints whose friction
+//! the description models (`friction = { viscous, coulomb }`, URDF `<dynamics>`) get a
+//! viscous and a Coulomb coefficient fitted, `τ_f = fv q̇ + fc sign(q̇)`; `--friction`
+//! fits them on every joint (non-negative in the consistent fit). `-o` writes the fitted
+//! friction into the joints' `friction` tables.
+//!
+//! `--weighted` fits by weighted least squares: an ordinary fit first, then each joint's
+//! noise `σ̂_j` from its residual and every row of joint `j` weighted by `1 / σ̂_j`
+//! (`sdem_num::identify::noise_weights`); the consistent fit then works on the weighted
+//! rows too. The report gives `σ̂_j`; standard deviations and the condition number are
+//! those of the weighted problem, residual RMS in the torques' own units.
 //!
 //! `-o` writes the robot description with every link's inertial data replaced by the
 //! identified pseudo-inertia. The standard parameters written are the consistent fit
@@ -32,10 +40,11 @@ use nalgebra::{DVector, SymmetricEigen};
 use sdem_dynamics::model::{
     self, toml_format, toml_writer, urdf, Description, Format, InertialDesc, Located, RenderOptions,
 };
-use sdem_dynamics::Robot;
+use sdem_dynamics::{Friction, Robot};
 use sdem_num::identify::{
-    consistent_fit, least_squares, observe, observe_with_friction, pseudo_inertia, savitzky_golay,
-    BaseParameters, ConsistentOptions, Sample, SavitzkyGolay,
+    consistent_fit, least_squares, noise_weights, observe, observe_with_friction, pseudo_inertia,
+    savitzky_golay, weighted_least_squares, BaseParameters, ConsistentOptions, Sample,
+    SavitzkyGolay,
 };
 use sdem_num::{Oracle, PARAMETERS_PER_BODY};
 
@@ -49,9 +58,14 @@ pub struct Args {
     /// Also fit physically consistent parameters (PSD pseudo-inertias, an SDP).
     #[arg(long)]
     pub consistent: bool,
-    /// Also fit viscous and Coulomb friction per joint (`fv_<joint>`, `fc_<joint>`).
+    /// Fit viscous and Coulomb friction on every joint (`fv_<joint>`, `fc_<joint>`), not
+    /// only on the joints whose friction the description models.
     #[arg(long)]
     pub friction: bool,
+    /// Weighted least squares: weigh each joint by 1/σ̂ of its noise, estimated from
+    /// the ordinary fit's residual (also used by --consistent).
+    #[arg(long)]
+    pub weighted: bool,
     /// Write the description with the identified parameters here.
     #[arg(short, long)]
     pub output: Option<PathBuf>,
@@ -228,13 +242,30 @@ fn physical(block: &[f64]) -> f64 {
 
 /// Identifies `robot` from `data`; `description` (with its source name) is needed for
 /// the robot.toml output.
+/// How `identify` fits (the command's flags).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Options {
+    /// Also fit physically consistent parameters.
+    pub consistent: bool,
+    /// Fit friction on every joint.
+    pub friction: bool,
+    /// Weighted least squares.
+    pub weighted: bool,
+}
+
+/// Identifies `robot` from `data`; `description` (with its source name) is needed for
+/// the robot.toml output.
 pub fn identify(
     robot: &Robot,
     data: &Data,
-    consistent: bool,
-    friction: bool,
+    options: Options,
     description: Option<&Description>,
 ) -> Result<Outcome, String> {
+    let Options {
+        consistent,
+        friction,
+        weighted,
+    } = options;
     let mut oracle = Oracle::new(robot).map_err(|e| e.to_string())?;
     let base = BaseParameters::find(robot).map_err(|e| e.to_string())?;
     let observation = if friction {
@@ -243,17 +274,35 @@ pub fn identify(
         observe(&mut oracle, &base, &data.samples)
     }
     .map_err(|e| e.to_string())?;
-    let fit = least_squares(&observation).map_err(|e| e.to_string())?;
+    let mut fit = least_squares(&observation).map_err(|e| e.to_string())?;
+    let mut noise = None;
+    // With weights, the consistent fit works on the weighted rows as well.
+    let (mut fitted, mut fitted_fit) = (observation.clone(), fit.clone());
+    if weighted {
+        let (weights, sigma) = noise_weights(&observation, &fit);
+        fitted = observation.weighted(&weights).map_err(|e| e.to_string())?;
+        fitted_fit = least_squares(&fitted).map_err(|e| e.to_string())?;
+        fit = weighted_least_squares(&observation, &weights).map_err(|e| e.to_string())?;
+        noise = Some(sigma);
+    }
     let prior = oracle.parameters();
     let consistent = if consistent {
         Some(
             consistent_fit(
                 &base,
-                &observation,
-                &fit,
+                &fitted,
+                &fitted_fit,
                 prior.as_slice(),
                 &ConsistentOptions::default(),
             )
+            .map(|mut c| {
+                // Residuals in the torques' own units, weighted or not.
+                let all: Vec<f64> = c.base.iter().chain(c.friction.iter()).copied().collect();
+                let (rms, joints) = observation.residual_rms(&DVector::from_vec(all));
+                c.residual_rms = rms;
+                c.joint_rms = joints;
+                c
+            })
             .map_err(|e| e.to_string())?,
         )
     } else {
@@ -293,7 +342,6 @@ pub fn identify(
     }
     let _ = writeln!(out, "{header}  base parameter");
     let nb = base.count();
-    let dof = joints.len();
     for k in 0..fit.parameters.len() {
         let value = fit.parameters[k];
         let sd = fit.std_dev[k];
@@ -311,14 +359,32 @@ pub fn identify(
             };
             let _ = write!(row, "  {v:>14.6e}");
         }
+        let nf = observation.friction.len();
         let name = match k.checked_sub(nb) {
             None => base.expression(k),
-            Some(e) if e < dof => format!("fv_{} (viscous friction)", joints[e]),
-            Some(e) => format!("fc_{} (Coulomb friction)", joints[e - dof]),
+            Some(e) if e < nf => {
+                format!("fv_{} (viscous friction)", joints[observation.friction[e]])
+            }
+            Some(e) => format!(
+                "fc_{} (Coulomb friction)",
+                joints[observation.friction[e - nf]]
+            ),
         };
         let _ = writeln!(out, "{row}  {name}");
     }
     let _ = writeln!(out);
+    if let Some(sigma) = &noise {
+        let _ = writeln!(
+            out,
+            "weighted least squares, joint noise estimates: {}",
+            joints
+                .iter()
+                .zip(sigma)
+                .map(|(j, s)| format!("{j} {s:.4e}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+    }
     let _ = writeln!(out, "condition number: {:.4e}", fit.condition_number);
     let per_joint = |rms: &[f64]| -> String {
         joints
@@ -346,27 +412,68 @@ pub fn identify(
     let toml = match description {
         None => None,
         Some(description) => {
-            let standard = match &consistent {
-                Some(c) => c.standard.clone(),
-                None => base
-                    .to_standard(&fit.parameters.as_slice()[..nb], prior.as_slice())
-                    .map_err(|e| e.to_string())?,
+            let (standard, friction) = match &consistent {
+                Some(c) => (c.standard.clone(), c.friction.clone()),
+                None => (
+                    base.to_standard(&fit.parameters.as_slice()[..nb], prior.as_slice())
+                        .map_err(|e| e.to_string())?,
+                    fit.parameters
+                        .rows(nb, fit.parameters.len() - nb)
+                        .into_owned(),
+                ),
             };
-            Some(write_identified(robot, description, &standard, &prior)?)
+            let friction: Vec<(&str, Friction)> = observation
+                .friction
+                .iter()
+                .enumerate()
+                .map(|(k, &c)| {
+                    let nf = observation.friction.len();
+                    (
+                        joints[c],
+                        Friction {
+                            viscous: friction[k],
+                            coulomb: friction[nf + k],
+                        },
+                    )
+                })
+                .collect();
+            Some(write_identified(
+                robot,
+                description,
+                &standard,
+                &prior,
+                &friction,
+            )?)
         }
     };
     Ok(Outcome { report: out, toml })
 }
 
 /// The description with each link's inertial data replaced by its pseudo-inertia from
-/// `standard`.
+/// `standard`, and the `friction` of the named joints.
 fn write_identified(
     robot: &Robot,
     description: &Description,
     standard: &DVector<f64>,
     prior: &DVector<f64>,
+    friction: &[(&str, Friction)],
 ) -> Result<String, String> {
     let mut description = description.clone();
+    for &(name, f) in friction {
+        if f.viscous < 0.0 || f.coulomb < 0.0 {
+            return Err(format!(
+                "the least-squares friction of joint `{name}` is negative (viscous {:.3e}, \
+                 Coulomb {:.3e}), which no joint dissipates; rerun with --consistent",
+                f.viscous, f.coulomb
+            ));
+        }
+        let joint = description
+            .joints
+            .iter_mut()
+            .find(|j| j.name.value == name)
+            .ok_or_else(|| format!("joint `{name}` is not in the description"))?;
+        joint.friction = Some(Located::unlocated(f));
+    }
     for (b, body) in robot.bodies.iter().enumerate().skip(1) {
         let range = PARAMETERS_PER_BODY * (b - 1)..PARAMETERS_PER_BODY * b;
         let block = &standard.as_slice()[range.clone()];
@@ -464,13 +571,12 @@ pub fn run(args: &Args) -> ExitCode {
         },
         None => None,
     };
-    let outcome = match identify(
-        &robot,
-        &data,
-        args.consistent,
-        args.friction,
-        description.as_ref(),
-    ) {
+    let fitting = Options {
+        consistent: args.consistent,
+        friction: args.friction,
+        weighted: args.weighted,
+    };
+    let outcome = match identify(&robot, &data, fitting, description.as_ref()) {
         Ok(o) => o,
         Err(e) => return fail(&e),
     };

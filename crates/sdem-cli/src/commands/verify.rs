@@ -70,10 +70,19 @@ fn verify(args: &Args) -> Result<bool, String> {
     let robot = super::load_robot(&args.path)?;
     let model = Model::derive(&robot, &derive_options(&args.functions))
         .map_err(|e| format!("deriving the model: {e}"))?;
-    let outputs = RobotOutputs::from_model(&model)
+    let mut outputs = RobotOutputs::from_model(&model)
         .map_err(|e| e.to_string())?
         .with_robot(&robot)
-        .with_method(args.method);
+        .with_method(args.method)
+        .with_friction(&robot)
+        .map_err(|e| e.to_string())?;
+    // The base regressor needs the numeric base parameters: only when asked for.
+    if args.functions.iter().any(|f| f == "base_regressor") {
+        let map = sdem_cli::base::base_map(&robot).map_err(|e| format!("base parameters: {e}"))?;
+        outputs = outputs
+            .with_base_parameters(&map)
+            .map_err(|e| e.to_string())?;
+    }
     let kinds: Vec<Kind> = if args.functions.is_empty() {
         outputs.kinds()
     } else {

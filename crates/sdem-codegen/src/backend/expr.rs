@@ -16,6 +16,10 @@ pub(crate) trait ExprSyntax {
 
     /// The name of the maths function `f` (`cos`, `sin`, `sqrt`) at the chosen precision.
     fn math(&self, f: &str) -> String;
+
+    /// `sign(x)` of an operand `x` (`1`, `-1`, or `0` for zero and NaN) at the chosen
+    /// precision.
+    fn sign(&self, x: &str) -> String;
 }
 
 /// The right-hand side of `e`: operands are constants or the names already given to
@@ -41,6 +45,7 @@ pub(crate) fn rhs(
         Expr::Cos(x) => format!("{}({})", syntax.math("cos"), op(x)?),
         Expr::Sin(x) => format!("{}({})", syntax.math("sin"), op(x)?),
         Expr::Sqrt(x) => format!("{}({})", syntax.math("sqrt"), op(x)?),
+        Expr::Sign(x) => syntax.sign(&op(x)?),
         Expr::Neg(x) => format!("-{}", op(x)?),
         Expr::Add(a, b) => format!("{} + {}", op(a)?, op(b)?),
         Expr::Sub(a, b) => format!("{} - {}", op(a)?, op(b)?),

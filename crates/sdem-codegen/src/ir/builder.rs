@@ -27,6 +27,7 @@ fn key(e: &Expr) -> Key {
         Expr::Sin(x) => Key::Unary(1, i(x)),
         Expr::Sqrt(x) => Key::Unary(2, i(x)),
         Expr::Neg(x) => Key::Unary(3, i(x)),
+        Expr::Sign(x) => Key::Unary(4, i(x)),
         Expr::Add(a, b) => Key::Binary(0, i(a), i(b)),
         Expr::Sub(a, b) => Key::Binary(1, i(a), i(b)),
         Expr::Mul(a, b) => Key::Binary(2, i(a), i(b)),

@@ -23,6 +23,8 @@ pub struct OpCounts {
     pub trig: usize,
     /// Calls of `sqrt`.
     pub sqrt: usize,
+    /// Signs (`sign(x)`, two comparisons each; Coulomb friction).
+    pub sign: usize,
     /// Distinct input elements read.
     pub loads: usize,
     /// Output elements written.
@@ -73,6 +75,7 @@ impl OpCounts {
             }
             Expr::Cos(_) | Expr::Sin(_) => self.trig += 1,
             Expr::Sqrt(_) => self.sqrt += 1,
+            Expr::Sign(_) => self.sign += 1,
             Expr::Neg(_) => self.neg += 1,
             Expr::Add(..) | Expr::Sub(..) => self.add += 1,
             Expr::Mul(..) => self.mul += 1,
@@ -81,15 +84,21 @@ impl OpCounts {
         self.temps += 1;
     }
 
-    /// Arithmetic operations of all kinds (mul + add + div + neg + trig + sqrt).
+    /// Arithmetic operations of all kinds (mul + add + div + neg + trig + sqrt + sign).
     pub fn flops(&self) -> usize {
-        self.mul + self.add + self.div + self.neg + self.trig + self.sqrt
+        self.mul + self.add + self.div + self.neg + self.trig + self.sqrt + self.sign
     }
 
     /// A cost that weighs operations by their rough price on a CPU (mul, add, neg 1;
-    /// div 4; sqrt 6; sin/cos 20). Passes compare costs to never make code worse.
+    /// div 4; sqrt 6; sin/cos 20; sign 2). Passes compare costs to never make code worse.
     pub fn cost(&self) -> usize {
-        self.mul + self.add + self.neg + 4 * self.div + 6 * self.sqrt + 20 * self.trig
+        self.mul
+            + self.add
+            + self.neg
+            + 4 * self.div
+            + 6 * self.sqrt
+            + 20 * self.trig
+            + 2 * self.sign
     }
 }
 
@@ -103,6 +112,7 @@ impl Add for OpCounts {
             neg: self.neg + o.neg,
             trig: self.trig + o.trig,
             sqrt: self.sqrt + o.sqrt,
+            sign: self.sign + o.sign,
             loads: self.loads + o.loads,
             stores: self.stores + o.stores,
             temps: self.temps + o.temps,
@@ -114,8 +124,12 @@ impl fmt::Display for OpCounts {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(
             f,
-            "{} mul, {} add, {} div, {} neg, {} sin/cos, {} sqrt, {} loads, {} stores",
-            self.mul, self.add, self.div, self.neg, self.trig, self.sqrt, self.loads, self.stores
-        )
+            "{} mul, {} add, {} div, {} neg, {} sin/cos, {} sqrt, ",
+            self.mul, self.add, self.div, self.neg, self.trig, self.sqrt
+        )?;
+        if self.sign > 0 {
+            write!(f, "{} sign, ", self.sign)?;
+        }
+        write!(f, "{} loads, {} stores", self.loads, self.stores)
     }
 }

@@ -66,6 +66,7 @@ impl Evaluator {
                 Expr::Cos(x) => v(s, x).cos(),
                 Expr::Sin(x) => v(s, x).sin(),
                 Expr::Sqrt(x) => v(s, x).sqrt(),
+                Expr::Sign(x) => sdem_dynamics::robot::sign(v(s, x)),
                 Expr::Neg(x) => -v(s, x),
                 Expr::Add(a, b) => v(s, a) + v(s, b),
                 Expr::Sub(a, b) => v(s, a) - v(s, b),

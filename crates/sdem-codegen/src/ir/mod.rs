@@ -26,6 +26,8 @@
 //!   symmetric square matrix, which the structure pass may exploit.
 //! - **Operations.** `Const` is a finite literal. `Cos`/`Sin`/`Sqrt` are the usual
 //!   functions (of any operand: a joint angle, or `k·q + o` for a coupled joint).
+//!   `Sign` is `1`, `−1` or `0` as its operand is positive, negative or neither
+//!   (zero, NaN): the only discontinuous operation, used by Coulomb friction.
 //!   `Add`, `Sub`, `Mul`, `Div`, `Neg` are IEEE arithmetic. Nothing else exists:
 //!   no control flow, no memory beyond the inputs and outputs.
 //!
@@ -62,6 +64,8 @@ pub enum Expr {
     Sin(Handle<Expr>),
     /// `sqrt(x)`.
     Sqrt(Handle<Expr>),
+    /// `sign(x)`: `1` if `x > 0`, `-1` if `x < 0`, else `0`.
+    Sign(Handle<Expr>),
     /// `-x`.
     Neg(Handle<Expr>),
     /// `a + b` (commutative: `a <= b`).
@@ -79,7 +83,9 @@ impl Expr {
     pub fn operands(&self) -> impl Iterator<Item = Handle<Expr>> {
         let (a, b) = match *self {
             Expr::Const(_) | Expr::Input { .. } => (None, None),
-            Expr::Cos(x) | Expr::Sin(x) | Expr::Sqrt(x) | Expr::Neg(x) => (Some(x), None),
+            Expr::Cos(x) | Expr::Sin(x) | Expr::Sqrt(x) | Expr::Sign(x) | Expr::Neg(x) => {
+                (Some(x), None)
+            }
             Expr::Add(a, b) | Expr::Sub(a, b) | Expr::Mul(a, b) | Expr::Div(a, b) => {
                 (Some(a), Some(b))
             }
@@ -94,6 +100,7 @@ impl Expr {
             Expr::Cos(x) => Expr::Cos(f(x)),
             Expr::Sin(x) => Expr::Sin(f(x)),
             Expr::Sqrt(x) => Expr::Sqrt(f(x)),
+            Expr::Sign(x) => Expr::Sign(f(x)),
             Expr::Neg(x) => Expr::Neg(f(x)),
             Expr::Add(a, b) => Expr::Add(f(a), f(b)),
             Expr::Sub(a, b) => Expr::Sub(f(a), f(b)),
@@ -115,6 +122,7 @@ impl Expr {
             Expr::Cos(_) => "cos",
             Expr::Sin(_) => "sin",
             Expr::Sqrt(_) => "sqrt",
+            Expr::Sign(_) => "sign",
             Expr::Neg(_) => "neg",
             Expr::Add(..) => "add",
             Expr::Sub(..) => "sub",

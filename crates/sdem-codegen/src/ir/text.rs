@@ -150,6 +150,7 @@ pub fn parse(text: &str) -> Result<Program> {
                     "cos" => Expr::Cos(lx.handle().map_err(err)?),
                     "sin" => Expr::Sin(lx.handle().map_err(err)?),
                     "sqrt" => Expr::Sqrt(lx.handle().map_err(err)?),
+                    "sign" => Expr::Sign(lx.handle().map_err(err)?),
                     "neg" => Expr::Neg(lx.handle().map_err(err)?),
                     "add" | "sub" | "mul" | "div" => {
                         let a = lx.handle().map_err(err)?;

@@ -171,6 +171,7 @@ impl ExprKey {
             Expr::Sub(a, b) => ExprKey(7, i(a), i(b)),
             Expr::Mul(a, b) => ExprKey(8, i(a), i(b)),
             Expr::Div(a, b) => ExprKey(9, i(a), i(b)),
+            Expr::Sign(x) => ExprKey(10, i(x), 0),
         }
     }
 }

@@ -96,6 +96,10 @@ impl<'f> Lowerer<'f> {
         }
         let h = match self.f.symbols.syms[s as usize] {
             Sym::Value { array, index } => self.b.input(array as usize, index as usize),
+            Sym::Sign { array, index } => {
+                let x = self.b.input(array as usize, index as usize);
+                self.b.add(crate::ir::Expr::Sign(x))
+            }
             Sym::Cos(a) => self.angle(a).0,
             Sym::Sin(a) => self.angle(a).1,
         };

@@ -202,6 +202,7 @@ fn joint_key(l: &Lowerer, s: SymId) -> u32 {
     match l.f.symbols.syms[s as usize] {
         Sym::Cos(a) | Sym::Sin(a) => angle_key(a),
         Sym::Value { index, .. } => 1 << 20 | index,
+        Sym::Sign { index, .. } => 1 << 21 | index,
     }
 }
 

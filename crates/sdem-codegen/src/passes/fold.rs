@@ -3,7 +3,7 @@
 //! The rules, applied bottom-up while rebuilding the arena:
 //!
 //! ```text
-//! c1 ∘ c2   ==  fold(c1 ∘ c2)   for + − × ÷, and f(c) for cos, sin, sqrt, −   (if finite)
+//! c1 ∘ c2   ==  fold(c1 ∘ c2)   for + − × ÷, and f(c) for cos, sin, sqrt, sign, −   (if finite)
 //! x + 0     ==  x               0 + x  ==  x
 //! x − 0     ==  x               0 − x  ==  −x          x − x  ==  0
 //! x × 0     ==  0               x × 1  ==  x           x × −1 ==  −x
@@ -47,6 +47,7 @@ pub fn simplify(b: &mut Builder, e: Expr) -> Handle<Expr> {
         Expr::Cos(x) => c(b, x).map(f64::cos),
         Expr::Sin(x) => c(b, x).map(f64::sin),
         Expr::Sqrt(x) => c(b, x).map(f64::sqrt),
+        Expr::Sign(x) => c(b, x).map(sdem_dynamics::robot::sign),
         Expr::Neg(x) => c(b, x).map(|v| -v),
         Expr::Add(x, y) => c(b, x).zip(c(b, y)).map(|(u, v)| u + v),
         Expr::Sub(x, y) => c(b, x).zip(c(b, y)).map(|(u, v)| u - v),

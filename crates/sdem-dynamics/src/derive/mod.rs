@@ -33,6 +33,7 @@
 //!         post: Transform::identity(),
 //!         limits: Limits::default(),
 //!         actuated: true,
+//!         friction: None,
 //!     }],
 //!     frames: vec![],
 //!     couplings: vec![],

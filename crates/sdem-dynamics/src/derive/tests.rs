@@ -90,6 +90,7 @@ fn joint(
         post: Transform::identity(),
         limits: Limits::default(),
         actuated: true,
+        friction: None,
     }
 }
 

@@ -11,7 +11,7 @@
 //! was given (offsets, limits, the actuated flag).
 
 use super::diagnostic::Span;
-use crate::robot::{Base, Limits, LoopKind};
+use crate::robot::{Base, Friction, Limits, LoopKind};
 
 /// A value and where it was written (`None` when the front end cannot tell).
 #[derive(Clone, Debug, PartialEq)]
@@ -237,6 +237,8 @@ pub struct JointDesc {
     pub limits: Option<Located<Limits>>,
     /// The actuated flag, if given.
     pub actuated: Option<Located<bool>>,
+    /// Friction, if given (robot.toml `friction`, URDF `<dynamics>`).
+    pub friction: Option<Located<Friction>>,
     /// Where the joint is declared.
     pub span: Option<Span>,
 }

@@ -24,7 +24,8 @@ use super::description::{Description, DhParams, Geometry, InertialDesc, JointDes
 use super::diagnostic::Diagnostic;
 use super::validate::{component_suffixes, WORLD};
 use crate::robot::{
-    Base, Body, Coupling, Frame, Inertia, Joint, JointKind, Limits, LoopClosure, Robot, Transform,
+    Base, Body, Coupling, Frame, Friction, Inertia, Joint, JointKind, Limits, LoopClosure, Robot,
+    Transform,
 };
 
 /// Rotation about x by `a` radians.
@@ -378,8 +379,11 @@ pub fn lower(desc: &Description) -> Result<Robot, Diagnostic> {
                 chain,
                 &root_name,
                 inertias[root],
-                Limits::default(),
-                false,
+                Drive {
+                    limits: Limits::default(),
+                    actuated: false,
+                    friction: None,
+                },
             );
         }
     }
@@ -409,14 +413,18 @@ pub fn lower(desc: &Description) -> Result<Robot, Diagnostic> {
             .actuated
             .as_ref()
             .map_or(joint.kind.value.actuated_by_default(), |a| a.value);
+        let friction = joint.friction.as_ref().map(|f| f.value);
         attach(
             &mut robot,
             parent_body,
             components(joint, &prefix),
             &joint.child.value,
             inertias[child_link],
-            limits,
-            actuated,
+            Drive {
+                limits,
+                actuated,
+                friction,
+            },
         );
         body_of.insert(child_link, robot.bodies.len() - 1);
     }
@@ -481,6 +489,14 @@ pub fn lower(desc: &Description) -> Result<Robot, Diagnostic> {
     Ok(robot)
 }
 
+/// What every component of a joint carries: its limits, actuation and friction.
+#[derive(Clone, Copy)]
+struct Drive {
+    limits: Limits,
+    actuated: bool,
+    friction: Option<Friction>,
+}
+
 /// Appends a chain of components below `parent`: intermediate bodies are massless and
 /// named after their joint; the last body is `child_name` with `inertia`.
 fn attach(
@@ -489,9 +505,13 @@ fn attach(
     chain: Vec<Component>,
     child_name: &str,
     inertia: Inertia,
-    limits: Limits,
-    actuated: bool,
+    drive: Drive,
 ) {
+    let Drive {
+        limits,
+        actuated,
+        friction,
+    } = drive;
     let count = chain.len();
     let mut parent = parent;
     for (i, c) in chain.into_iter().enumerate() {
@@ -515,6 +535,7 @@ fn attach(
             post: c.post,
             limits,
             actuated,
+            friction,
         });
         parent = child;
     }

@@ -15,7 +15,7 @@ use super::description::{
     LinkDesc, Located, LoopDesc,
 };
 use super::diagnostic::{did_you_mean, Diagnostic, Span};
-use crate::robot::{Base, Limits, LoopKind};
+use crate::robot::{Base, Friction, Limits, LoopKind};
 
 /// Keys of the top-level table.
 pub const TOP_KEYS: &[&str] = &[
@@ -28,12 +28,14 @@ pub const INERTIA_KEYS: &[&str] = &["ixx", "iyy", "izz", "ixy", "ixz", "iyz"];
 /// Keys of a `[[joint]]` table.
 pub const JOINT_KEYS: &[&str] = &[
     "name", "type", "parent", "child", "xyz", "rpy", "axis", "axes", "dh", "mdh", "offset",
-    "limits", "actuated",
+    "limits", "actuated", "friction",
 ];
 /// Keys of a joint's `dh` or `mdh` table.
 pub const DH_KEYS: &[&str] = &["a", "alpha", "d", "theta"];
 /// Keys of a joint's `limits` table.
 pub const LIMIT_KEYS: &[&str] = &["lower", "upper", "velocity", "effort"];
+/// Keys of a joint's `friction` table.
+pub const FRICTION_KEYS: &[&str] = &["viscous", "coulomb"];
 /// Keys of a `[[frame]]` table.
 pub const FRAME_KEYS: &[&str] = &["name", "link", "xyz", "rpy"];
 /// Keys of a `[[coupling]]` table.
@@ -49,6 +51,9 @@ const ALIASES: &[(&str, &str, &str)] = &[
     ("joint", "limit", "limits"),
     ("joint", "origin", "xyz"),
     ("joint", "mimic", "[[coupling]]"),
+    ("joint", "damping", "friction"),
+    ("friction table", "damping", "viscous"),
+    ("friction table", "static", "coulomb"),
     ("loop", "type", "kind"),
     ("link", "inertial", "inertia"),
     ("link", "parent", "a [[joint]] with `parent` and `child`"),
@@ -561,6 +566,15 @@ impl Decoder {
             };
             Some(Located::new(limits, Some(value.span())))
         });
+        let friction = table.get("friction").and_then(|value| {
+            let t = self.table(value, "friction", "friction table")?;
+            self.check_keys(&t, FRICTION_KEYS);
+            let friction = Friction {
+                viscous: self.located_number(&t, "viscous").map_or(0.0, |x| x.value),
+                coulomb: self.located_number(&t, "coulomb").map_or(0.0, |x| x.value),
+            };
+            Some(Located::new(friction, Some(value.span())))
+        });
         let geometry = kind.as_ref().map(|k| self.geometry(table, k));
         match (name, kind, parent, child, geometry) {
             (Some(name), Some(kind), Some(parent), Some(child), Some(geometry)) => {
@@ -573,6 +587,7 @@ impl Decoder {
                     offset,
                     limits,
                     actuated,
+                    friction,
                     span: Some(table.span.clone()),
                 })
             }

@@ -141,6 +141,15 @@ fn write_joint(out: &mut String, joint: &JointDesc) {
     if let Some(actuated) = &joint.actuated {
         let _ = writeln!(out, "actuated = {}", actuated.value);
     }
+    if let Some(friction) = &joint.friction {
+        let f = friction.value;
+        let _ = writeln!(
+            out,
+            "friction = {{ viscous = {}, coulomb = {} }}",
+            number(f.viscous),
+            number(f.coulomb)
+        );
+    }
 }
 
 /// `{ lower = …, … }` with the bounds that are set, or `None` if none is.

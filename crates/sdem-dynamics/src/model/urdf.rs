@@ -30,6 +30,10 @@
 //! - `spherical` (an urdf-rs extension) is robot.toml's spherical joint.
 //! - `mimic` becomes a coupling (multiplier 1 and offset 0 by default); a chain
 //!   of mimics is resolved to its first leader.
+//! - `<dynamics damping="…" friction="…"/>` is the joint's friction: `damping` the
+//!   viscous and `friction` the Coulomb coefficient (absent attributes are 0). It is
+//!   dropped where robot.toml allows no friction (composite joints, mimic followers)
+//!   when both coefficients are zero, and reported there otherwise.
 //! - Joints are listed depth first over the kinematic tree, children in file
 //!   order, from the one root link (the link that is no joint's child): the order
 //!   Pinocchio and RBDL use, which becomes the coordinate order.
@@ -49,7 +53,7 @@ use super::description::{
 use super::diagnostic::{Diagnostic, Diagnostics, SourceFile, Span};
 use super::validate::is_identifier;
 use super::{finish, Loaded};
-use crate::robot::{Base, Limits, Transform};
+use crate::robot::{Base, Friction, Limits, Transform};
 
 /// The gravity of a URDF robot (URDF has no gravity element), m/s².
 pub const GRAVITY: [f64; 3] = [0.0, 0.0, -9.81];
@@ -471,6 +475,23 @@ impl<'a> Reader<'a> {
             },
             offset: None,
             limits: self.limits(j, kind),
+            friction: joint
+                .dynamics
+                .as_ref()
+                .filter(|d| {
+                    (kind.is_single_dof() && joint.mimic.is_none())
+                        || d.damping != 0.0
+                        || d.friction != 0.0
+                })
+                .map(|d| {
+                    Located::new(
+                        Friction {
+                            viscous: d.damping,
+                            coulomb: d.friction,
+                        },
+                        spans.child("dynamics").map(|c| c.element.clone()),
+                    )
+                }),
             // A mimic joint is driven through its leader, not by a motor of its own.
             actuated: joint
                 .mimic

@@ -12,7 +12,8 @@
 //!    their type needs, each non-zero and unit (normalised with a warning when clearly
 //!    meant, see [`check_axis`]); DH only on revolute, prismatic and fixed joints;
 //!    offsets and limits only on single-DOF joints, limits ordered and non-negative
-//!    where they are magnitudes; no actuated flag on fixed joints;
+//!    where they are magnitudes; no actuated flag on fixed joints; friction only on
+//!    single-DOF joints that follow no coupling, finite and non-negative;
 //! 5. the tree: every link has at most one parent joint; no cycles; exactly one root
 //!    (skipped when the front end dropped items, see `complete`); names generated
 //!    by decomposition collide with nothing;
@@ -483,6 +484,9 @@ impl<'d> Validator<'d> {
         if let Some(limits) = &joint.limits {
             self.limits(joint, limits);
         }
+        if let Some(friction) = &joint.friction {
+            self.friction(joint, friction);
+        }
         if let (Some(actuated), JointType::Fixed) = (&joint.actuated, kind) {
             self.push(
                 Diagnostic::error("a fixed joint cannot be actuated")
@@ -554,6 +558,59 @@ impl<'d> Validator<'d> {
                             format!("{what} = {}", format_number(x)),
                         )
                         .help(format!("the {what} limit is a magnitude: zero or positive")),
+                );
+            }
+        }
+    }
+
+    fn friction(&mut self, joint: &JointDesc, friction: &Located<crate::robot::Friction>) {
+        let name = &joint.name.value;
+        let word = joint.kind.value.keyword();
+        if !joint.kind.value.is_single_dof() {
+            self.push(
+                Diagnostic::error(format!("{word} joints take no `friction`"))
+                    .at(friction.span.clone(), "friction")
+                    .also(joint.kind.span.clone(), format!("{word} joint"))
+                    .help("friction applies to the coordinate of a revolute or prismatic joint"),
+            );
+            return;
+        }
+        if let Some(c) = self
+            .desc
+            .couplings
+            .iter()
+            .find(|c| c.follower.value == *name)
+        {
+            self.push(
+                Diagnostic::error(format!(
+                    "joint `{name}` follows a coupling and cannot have friction"
+                ))
+                .at(friction.span.clone(), "friction")
+                .also(
+                    c.follower.span.clone(),
+                    "the coupling that determines this joint",
+                )
+                .help("give the friction to the leader joint, whose coordinate is independent"),
+            );
+        }
+        let f = friction.value;
+        for (what, x) in [("viscous", f.viscous), ("coulomb", f.coulomb)] {
+            if !x.is_finite() {
+                self.need_finite(
+                    &[x],
+                    &friction.span,
+                    &format!("the {what} friction of joint `{name}`"),
+                );
+            } else if x < 0.0 {
+                self.push(
+                    Diagnostic::error(format!(
+                        "joint `{name}` has a negative {what} friction coefficient"
+                    ))
+                    .at(
+                        friction.span.clone(),
+                        format!("{what} = {}", format_number(x)),
+                    )
+                    .help("friction dissipates energy: its coefficients are zero or positive"),
                 );
             }
         }

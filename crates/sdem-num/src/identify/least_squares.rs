@@ -8,6 +8,20 @@
 //! diagonal of `σ̂² (Wᵀ W)⁻¹ = σ̂² V Σ⁻² Vᵀ` (the classical estimate for independent
 //! noise of equal variance on every torque). The condition number is `σ_max / σ_min` of
 //! `W` as it stands, in SI units, without column scaling.
+//!
+//! # Weighted least squares
+//!
+//! Joints rarely share one noise level (a base joint's torque sensor sees more than a
+//! wrist's). [`noise_weights`] estimates each joint's noise from an ordinary fit's
+//! residual, `σ̂_j² = ‖ρ_j‖² / N_s · N / (N − r)` (`ρ_j` the residual rows of joint `j`,
+//! `N_s` samples, the same degrees-of-freedom correction as above), and weighs joint `j`
+//! by `w_j = 1 / σ̂_j` (a joint whose residual vanishes gets the largest other weight
+//! times `10⁶`, or `1` when all vanish). [`weighted_least_squares`] multiplies each row
+//! by its joint's weight and solves as above, so that the weighted noise has unit
+//! variance and the standard deviations come from `(Wᵀ diag(w²) W)⁻¹` (Gautier and
+//! Poignet's two-step estimate, Int. J. Adapt. Control Signal Process. 15, 2001); the
+//! condition number is that of the weighted `W`, the residual RMS that of the torques as
+//! measured.
 
 use faer::Mat;
 use nalgebra::{DMatrix, DVector};
@@ -33,49 +47,57 @@ pub struct Sample {
 #[derive(Clone, Debug, PartialEq)]
 pub struct Observation {
     /// `W`: `dof · samples` rows, one column per base parameter, then (with friction)
-    /// `dof` viscous columns `q̇_j` and `dof` Coulomb columns `sign(q̇_j)`.
+    /// one viscous column `q̇_j` per coordinate of [`Observation::friction`], then one
+    /// Coulomb column `sign(q̇_j)` per such coordinate.
     pub regressor: DMatrix<f64>,
-    /// Whether the friction columns are present.
-    pub friction: bool,
+    /// The coordinates whose friction is fitted, increasing (empty: none).
+    pub friction: Vec<usize>,
     /// The stacked torques.
     pub torque: DVector<f64>,
     /// Joints per sample.
     pub dof: usize,
 }
 
-/// Stacks `Y_b` and `τ` over `samples` for the robot behind `oracle`.
+/// Stacks `Y_b` and `τ` over `samples` for the robot behind `oracle`, with the friction
+/// columns of the joints whose friction the robot models (`Robot::friction_joints`), so
+/// that the fit's parameters are the base parameters, then `fv`, then `fc` of those
+/// joints.
 pub fn observe(
     oracle: &mut Oracle,
     base: &BaseParameters,
     samples: &[Sample],
 ) -> Result<Observation> {
-    stack(oracle, base, samples, false)
+    let friction = oracle.friction_coordinates();
+    stack(oracle, base, samples, friction)
 }
 
 /// [`observe`] with joint friction `τ_f,j = fv_j q̇_j + fc_j sign(q̇_j)` (viscous and
-/// Coulomb, `sign(0) = 0`): `2 · dof` more columns, so the fit's parameters are the base
-/// parameters, then `fv` per joint, then `fc` per joint.
+/// Coulomb, `sign(0) = 0`) on every joint, whether the robot models it or not: `2 · dof`
+/// more columns, so the fit's parameters are the base parameters, then `fv` per joint,
+/// then `fc` per joint.
 pub fn observe_with_friction(
     oracle: &mut Oracle,
     base: &BaseParameters,
     samples: &[Sample],
 ) -> Result<Observation> {
-    stack(oracle, base, samples, true)
+    let friction = (0..oracle.dof()).collect();
+    stack(oracle, base, samples, friction)
 }
 
 fn stack(
     oracle: &mut Oracle,
     base: &BaseParameters,
     samples: &[Sample],
-    friction: bool,
+    friction: Vec<usize>,
 ) -> Result<Observation> {
     if oracle.loop_equations() > 0 {
         return Err(IdentifyError::Loops(oracle.loop_equations()));
     }
     let dof = oracle.dof();
     let nb = base.count();
+    let nf = friction.len();
     let mut y = DMatrix::zeros(dof, base.standard_count());
-    let columns = if friction { nb + 2 * dof } else { nb };
+    let columns = nb + 2 * nf;
     let mut regressor = DMatrix::zeros(dof * samples.len(), columns);
     let mut torque = DVector::zeros(dof * samples.len());
     for (s, sample) in samples.iter().enumerate() {
@@ -86,17 +108,11 @@ fn stack(
                 regressor[(s * dof + r, k)] = y[(r, c)];
             }
             torque[s * dof + r] = sample.tau[r];
-            if friction {
-                let v = sample.qd[r];
-                regressor[(s * dof + r, nb + r)] = v;
-                regressor[(s * dof + r, nb + dof + r)] = if v > 0.0 {
-                    1.0
-                } else if v < 0.0 {
-                    -1.0
-                } else {
-                    0.0
-                };
-            }
+        }
+        for (k, &r) in friction.iter().enumerate() {
+            let v = sample.qd[r];
+            regressor[(s * dof + r, nb + k)] = v;
+            regressor[(s * dof + r, nb + nf + k)] = sdem_dynamics::robot::sign(v);
         }
     }
     Ok(Observation {
@@ -108,6 +124,24 @@ fn stack(
 }
 
 impl Observation {
+    /// The observation with joint `j`'s rows (regressor and torque) multiplied by
+    /// `weights[j]` (positive and finite).
+    pub fn weighted(&self, weights: &[f64]) -> Result<Observation> {
+        check_len("weights", weights, self.dof)?;
+        if let Some(w) = weights.iter().find(|w| !(w.is_finite() && **w > 0.0)) {
+            return Err(IdentifyError::LinearAlgebra(format!(
+                "a joint weight is {w}; weights must be positive and finite"
+            )));
+        }
+        let mut weighted = self.clone();
+        for r in 0..weighted.regressor.nrows() {
+            let w = weights[r % self.dof.max(1)];
+            weighted.regressor.row_mut(r).scale_mut(w);
+            weighted.torque[r] *= w;
+        }
+        Ok(weighted)
+    }
+
     /// The torque residual RMS of base parameters `base`: overall, then per joint.
     pub fn residual_rms(&self, base: &DVector<f64>) -> (f64, Vec<f64>) {
         let residual = &self.regressor * base - &self.torque;
@@ -213,4 +247,44 @@ pub fn least_squares(observation: &Observation) -> Result<Fit> {
         joint_rms,
         singular_values: s,
     })
+}
+
+/// Per-joint weights `1 / σ̂_j` from the residual of `fit` on `observation` (see the
+/// module docs), and the noise estimates `σ̂_j`.
+pub fn noise_weights(observation: &Observation, fit: &Fit) -> (Vec<f64>, Vec<f64>) {
+    let rows = observation.regressor.nrows();
+    let r = observation.regressor.ncols();
+    let correction = if rows > r {
+        rows as f64 / (rows - r) as f64
+    } else {
+        1.0
+    };
+    let sigma: Vec<f64> = fit
+        .joint_rms
+        .iter()
+        .map(|rms| rms * correction.sqrt())
+        .collect();
+    let largest = sigma
+        .iter()
+        .filter(|s| **s > 0.0)
+        .map(|s| 1.0 / s)
+        .fold(0.0, f64::max);
+    let weights = sigma
+        .iter()
+        .map(|&s| match (s > 0.0, largest > 0.0) {
+            (true, _) => 1.0 / s,
+            (false, true) => 1e6 * largest,
+            (false, false) => 1.0,
+        })
+        .collect();
+    (weights, sigma)
+}
+
+/// Least squares with joint `j`'s rows weighted by `weights[j]` (see the module docs).
+pub fn weighted_least_squares(observation: &Observation, weights: &[f64]) -> Result<Fit> {
+    let mut fit = least_squares(&observation.weighted(weights)?)?;
+    let (rms, joints) = observation.residual_rms(&fit.parameters);
+    fit.residual_rms = rms;
+    fit.joint_rms = joints;
+    Ok(fit)
 }

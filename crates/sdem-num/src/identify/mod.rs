@@ -9,7 +9,9 @@
 //!    `Y_b` (the columns of `Y` named by [`BaseParameters::independent`]).
 //! 2. [`observe`] stacks `Y_b` and `τ` over measured samples; [`least_squares`] fits
 //!    `π_b` with standard deviations, the condition number and the residual RMS;
-//!    [`observe_with_friction`] adds viscous and Coulomb friction per joint.
+//!    [`observe_with_friction`] adds viscous and Coulomb friction per joint;
+//!    [`weighted_least_squares`] weighs each joint by its estimated noise
+//!    ([`noise_weights`]).
 //! 3. [`consistent_fit`]: a semidefinite program (clarabel) for standard parameters
 //!    whose every body has a positive semi-definite pseudo-inertia, as close to the data
 //!    as the least-squares fit allows.
@@ -43,7 +45,10 @@ pub use base::{pseudo_inertia, BaseParameters, BASE_TOLERANCE, PARAMETER_NAMES};
 pub use consistent::{consistent_fit, ConsistentFit, ConsistentOptions};
 pub use derivative::{savitzky_golay, Derivatives, SavitzkyGolay};
 pub use excitation::{excitation_condition, FourierTrajectory};
-pub use least_squares::{least_squares, observe, observe_with_friction, Fit, Observation, Sample};
+pub use least_squares::{
+    least_squares, noise_weights, observe, observe_with_friction, weighted_least_squares, Fit,
+    Observation, Sample,
+};
 
 use crate::reference::OracleError;
 

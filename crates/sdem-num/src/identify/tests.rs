@@ -425,3 +425,97 @@ fn friction_is_identified_and_kept_non_negative() {
     assert!((consistent.friction[0] - viscous[0]).abs() < 1e-3);
     assert!(consistent.residual_rms < 1.01 * fit.residual_rms);
 }
+
+#[test]
+fn modelled_friction_is_in_the_torques_and_recovered_within_one_percent() {
+    let mut robot = puma();
+    let truth = [(0, 2.5, 1.2), (2, 1.1, 0.4), (4, 0.3, 0.15)];
+    for &(j, viscous, coulomb) in &truth {
+        robot.joints[j].friction = Some(sdem_dynamics::Friction { viscous, coulomb });
+    }
+    let mut oracle = Oracle::new(&robot).unwrap();
+    // The oracle's torque is the rigid-body torque plus the friction, and the full
+    // regressor reproduces it.
+    let mut frictionless = Oracle::new(&puma()).unwrap();
+    let (q, qd, qdd) = (
+        [0.1, -0.4, 0.3, 0.2, -0.5, 0.7],
+        [0.5, -1.0, 0.0, 0.2, -0.3, 0.1],
+        [0.3; 6],
+    );
+    let tau = oracle.inverse_dynamics(&q, &qd, &qdd).unwrap();
+    let rigid = frictionless.inverse_dynamics(&q, &qd, &qdd).unwrap();
+    let expected_friction = [2.5 * 0.5 + 1.2, 0.0, 0.0, 0.0, -0.3 * 0.3 - 0.15, 0.0];
+    for j in 0..6 {
+        assert!(
+            (tau[j] - rigid[j] - expected_friction[j]).abs() < 1e-12,
+            "joint {j}"
+        );
+    }
+    let full = oracle.full_regressor(&q, &qd, &qdd).unwrap() * oracle.full_parameters();
+    assert!((full - &tau).amax() < 1e-10 * tau.amax());
+    // Identification recovers the friction of the modelled joints.
+    let base = BaseParameters::find(&robot).unwrap();
+    let trajectory = FourierTrajectory::random(6, 4, 0.2, 1.0, 21);
+    let samples = synthetic(&mut oracle, &trajectory, 200, 1e-4, 5);
+    let observation = observe(&mut oracle, &base, &samples).unwrap();
+    assert_eq!(observation.friction, vec![0, 2, 4]);
+    let fit = least_squares(&observation).unwrap();
+    let nb = base.count();
+    for (k, &(_, viscous, coulomb)) in truth.iter().enumerate() {
+        let (fv, fc) = (fit.parameters[nb + k], fit.parameters[nb + 3 + k]);
+        assert!(
+            (fv - viscous).abs() < 0.01 * viscous,
+            "fv {k}: {fv} vs {viscous}"
+        );
+        assert!(
+            (fc - coulomb).abs() < 0.01 * coulomb,
+            "fc {k}: {fc} vs {coulomb}"
+        );
+    }
+}
+
+#[test]
+fn weighted_least_squares_uses_the_noise_of_each_joint() {
+    let robot = puma();
+    let mut oracle = Oracle::new(&robot).unwrap();
+    let base = BaseParameters::find(&robot).unwrap();
+    let trajectory = FourierTrajectory::random(6, 4, 0.2, 1.0, 21);
+    // Joint 1 (the shoulder) is 300 times noisier than the others.
+    let noise = [0.01, 3.0, 0.01, 0.01, 0.01, 0.01];
+    let mut rng = SplitMix64::new(17);
+    let samples: Vec<Sample> = trajectory
+        .period_samples(300)
+        .into_iter()
+        .map(|(_, [q, qd, qdd])| {
+            let tau = oracle.inverse_dynamics(&q, &qd, &qdd).unwrap();
+            let tau = (0..6)
+                .map(|j| tau[j] + noise[j] * gaussian(&mut rng))
+                .collect();
+            Sample { q, qd, qdd, tau }
+        })
+        .collect();
+    let observation = observe(&mut oracle, &base, &samples).unwrap();
+    let ordinary = least_squares(&observation).unwrap();
+    let (weights, sigma) = noise_weights(&observation, &ordinary);
+    // The noisy joint's estimate is its noise, within 20%; the others' are far below
+    // (above their own noise: the ordinary fit spreads joint 1's noise over them).
+    assert!((sigma[1] / noise[1] - 1.0).abs() < 0.2, "{sigma:?}");
+    for j in [0, 2, 3, 4, 5] {
+        assert!(weights[j] > 10.0 * weights[1], "{sigma:?}");
+    }
+    let weighted = weighted_least_squares(&observation, &weights).unwrap();
+    let truth = base.to_base(oracle.parameters().as_slice()).unwrap();
+    let error = |fit: &Fit| (fit.parameters.rows(0, base.count()) - &truth).norm();
+    assert!(
+        error(&weighted) < 0.5 * error(&ordinary),
+        "weighted {} vs ordinary {}",
+        error(&weighted),
+        error(&ordinary)
+    );
+    // Its standard deviations are those of the weighted problem: smaller too.
+    assert!(weighted.std_dev.norm() < ordinary.std_dev.norm());
+    // Equal weights are ordinary least squares.
+    let same = weighted_least_squares(&observation, &[2.0; 6]).unwrap();
+    assert!((same.parameters - &ordinary.parameters).amax() < 1e-9 * truth.amax());
+    assert!(weighted_least_squares(&observation, &[1.0, 0.0, 1.0, 1.0, 1.0, 1.0]).is_err());
+}

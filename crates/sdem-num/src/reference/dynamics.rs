@@ -97,8 +97,24 @@ impl Oracle {
         }
     }
 
-    /// Inverse dynamics `τ = M(q) q̈ + h(q, q̇) + g(q)` by the recursive Newton–Euler algorithm,
-    /// written into `tau` (length [`Oracle::dof`]). Allocates nothing.
+    /// Adds the joint friction `τ_f,j = F_v q̇_j + F_c sign(q̇_j)` of the joints that have it.
+    fn add_friction(&self, qd: &[f64], tau: &mut [f64]) {
+        for &(column, f) in &self.friction {
+            tau[column] += f.torque(qd[column]);
+        }
+    }
+
+    /// The joint friction torques `τ_f(q̇)` alone (zero where a joint has none).
+    pub fn friction(&self, qd: &[f64]) -> Result<DVector<f64>> {
+        check_len("qd", qd, self.dof)?;
+        let mut tau = DVector::zeros(self.dof);
+        self.add_friction(qd, tau.as_mut_slice());
+        Ok(tau)
+    }
+
+    /// Inverse dynamics `τ = M(q) q̈ + h(q, q̇) + g(q) + τ_f(q̇)` by the recursive
+    /// Newton–Euler algorithm, joint friction `τ_f` included, written into `tau` (length
+    /// [`Oracle::dof`]). Allocates nothing.
     pub fn inverse_dynamics_into(
         &mut self,
         q: &[f64],
@@ -110,10 +126,12 @@ impl Oracle {
         self.load(q, Some(qd), Some(qdd))?;
         self.rnea_full(true);
         self.project_tau(tau);
+        self.add_friction(qd, tau);
         Ok(())
     }
 
-    /// Inverse dynamics `τ = M(q) q̈ + h(q, q̇) + g(q)` (RNEA, gravity included).
+    /// Inverse dynamics `τ = M(q) q̈ + h(q, q̇) + g(q) + τ_f(q̇)` (RNEA, gravity and joint
+    /// friction included).
     pub fn inverse_dynamics(&mut self, q: &[f64], qd: &[f64], qdd: &[f64]) -> Result<DVector<f64>> {
         let mut tau = DVector::zeros(self.dof);
         self.inverse_dynamics_into(q, qd, qdd, tau.as_mut_slice())?;
@@ -139,12 +157,14 @@ impl Oracle {
         Ok(tau)
     }
 
-    /// The bias torques `h(q, q̇) + g(q)`: inverse dynamics with `q̈ = 0`.
+    /// The bias torques `h(q, q̇) + g(q) + τ_f(q̇)`: inverse dynamics with `q̈ = 0` (joint
+    /// friction included, so that forward dynamics `M q̈ = τ − bias` has it).
     pub fn bias(&mut self, q: &[f64], qd: &[f64]) -> Result<DVector<f64>> {
         self.load(q, Some(qd), None)?;
         self.rnea_full(true);
         let mut tau = DVector::zeros(self.dof);
         self.project_tau(tau.as_mut_slice());
+        self.add_friction(qd, tau.as_mut_slice());
         Ok(tau)
     }
 

@@ -11,12 +11,15 @@
 //!   couplings are expanded internally (see [`Oracle`]).
 //! - Body frames follow the IR: joint `k` carries body `k + 1` and places it at
 //!   `origin · motion(axis, q_k) · post` in its parent; the root's frame is the world frame.
-//! - Gravity is `Robot::gravity` in world axes; `τ = M(q) q̈ + h(q, q̇) + g(q)` with
-//!   [`Oracle::mass_matrix`], [`Oracle::coriolis`] and [`Oracle::gravity`].
+//! - Gravity is `Robot::gravity` in world axes; `τ = M(q) q̈ + h(q, q̇) + g(q) + τ_f(q̇)`
+//!   with [`Oracle::mass_matrix`], [`Oracle::coriolis`], [`Oracle::gravity`] and the joint
+//!   friction [`Oracle::friction`] (`F_v q̇ + F_c sign(q̇)` on the joints that model it;
+//!   [`Oracle::inverse_dynamics`] and [`Oracle::bias`] include it).
 //! - Frame velocities and accelerations ([`Oracle::frame_velocity`],
 //!   [`Oracle::frame_acceleration`]) stack the origin's over the angular part, like Jacobians.
 //! - [`Oracle::regressor`] gives `Y` with `τ = Y π`, `π` the standard parameters of bodies
-//!   `1, 2, …` ([`Oracle::parameters`]).
+//!   `1, 2, …` ([`Oracle::parameters`]); [`Oracle::full_regressor`] appends the friction
+//!   columns.
 //! - Jacobians have the linear velocity of the frame origin in rows 0–2 and the angular
 //!   velocity in rows 3–5 ([`Alignment`] says in which axes).
 //!

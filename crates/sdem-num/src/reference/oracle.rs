@@ -1,7 +1,7 @@
 //! The [`Oracle`]: the precomputed model of one robot and its preallocated workspace.
 
 use nalgebra::{DMatrix, Matrix3, Vector3};
-use sdem_dynamics::{JointKind, LoopKind, Robot};
+use sdem_dynamics::{Friction, JointKind, LoopKind, Robot};
 
 use super::error::{OracleError, Result};
 use super::spatial::{Force, Motion, Placement, RigidInertia};
@@ -112,6 +112,8 @@ pub struct Oracle {
     pub(super) dof: usize,
     pub(super) frames: Vec<FrameModel>,
     pub(super) loops: Vec<LoopModel>,
+    /// Joint friction per independent coordinate: `(column, friction)`, in coordinate order.
+    pub(super) friction: Vec<(usize, Friction)>,
     pub(super) ws: Workspace,
 }
 
@@ -221,6 +223,18 @@ impl Oracle {
                 kind: l.kind,
             });
         }
+        let mut friction = Vec::new();
+        for j in robot.friction_joints() {
+            let f = robot.joints[j].friction.unwrap_or_default();
+            let c = coords[j];
+            if robot.couplings.iter().any(|c| c.follower == j) || c.gain != 1.0 {
+                return Err(invalid(format!(
+                    "joint {j} (`{}`) has friction but follows a coupling",
+                    robot.joints[j].name
+                )));
+            }
+            friction.push((c.column, f));
+        }
         let ws = Workspace {
             q: vec![0.0; n],
             qd: vec![0.0; n],
@@ -245,6 +259,7 @@ impl Oracle {
             dof,
             frames,
             loops,
+            friction,
             ws,
         })
     }

@@ -6,6 +6,12 @@
 //! origin (`Ixy` is the matrix entry, not its negative). The Newton–Euler force of a body is
 //! linear in its spatial inertia, so column `(b, k)` of `Y` is the joint-torque image of the
 //! force body `b` would feel with the unit parameter vector `e_k` as its inertia.
+//!
+//! Joint friction is linear in its coefficients too: `τ_f = Y_f(q̇) π_f` with
+//! [`Oracle::friction_regressor`] and [`Oracle::friction_parameters`] (for the `F` joints
+//! with friction, in coordinate order: `F` viscous columns `q̇_j`, then `F` Coulomb
+//! columns `sign(q̇_j)`). The whole torque is `τ = [Y | Y_f] [π; π_f]`
+//! ([`Oracle::full_regressor`], [`Oracle::full_parameters`]).
 
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 
@@ -27,7 +33,8 @@ fn from_parameters(p: &[f64; PARAMETERS_PER_BODY]) -> RigidInertia {
 
 impl Oracle {
     /// The robot's parameter vector `π` (length `10 · (bodies − 1)`), so that
-    /// `regressor(q, q̇, q̈) · π = inverse_dynamics(q, q̇, q̈)`.
+    /// `regressor(q, q̇, q̈) · π = inverse_dynamics(q, q̇, q̈)` less the joint friction
+    /// (see [`Oracle::full_parameters`]).
     pub fn parameters(&self) -> DVector<f64> {
         DVector::from_iterator(
             PARAMETERS_PER_BODY * self.joints.len(),
@@ -97,5 +104,66 @@ impl Oracle {
         let mut out = DMatrix::zeros(self.dof, PARAMETERS_PER_BODY * self.joints.len());
         self.regressor_into(q, qd, qdd, &mut out)?;
         Ok(out)
+    }
+
+    /// The number of joints with friction, `F` (the friction regressor has `2 F` columns).
+    pub fn friction_joints(&self) -> usize {
+        self.friction.len()
+    }
+
+    /// The independent coordinates with friction, in order.
+    pub fn friction_coordinates(&self) -> Vec<usize> {
+        self.friction.iter().map(|(c, _)| *c).collect()
+    }
+
+    /// The friction coefficients `π_f`: the viscous ones of the joints with friction, then
+    /// their Coulomb ones.
+    pub fn friction_parameters(&self) -> DVector<f64> {
+        DVector::from_iterator(
+            2 * self.friction.len(),
+            self.friction
+                .iter()
+                .map(|(_, f)| f.viscous)
+                .chain(self.friction.iter().map(|(_, f)| f.coulomb)),
+        )
+    }
+
+    /// The friction regressor `Y_f(q̇)` (dof × `2 F`), `τ_f = Y_f π_f`, into `out`.
+    /// Allocates nothing.
+    pub fn friction_regressor_into(&self, qd: &[f64], out: &mut DMatrix<f64>) -> Result<()> {
+        super::oracle::check_len("qd", qd, self.dof)?;
+        let f = self.friction.len();
+        check_shape("friction regressor", out, (self.dof, 2 * f))?;
+        out.as_mut_slice().fill(0.0);
+        for (k, &(column, _)) in self.friction.iter().enumerate() {
+            out[(column, k)] = qd[column];
+            out[(column, f + k)] = sdem_dynamics::robot::sign(qd[column]);
+        }
+        Ok(())
+    }
+
+    /// The friction regressor `Y_f(q̇)` (see [`Oracle::friction_regressor_into`]).
+    pub fn friction_regressor(&self, qd: &[f64]) -> Result<DMatrix<f64>> {
+        let mut out = DMatrix::zeros(self.dof, 2 * self.friction.len());
+        self.friction_regressor_into(qd, &mut out)?;
+        Ok(out)
+    }
+
+    /// `[Y | Y_f]`: the inertial regressor, then the friction columns, so that
+    /// `full_regressor · full_parameters = inverse_dynamics`.
+    pub fn full_regressor(&mut self, q: &[f64], qd: &[f64], qdd: &[f64]) -> Result<DMatrix<f64>> {
+        let y = self.regressor(q, qd, qdd)?;
+        let yf = self.friction_regressor(qd)?;
+        let mut out = DMatrix::zeros(self.dof, y.ncols() + yf.ncols());
+        out.columns_mut(0, y.ncols()).copy_from(&y);
+        out.columns_mut(y.ncols(), yf.ncols()).copy_from(&yf);
+        Ok(out)
+    }
+
+    /// `[π; π_f]`: the standard inertial parameters, then the friction coefficients.
+    pub fn full_parameters(&self) -> DVector<f64> {
+        let pi = self.parameters();
+        let pf = self.friction_parameters();
+        DVector::from_iterator(pi.len() + pf.len(), pi.iter().chain(pf.iter()).copied())
     }
 }

@@ -381,4 +381,13 @@ impl ExprSyntax for Writer<'_> {
     fn math(&self, f: &str) -> String {
         Writer::math(self, f)
     }
+
+    /// `(double)((x > 0) - (x < 0))`: the comparisons are 0 or 1, so NaN and zero give 0.
+    fn sign(&self, x: &str) -> String {
+        let ty = match self.precision {
+            Precision::F64 => "double",
+            Precision::F32 => "float",
+        };
+        format!("({ty})(({x} > 0) - ({x} < 0))")
+    }
 }

@@ -248,9 +248,15 @@ impl Writer<'_> {
         let _ = writeln!(s, "///");
         let types = self.param_types(p);
         for (i, a) in p.inputs.iter().enumerate() {
+            // `pi` is indexed by parameter, not by coordinate (its order is in the summary).
+            let order = if a.name == "pi" {
+                "in the parameter order above"
+            } else {
+                "in coordinate order"
+            };
             let _ = writeln!(
                 s,
-                "/// - input `{}: {}`, {} elements in coordinate order.",
+                "/// - input `{}: {}`, {} elements {order}.",
                 params[i], types[i], a.len
             );
         }
@@ -352,14 +358,25 @@ impl Writer<'_> {
             .ok_or_else(|| missing("mass_matrix"))?;
         let id = self.generated("inverse_dynamics");
         let bias: Vec<String> = match (self.generated("coriolis"), self.generated("gravity"), id) {
-            (Some(c), Some(g), _) => vec![
-                "let (mut c, mut g) = ([0.0; DOF], [0.0; DOF]);".into(),
-                format!("{c}(&q, &qd, &mut c);"),
-                format!("{g}(&q, &mut g);"),
-                "for (o, (c, g)) in out.iter_mut().zip(c.iter().zip(&g)) {".into(),
-                format!("    *o = {};", self.widen("c + g")),
-                "}".into(),
-            ],
+            (Some(c), Some(g), _) => {
+                let mut lines = vec![
+                    "let (mut c, mut g) = ([0.0; DOF], [0.0; DOF]);".into(),
+                    format!("{c}(&q, &qd, &mut c);"),
+                    format!("{g}(&q, &mut g);"),
+                ];
+                // Joint friction belongs to the bias (M qdd = tau - bias).
+                if let Some(f) = self.generated("friction") {
+                    lines.push("let mut f = [0.0; DOF];".into());
+                    lines.push(format!("{f}(&qd, &mut f);"));
+                    lines.push("for (c, f) in c.iter_mut().zip(&f) {".into());
+                    lines.push("    *c += f;".into());
+                    lines.push("}".into());
+                }
+                lines.push("for (o, (c, g)) in out.iter_mut().zip(c.iter().zip(&g)) {".into());
+                lines.push(format!("    *o = {};", self.widen("c + g")));
+                lines.push("}".into());
+                lines
+            }
             (_, _, Some(id)) => vec![
                 "let mut tau = [0.0; DOF];".into(),
                 format!("{id}(&q, &qd, &[0.0; DOF], &mut tau);"),
@@ -608,6 +625,14 @@ impl ExprSyntax for Writer<'_> {
 
     fn math(&self, f: &str) -> String {
         Writer::math(self, f)
+    }
+
+    /// `f64::from(i8::from(x > 0.0) - i8::from(x < 0.0))`: NaN and zero give 0.
+    fn sign(&self, x: &str) -> String {
+        format!(
+            "{}::from(i8::from({x} > 0.0) - i8::from({x} < 0.0))",
+            self.ty()
+        )
     }
 }
 

@@ -369,4 +369,9 @@ impl ExprSyntax for Writer<'_> {
     fn math(&self, f: &str) -> String {
         f.to_string()
     }
+
+    /// WGSL's built-in `sign` (0 for zero).
+    fn sign(&self, x: &str) -> String {
+        format!("sign({x})")
+    }
 }

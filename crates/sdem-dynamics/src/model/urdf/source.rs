@@ -269,7 +269,7 @@ fn check_structure(robot: Node<'_, '_>) -> Result<(), SyntaxError> {
 }
 
 /// Attributes that hold numbers: `(name, how many)`.
-const NUMERIC_ATTRIBUTES: [(&str, usize); 15] = [
+const NUMERIC_ATTRIBUTES: [(&str, usize); 17] = [
     ("xyz", 3),
     ("rpy", 3),
     ("value", 1),
@@ -283,15 +283,19 @@ const NUMERIC_ATTRIBUTES: [(&str, usize); 15] = [
     ("upper", 1),
     ("effort", 1),
     ("velocity", 1),
+    ("damping", 1),
+    ("friction", 1),
     ("multiplier", 1),
     ("offset", 1),
 ];
 
 /// Checks that the numeric attributes of origins, inertials, axes, limits and
-/// mimics hold the right count of finite numbers, so that such mistakes are
+/// mimics (and dynamics) hold the right count of finite numbers, so that such mistakes are
 /// reported at the attribute rather than by urdf-rs without a position.
 fn check_numbers(robot: Node<'_, '_>) -> Result<(), SyntaxError> {
-    let tags = ["origin", "mass", "inertia", "axis", "limit", "mimic"];
+    let tags = [
+        "origin", "mass", "inertia", "axis", "limit", "mimic", "dynamics",
+    ];
     for node in robot.descendants().filter(Node::is_element) {
         if !tags.contains(&node.tag_name().name()) {
             continue;

@@ -20,6 +20,7 @@ fn joint(kind: JointKind, parent: usize, origin: Transform, axis: Vector3<f64>) 
         post: Transform::identity(),
         limits: Limits::default(),
         actuated: true,
+        friction: None,
     }
 }
 
