@@ -96,7 +96,7 @@ impl Dynamics {
 
 /// A program as JSON: `{"name", "code": [[op, …], …], "output": [handles]}` with the
 /// live expressions only, renumbered in evaluation order. Operations: `["c", x]` a
-/// constant, `["q", i]` input element i, `["cos"|"sin"|"sqrt"|"neg", a]`,
+/// constant, `["q", i]` input element i, `["cos"|"sin"|"sqrt"|"sign"|"neg", a]`,
 /// `["add"|"sub"|"mul"|"div", a, b]`, operands being earlier entries of `code`.
 /// `output` is the first output array, row-major.
 pub fn program_json(p: &Program) -> String {
@@ -114,6 +114,7 @@ pub fn program_json(p: &Program) -> String {
             Expr::Cos(a) => format!("[\"cos\",{}]", r(a)),
             Expr::Sin(a) => format!("[\"sin\",{}]", r(a)),
             Expr::Sqrt(a) => format!("[\"sqrt\",{}]", r(a)),
+            Expr::Sign(a) => format!("[\"sign\",{}]", r(a)),
             Expr::Neg(a) => format!("[\"neg\",{}]", r(a)),
             Expr::Add(a, b) => format!("[\"add\",{},{}]", r(a), r(b)),
             Expr::Sub(a, b) => format!("[\"sub\",{},{}]", r(a), r(b)),

@@ -75,6 +75,7 @@
         case "cos": v[i] = Math.cos(v[c[1]]); break;
         case "sin": v[i] = Math.sin(v[c[1]]); break;
         case "sqrt": v[i] = Math.sqrt(v[c[1]]); break;
+        case "sign": v[i] = v[c[1]] > 0 ? 1 : v[c[1]] < 0 ? -1 : 0; break;
         case "neg": v[i] = -v[c[1]]; break;
         case "add": v[i] = v[c[1]] + v[c[2]]; break;
         case "sub": v[i] = v[c[1]] - v[c[2]]; break;
