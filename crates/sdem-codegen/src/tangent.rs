@@ -97,6 +97,8 @@ pub fn tangent(
             Expr::Input { array: a, index: i } => {
                 (a == array && i == index).then(|| b.constant(1.0))
             }
+            // sign is piecewise constant: its derivative is zero wherever it exists.
+            Expr::Sign(_) => None,
             Expr::Neg(x) => d(x).map(|dx| simplify(b, Expr::Neg(dx))),
             Expr::Add(x, y) => match (d(x), d(y)) {
                 (Some(dx), Some(dy)) => Some(simplify(b, Expr::Add(dx, dy))),
