@@ -11,7 +11,9 @@
 //! For each function and batch size: `dispatch` is the median of several
 //! dispatch-and-wait rounds on inputs already on the device (the kernel's own
 //! rate); `round trip` adds the upload of the inputs and the readback of the
-//! outputs (one call of `Kernel::run`).
+//! outputs (one call of `Kernel::run`). A batch larger than one storage binding
+//! holds runs in chunks ([`sdem_gpu_runner::Kernel::max_states`]); its dispatch
+//! figure is then one full chunk's.
 
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -96,14 +98,12 @@ fn main() {
             let inputs: Vec<f32> = (0..states * p.input_stride)
                 .map(|i| ((i * 7919) % 6283) as f32 * 1e-3 - 3.1)
                 .collect();
-            // A batch past the device's largest binding is reported, not measured.
-            let batch = match kernel.upload(&inputs) {
-                Ok(batch) => batch,
-                Err(e) => {
-                    println!("{:<18} {:>9} skipped: {e}", f.program.name, states);
-                    continue;
-                }
-            };
+            // A batch past the device's largest binding runs in chunks: its dispatch
+            // figure is that of one full chunk, its round trip all of them.
+            let chunk = states.min(kernel.max_states());
+            let batch = kernel
+                .upload(&inputs[..chunk * p.input_stride])
+                .expect("upload");
             batch.dispatch().expect("warm-up");
             let rounds = if states >= 1 << 20 { 5 } else { 11 };
             let times: Vec<Duration> = (0..rounds)
@@ -120,11 +120,16 @@ fn main() {
             let round_trip = t.elapsed();
             assert_eq!(out.len(), states * p.output_stride);
             let rate = |d: Duration| states as f64 / d.as_secs_f64();
+            let note = if chunk < states {
+                format!(" (chunks of {chunk})")
+            } else {
+                String::new()
+            };
             println!(
-                "{:<18} {:>9} {:>14.3e} {:>9.2} ms {:>16.3e} {:>9.2} ms",
+                "{:<18} {:>9} {:>14.3e} {:>9.2} ms {:>16.3e} {:>9.2} ms{note}",
                 f.program.name,
                 states,
-                rate(dispatch),
+                chunk as f64 / dispatch.as_secs_f64(),
                 dispatch.as_secs_f64() * 1e3,
                 rate(round_trip),
                 round_trip.as_secs_f64() * 1e3

@@ -372,11 +372,47 @@ impl<'g> Kernel<'g> {
         })
     }
 
-    /// Uploads, dispatches once and reads back: `output_stride` floats per state.
+    /// The most states one [`Batch`] may hold: its input and output buffers must each
+    /// fit the device's largest storage binding.
+    pub fn max_states(&self) -> usize {
+        let stride = self.spec.input_stride.max(self.spec.output_stride).max(1);
+        let by_binding = self.gpu.max_binding_bytes() / (4 * stride as u64);
+        usize::try_from(by_binding)
+            .unwrap_or(usize::MAX)
+            .min(u32::MAX as usize)
+            .max(1)
+    }
+
+    /// Uploads, dispatches and reads back: `output_stride` floats per state. A batch
+    /// larger than [`Kernel::max_states`] runs in consecutive chunks of that size.
     pub fn run(&self, inputs: &[f32]) -> Result<Vec<f32>> {
-        let batch = self.upload(inputs)?;
-        batch.dispatch()?;
-        batch.read()
+        self.run_in_chunks(inputs, self.max_states())
+    }
+
+    /// [`Kernel::run`] with at most `chunk_states` states (clamped to
+    /// [`Kernel::max_states`]) per upload and dispatch; the outputs are concatenated in
+    /// state order.
+    pub fn run_in_chunks(&self, inputs: &[f32], chunk_states: usize) -> Result<Vec<f32>> {
+        let stride = self.spec.input_stride;
+        if stride == 0 || !inputs.len().is_multiple_of(stride) {
+            return Err(Error::Stride {
+                len: inputs.len(),
+                stride,
+            });
+        }
+        let chunk = chunk_states.clamp(1, self.max_states());
+        if inputs.len() <= chunk * stride {
+            let batch = self.upload(inputs)?;
+            batch.dispatch()?;
+            return batch.read();
+        }
+        let mut out = Vec::with_capacity(inputs.len() / stride * self.spec.output_stride);
+        for part in inputs.chunks(chunk * stride) {
+            let batch = self.upload(part)?;
+            batch.dispatch()?;
+            out.extend(batch.read()?);
+        }
+        Ok(out)
     }
 }
 

@@ -87,3 +87,36 @@ fn a_batch_past_one_grid_row_reaches_every_state() {
         }
     }
 }
+
+/// A batch run in chunks gives exactly the outputs of one dispatch over all of it;
+/// `run` chunks by itself what one binding cannot hold.
+#[test]
+fn a_batch_run_in_chunks_equals_one_dispatch() {
+    let Some(gpu) = gpu_or_skip("chunks") else {
+        return;
+    };
+    let robot = sdem_dynamics::model::load(example("puma560.toml")).unwrap();
+    let outputs = outputs(&robot);
+    let options = Options::default();
+    let (_, source, points) = generate(&outputs, &[Kind::Gravity], &options);
+    let module = gpu.compile(&source).unwrap();
+    let kernel = module.kernel(&spec(&points[0])).unwrap();
+    let states = 10_001;
+    let q: Vec<f32> = (0..states * 6)
+        .map(|i| ((i * 7919) % 6283) as f32 * 1e-3 - 3.1)
+        .collect();
+    let whole = kernel.run(&q).unwrap();
+    assert_eq!(whole.len(), states * 6);
+    for chunk in [1_000, 4_096, 9_999] {
+        assert_eq!(
+            kernel.run_in_chunks(&q, chunk).unwrap(),
+            whole,
+            "chunks of {chunk}"
+        );
+    }
+    assert!(kernel.max_states() >= states);
+    assert!(
+        kernel.run_in_chunks(&q[..7], 100).is_err(),
+        "a partial state"
+    );
+}
