@@ -4,6 +4,9 @@
 //!   `sdem_num::DynamicsModel` impl): what the controller and the simulations use;
 //! - `NAME_f32.rs` for those two, and `NAME.rs` + `NAME_f32.rs` for every other
 //!   robot in `examples/`: what the tests compare with the numeric oracle;
+//! - `arm7_derivatives.rs`: the 7-joint arm's `inverse_dynamics_derivatives` and
+//!   `forward_dynamics_derivatives` by the recursive route (`Method::Recursive`:
+//!   no Lagrange–Euler polynomials derived), for the bench;
 //! - `NAME_frames.rs` for each: a table pairing every frame of the description
 //!   with its generated `fk_` and `jacobian_` functions, so the tests reach all of
 //!   them by the frame's name.
@@ -13,6 +16,7 @@ use std::path::{Path, PathBuf};
 
 use sdem_codegen::backend::namer::Namer;
 use sdem_codegen::backend::Precision;
+use sdem_codegen::robot::Method;
 use sdem_codegen::Builder;
 
 /// Every example robot: its file in `examples/` and the module stem.
@@ -34,6 +38,16 @@ const MODELS: [&str; 3] = ["puma560", "arm7", "fourbar"];
 fn main() {
     let examples = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     let out = PathBuf::from(std::env::var_os("OUT_DIR").expect("cargo sets OUT_DIR"));
+    Builder::new()
+        .functions([
+            "inverse_dynamics",
+            "inverse_dynamics_derivatives",
+            "forward_dynamics_derivatives",
+        ])
+        .method(Method::Recursive)
+        .file_name("arm7_derivatives")
+        .compile(examples.join("arm7.urdf"))
+        .unwrap();
     for (file, stem) in ROBOTS {
         let path = examples.join(file);
         Builder::new()

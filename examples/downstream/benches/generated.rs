@@ -10,6 +10,10 @@
 //!     (unrolled LDLᵀ), through the generated `DynamicsModel` impl with sdem-num's
 //!     `ForwardDynamics`, and through the oracle.
 //!
+//! (c) ns per call for the 7-joint arm: the generated τ, the generated
+//!     `inverse_dynamics_derivatives` (τ, ∂τ/∂q, ∂τ/∂q̇, recursive route) and the
+//!     oracle's central differences of τ (2·2·7 RNEA calls, step 1e-6).
+//!
 //! Each figure is the fastest of several runs (least disturbed by other work on a
 //! shared machine).
 
@@ -17,7 +21,7 @@ use std::hint::black_box;
 use std::path::Path;
 use std::time::Instant;
 
-use sdem_downstream::{arm7, puma560};
+use sdem_downstream::{arm7, arm7_derivatives, puma560};
 use sdem_num::fixtures::SplitMix64;
 use sdem_num::integrate::rk4::Rk4;
 use sdem_num::integrate::{FixedStep, SecondOrderSystem, State};
@@ -180,6 +184,67 @@ fn simulate(system: &mut dyn SecondOrderSystem) -> (f64, State) {
     (best, last)
 }
 
+/// (c): τ, its generated derivatives and the oracle's differences for the arm.
+fn derivatives() {
+    const N: usize = arm7::DOF;
+    let mut oracle = Oracle::new(&robot("arm7.urdf")).expect("a valid robot");
+    let xs = states::<N>(2);
+    let mut tau = [0.0; N];
+    let (mut dq, mut dqd) = ([[0.0; N]; N], [[0.0; N]; N]);
+    let generated_tau = time(|| {
+        for [q, qd, qdd] in &xs {
+            arm7_derivatives::inverse_dynamics(black_box(q), qd, qdd, &mut tau);
+            black_box(&tau);
+        }
+    });
+    let generated = time(|| {
+        for [q, qd, qdd] in &xs {
+            arm7_derivatives::inverse_dynamics_derivatives(
+                black_box(q),
+                qd,
+                qdd,
+                &mut tau,
+                &mut dq,
+                &mut dqd,
+            );
+            black_box((&tau, &dq, &dqd));
+        }
+    });
+    let (mut plus, mut minus) = (vec![0.0; N], vec![0.0; N]);
+    let mut fd = [[0.0; N]; 2 * N];
+    let reference = time(|| {
+        for [q, qd, qdd] in &xs {
+            let (mut x, mut v) = (*q, *qd);
+            for k in 0..2 * N {
+                let h = 1e-6;
+                let e = if k < N { &mut x[k] } else { &mut v[k - N] };
+                *e += h;
+                oracle
+                    .inverse_dynamics_into(&x, &v, qdd, &mut plus)
+                    .unwrap();
+                let e = if k < N { &mut x[k] } else { &mut v[k - N] };
+                *e -= 2.0 * h;
+                oracle
+                    .inverse_dynamics_into(&x, &v, qdd, &mut minus)
+                    .unwrap();
+                let e = if k < N { &mut x[k] } else { &mut v[k - N] };
+                *e += h;
+                for i in 0..N {
+                    fd[k][i] = (plus[i] - minus[i]) / (2.0 * h);
+                }
+            }
+            black_box(&fd);
+        }
+    });
+    println!("| generated τ | generated τ, ∂τ/∂q, ∂τ/∂q̇ | oracle differences | derivatives / τ | oracle / derivatives |");
+    println!("|---|---|---|---|---|");
+    println!(
+        "| {generated_tau:.0} ns | {generated:.0} ns | {reference:.0} ns | {:.1}× | {:.1}× |",
+        generated / generated_tau,
+        reference / generated
+    );
+}
+
 fn main() {
     println!("(a) ns per call, fastest of {RUNS} runs over {STATES} random states");
     println!();
@@ -187,6 +252,10 @@ fn main() {
     println!("|---|---|---|---|---|");
     per_call!(puma560, "puma560.toml", "PUMA 560 (6)");
     per_call!(arm7, "arm7.urdf", "7-joint arm (7)");
+    println!();
+    println!("(c) the 7-joint arm's τ-derivatives, ns per call, fastest of {RUNS} runs");
+    println!();
+    derivatives();
     println!();
     println!(
         "(b) 10 s of the 7-joint arm at 1 kHz, RK4 (40,000 forward-dynamics calls), fastest of 5"
