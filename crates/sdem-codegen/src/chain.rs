@@ -33,9 +33,11 @@
 //! - prismatic: the rotational inertia about the link's origin (mass and first
 //!   moment zero) sees only the rotation, shared with the parent.
 //!
-//! What reaches the root is dropped: the root does not move. The Lagrangian is
-//! unchanged as a function of `(q, q̇)`, so τ, `M`, `c` and `g` are unchanged;
-//! only the constants differ, with more of them zero.
+//! What reaches the root is collected in [`Chain::root`] (with the root body's
+//! own inertia); a fixed root does not move and ignores it, a free root
+//! ([`crate::floating`]) carries it. The Lagrangian is unchanged as a function
+//! of `(q, q̇)` (and of the root's motion), so τ, `M`, `c` and `g` are
+//! unchanged; only the constants differ, with more of them zero.
 
 use nalgebra::{Matrix3, Vector3};
 use sdem_dynamics::{JointKind, Robot};
@@ -109,6 +111,9 @@ pub(crate) struct Chain {
     pub links: Vec<Link>,
     /// Gravity in the root frame.
     pub gravity: Vector3<f64>,
+    /// The root body's inertial parameters in its frame, with what the regrouping
+    /// moved onto it (used when the root is free).
+    pub root: Params,
 }
 
 /// A rotation with third column `a` (a unit vector): the identity for `z`, a
@@ -141,7 +146,16 @@ fn axis_frame(a: &Vector3<f64>) -> Matrix3<f64> {
 impl Chain {
     /// The chain of a tree without couplings; `None` with couplings or without joints.
     pub fn new(robot: &Robot) -> Option<Chain> {
-        if !robot.couplings.is_empty() || robot.joints.is_empty() {
+        if robot.joints.is_empty() {
+            return None;
+        }
+        Chain::with_root(robot)
+    }
+
+    /// The chain of a tree without couplings, with any number of joints (a free
+    /// root may carry none); `None` with couplings.
+    pub fn with_root(robot: &Robot) -> Option<Chain> {
+        if !robot.couplings.is_empty() {
             return None;
         }
         let q: Vec<Matrix3<f64>> = robot.joints.iter().map(|j| axis_frame(&j.axis)).collect();
@@ -184,6 +198,12 @@ impl Chain {
                 }
             })
             .collect();
+        let base = &robot.bodies[0].inertia;
+        let mut root = Params {
+            mass: base.mass,
+            moment: base.com * base.mass,
+            inertia: base.inertia_origin(),
+        };
         // Regroup, leaves first.
         for k in (0..links.len()).rev() {
             let kind = links[k].kind;
@@ -211,14 +231,16 @@ impl Chain {
                     rot
                 }
             };
-            if let Some(parent) = links[k].parent {
-                let seen = moved.moved(&links[k].rotation, &links[k].translation);
-                links[parent].params.add(&seen);
+            let seen = moved.moved(&links[k].rotation, &links[k].translation);
+            match links[k].parent {
+                Some(parent) => links[parent].params.add(&seen),
+                None => root.add(&seen),
             }
         }
         Some(Chain {
             links,
             gravity: robot.gravity,
+            root,
         })
     }
 }
@@ -334,8 +356,13 @@ impl Sym {
     }
     /// The motion of joint `k` of `chain`, reading `q` from input array 0.
     pub fn motion(&mut self, chain: &Chain, k: usize) -> Motion {
+        self.motion_from(chain, k, 0)
+    }
+
+    /// The motion of joint `k` of `chain`, reading `q` from input array `array`.
+    pub fn motion_from(&mut self, chain: &Chain, k: usize, array: usize) -> Motion {
         let l = &chain.links[k];
-        let q = self.b.input(0, k);
+        let q = self.b.input(array, k);
         let rotation = [0, 1, 2].map(|i| [0, 1, 2].map(|j| clean(l.rotation[(i, j)])));
         match l.kind {
             JointKind::Revolute => {

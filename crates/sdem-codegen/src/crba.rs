@@ -29,12 +29,26 @@ pub const INFO: crate::passes::PassInfo = crate::passes::PassInfo {
     level: crate::passes::OptLevel::O2,
 };
 
-/// A composite inertia under construction.
+/// A composite inertia under construction: mass, first moment, inertia about
+/// the frame's origin.
 #[derive(Clone, Copy)]
-struct Composite {
-    mass: H,
-    moment: V,
-    inertia: M3,
+pub(crate) struct Composite {
+    pub mass: H,
+    pub moment: V,
+    pub inertia: M3,
+}
+
+/// What the composite-rigid-body recursion yields.
+pub(crate) struct Crba {
+    /// The joint-space mass matrix, n×n row-major (both triangles).
+    pub tree: Vec<H>,
+    /// With a free root: for every joint k, the spatial force `(f, n)` (root
+    /// frame, moment about the root origin) of a unit acceleration of joint k,
+    /// i.e. the base rows of column k; empty otherwise.
+    pub base: Vec<(V, V)>,
+    /// With a free root: the composite inertia of the whole robot about the
+    /// root origin, root frame (`Chain::root` included).
+    pub root: Option<Composite>,
 }
 
 /// The mass-matrix program `M = f(q)` (output `M`, n×n, symmetric) of a tree
@@ -52,56 +66,7 @@ pub fn mass_matrix(robot: &Robot) -> Option<Program> {
         ),
     };
     let motions: Vec<Motion> = (0..n).map(|k| s.motion(&chain, k)).collect();
-    let mut comp: Vec<Composite> = chain
-        .links
-        .iter()
-        .map(|l| {
-            let p = &l.params;
-            Composite {
-                mass: s.c(p.mass),
-                moment: s.constant_vec(&p.moment),
-                inertia: [0, 1, 2].map(|i| [0, 1, 2].map(|j| s.c(p.inertia[(i, j)]))),
-            }
-        })
-        .collect();
-    for k in (0..n).rev() {
-        if let Some(p) = chain.links[k].parent {
-            let seen = move_composite(&mut s, &motions[k], &comp[k]);
-            let c = &mut comp[p];
-            c.mass = s.add(c.mass, seen.mass);
-            c.moment = s.add_vec(&c.moment, &seen.moment);
-            for i in 0..3 {
-                for j in i..3 {
-                    let x = s.add(c.inertia[i][j], seen.inertia[i][j]);
-                    c.inertia[i][j] = x;
-                    c.inertia[j][i] = x;
-                }
-            }
-        }
-    }
-    let zero = s.zero();
-    let mut m = vec![zero; n * n];
-    for k in 0..n {
-        let c = &comp[k];
-        let (mut f, mut nm) = match chain.links[k].kind {
-            JointKind::Revolute => {
-                let f = [s.neg(c.moment[1]), c.moment[0], zero];
-                (f, [c.inertia[0][2], c.inertia[1][2], c.inertia[2][2]])
-            }
-            JointKind::Prismatic => {
-                let neg = s.neg(c.moment[0]);
-                ([zero, zero, c.mass], [c.moment[1], neg, zero])
-            }
-        };
-        m[k * n + k] = along(&chain, k, &f, &nm);
-        let mut j = k;
-        while let Some(p) = chain.links[j].parent {
-            (f, nm) = force_to_parent(&mut s, &motions[j], &f, &nm);
-            m[p * n + k] = along(&chain, p, &f, &nm);
-            m[k * n + p] = m[p * n + k];
-            j = p;
-        }
-    }
+    let m = composite_rigid_body(&mut s, &chain, &motions, false).tree;
     s.b.output(OutputArray {
         name: "M".into(),
         shape: vec![n, n],
@@ -256,5 +221,79 @@ fn move_composite(s: &mut Sym, m: &Motion, c: &Composite) -> Composite {
     } else {
         let turned = constant(s, &rotated);
         shift(s, &turned, &off)
+    }
+}
+
+/// The composite-rigid-body recursion over `chain`; with `free_root`, the root's
+/// composite inertia and the base rows of every column as well (see [`Crba`]).
+pub(crate) fn composite_rigid_body(
+    s: &mut Sym,
+    chain: &Chain,
+    motions: &[Motion],
+    free_root: bool,
+) -> Crba {
+    let n = chain.links.len();
+    let constant = |s: &mut Sym, p: &crate::chain::Params| Composite {
+        mass: s.c(p.mass),
+        moment: s.constant_vec(&p.moment),
+        inertia: [0, 1, 2].map(|i| [0, 1, 2].map(|j| s.c(p.inertia[(i, j)]))),
+    };
+    let mut comp: Vec<Composite> = chain.links.iter().map(|l| constant(s, &l.params)).collect();
+    let mut root = free_root.then(|| constant(s, &chain.root));
+    let add = |s: &mut Sym, c: &mut Composite, seen: &Composite| {
+        c.mass = s.add(c.mass, seen.mass);
+        c.moment = s.add_vec(&c.moment, &seen.moment);
+        for i in 0..3 {
+            for j in i..3 {
+                let x = s.add(c.inertia[i][j], seen.inertia[i][j]);
+                c.inertia[i][j] = x;
+                c.inertia[j][i] = x;
+            }
+        }
+    };
+    for k in (0..n).rev() {
+        match (chain.links[k].parent, root.as_mut()) {
+            (Some(p), _) => {
+                let seen = move_composite(s, &motions[k], &comp[k]);
+                add(s, &mut comp[p], &seen);
+            }
+            (None, Some(r)) => {
+                let seen = move_composite(s, &motions[k], &comp[k]);
+                add(s, r, &seen);
+            }
+            (None, None) => {}
+        }
+    }
+    let zero = s.zero();
+    let mut m = vec![zero; n * n];
+    let mut base = Vec::new();
+    for k in 0..n {
+        let c = &comp[k];
+        let (mut f, mut nm) = match chain.links[k].kind {
+            JointKind::Revolute => {
+                let f = [s.neg(c.moment[1]), c.moment[0], zero];
+                (f, [c.inertia[0][2], c.inertia[1][2], c.inertia[2][2]])
+            }
+            JointKind::Prismatic => {
+                let neg = s.neg(c.moment[0]);
+                ([zero, zero, c.mass], [c.moment[1], neg, zero])
+            }
+        };
+        m[k * n + k] = along(chain, k, &f, &nm);
+        let mut j = k;
+        while let Some(p) = chain.links[j].parent {
+            (f, nm) = force_to_parent(s, &motions[j], &f, &nm);
+            m[p * n + k] = along(chain, p, &f, &nm);
+            m[k * n + p] = m[p * n + k];
+            j = p;
+        }
+        if free_root {
+            base.push(force_to_parent(s, &motions[j], &f, &nm));
+        }
+    }
+    Crba {
+        tree: m,
+        base,
+        root,
     }
 }

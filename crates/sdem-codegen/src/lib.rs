@@ -81,6 +81,7 @@ pub mod builder;
 mod chain;
 pub mod crba;
 pub mod derivatives;
+pub mod floating;
 pub mod friction;
 pub mod function;
 pub mod ir;

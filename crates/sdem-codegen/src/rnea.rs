@@ -29,7 +29,7 @@
 
 use sdem_dynamics::{JointKind, Robot};
 
-use crate::chain::{Chain, Motion, Sym, M3, V};
+use crate::chain::{Chain, Motion, Params, Sym, H, M3, V};
 use crate::crba::force_to_parent;
 use crate::ir::{Builder, InputArray, OutputArray, Program};
 
@@ -60,18 +60,26 @@ pub fn inverse_dynamics(robot: &Robot) -> Option<Program> {
     recursion(robot, Terms::InverseDynamics)
 }
 
-/// The kinematic state of one link in its frame.
+/// The kinematic state of one link in its frame: angular velocity and
+/// acceleration, the classical acceleration of the origin.
 #[derive(Clone, Copy)]
-struct State {
-    omega: V,
-    alpha: V,
-    acc: V,
+pub(crate) struct State {
+    pub omega: V,
+    pub alpha: V,
+    pub acc: V,
     /// `[α]× + [ω]×[ω]×`.
-    u: M3,
+    pub u: M3,
+}
+
+/// The input arrays a recursion reads the joint coordinates from (`None`: zero).
+#[derive(Clone, Copy)]
+pub(crate) struct Arrays {
+    pub qd: Option<usize>,
+    pub qdd: Option<usize>,
 }
 
 /// `[α]× + [ω]×[ω]×`.
-fn u_matrix(s: &mut Sym, w: &V, a: &V) -> M3 {
+pub(crate) fn u_matrix(s: &mut Sym, w: &V, a: &V) -> M3 {
     let sq = w.map(|x| s.mul(x, x));
     let p01 = s.mul(w[0], w[1]);
     let p02 = s.mul(w[0], w[2]);
@@ -87,7 +95,7 @@ fn u_matrix(s: &mut Sym, w: &V, a: &V) -> M3 {
 }
 
 /// `v × (0, 0, k)`.
-fn cross_z(s: &mut Sym, v: &V, k: crate::chain::H) -> V {
+fn cross_z(s: &mut Sym, v: &V, k: H) -> V {
     let zero = s.zero();
     let a = s.mul(v[1], k);
     let b = s.mul(v[0], k);
@@ -126,20 +134,58 @@ pub fn recursion(robot: &Robot, terms: Terms) -> Option<Program> {
         u: [[zero; 3]; 3],
     };
     let motions: Vec<Motion> = (0..n).map(|k| s.motion(&chain, k)).collect();
+    let arrays = Arrays {
+        qd: (terms != Terms::Gravity).then_some(1),
+        qdd: (terms == Terms::InverseDynamics).then_some(2),
+    };
+    let (tau, _) = newton_euler(&mut s, &chain, &motions, &root, arrays);
+    s.b.output(OutputArray {
+        name: output.into(),
+        shape: vec![n],
+        values: tau,
+        symmetric: false,
+    });
+    Some(crate::passes::dce::run(&s.b.finish()))
+}
+
+/// The force and the moment about the origin that a body with parameters `par`
+/// needs for the motion `st`: `f = m a + U h`, `n = I α + ω × (I ω) + h × a`.
+pub(crate) fn body_wrench(s: &mut Sym, par: &Params, st: &State) -> (V, V) {
+    let mass = s.c(par.mass);
+    let h = s.constant_vec(&par.moment);
+    let inertia = [0, 1, 2].map(|i| [0, 1, 2].map(|j| par.inertia[(i, j)]));
+    let ma = s.scale_vec(&st.acc, mass);
+    let uh = s.mat_vec(&st.u, &h);
+    let force = s.add_vec(&ma, &uh);
+    let ia = s.constant_mat_vec(&inertia, &st.alpha);
+    let iw = s.constant_mat_vec(&inertia, &st.omega);
+    let wiw = s.cross(&st.omega, &iw);
+    let ha = s.cross(&h, &st.acc);
+    let mo = s.add_vec(&ia, &wiw);
+    (force, s.add_vec(&mo, &ha))
+}
+
+/// The Newton–Euler recursion over `chain` from the root's motion `root`, with
+/// the joint velocities and accelerations from `arrays`: τ of every joint, and
+/// the force and moment (about the root origin, root frame) that the links
+/// exert on the root.
+pub(crate) fn newton_euler(
+    s: &mut Sym,
+    chain: &Chain,
+    motions: &[Motion],
+    root: &State,
+    arrays: Arrays,
+) -> (Vec<H>, (V, V)) {
+    let n = chain.links.len();
+    let zero = s.zero();
     let mut states: Vec<State> = Vec::with_capacity(n);
     let mut force: Vec<V> = Vec::with_capacity(n);
     let mut moment: Vec<V> = Vec::with_capacity(n);
     for (k, link) in chain.links.iter().enumerate() {
-        let p = link.parent.map_or(root, |p| states[p]);
+        let p = link.parent.map_or(*root, |p| states[p]);
         let m = &motions[k];
-        let qd = match terms {
-            Terms::Gravity => zero,
-            _ => s.b.input(1, k),
-        };
-        let qdd = match terms {
-            Terms::InverseDynamics => s.b.input(2, k),
-            _ => zero,
-        };
+        let qd = arrays.qd.map_or(zero, |a| s.b.input(a, k));
+        let qdd = arrays.qdd.map_or(zero, |a| s.b.input(a, k));
         let w = s.in_child(m, &p.omega);
         let ra = s.in_child(m, &p.alpha);
         let ut = s.mat_vec(&p.u, &m.origin);
@@ -148,57 +194,50 @@ pub fn recursion(robot: &Robot, terms: Terms) -> Option<Program> {
         let (omega, alpha) = match link.kind {
             JointKind::Revolute => {
                 let omega = [w[0], w[1], s.add(w[2], qd)];
-                let wz = cross_z(&mut s, &w, qd);
+                let wz = cross_z(s, &w, qd);
                 let a = s.add_vec(&ra, &wz);
                 (omega, [a[0], a[1], s.add(a[2], qdd)])
             }
             JointKind::Prismatic => {
-                let cor = cross_z(&mut s, &w, qd);
+                let cor = cross_z(s, &w, qd);
                 let cor2 = s.add_vec(&cor, &cor);
                 acc = s.add_vec(&acc, &cor2);
                 acc[2] = s.add(acc[2], qdd);
                 (w, ra)
             }
         };
-        let u = u_matrix(&mut s, &omega, &alpha);
-        let par = &link.params;
-        let mass = s.c(par.mass);
-        let h = s.constant_vec(&par.moment);
-        let inertia = [0, 1, 2].map(|i| [0, 1, 2].map(|j| par.inertia[(i, j)]));
-        let ma = s.scale_vec(&acc, mass);
-        let uh = s.mat_vec(&u, &h);
-        force.push(s.add_vec(&ma, &uh));
-        let ia = s.constant_mat_vec(&inertia, &alpha);
-        let iw = s.constant_mat_vec(&inertia, &omega);
-        let wiw = s.cross(&omega, &iw);
-        let ha = s.cross(&h, &acc);
-        let mo = s.add_vec(&ia, &wiw);
-        moment.push(s.add_vec(&mo, &ha));
-        states.push(State {
+        let u = u_matrix(s, &omega, &alpha);
+        let st = State {
             omega,
             alpha,
             acc,
             u,
-        });
+        };
+        let (f, nm) = body_wrench(s, &link.params, &st);
+        force.push(f);
+        moment.push(nm);
+        states.push(st);
     }
     let mut tau = vec![zero; n];
+    let mut root_force = [zero; 3];
+    let mut root_moment = [zero; 3];
     for k in (0..n).rev() {
         let link = &chain.links[k];
         tau[k] = match link.kind {
             JointKind::Revolute => moment[k][2],
             JointKind::Prismatic => force[k][2],
         };
-        if let Some(p) = link.parent {
-            let (f, nm) = force_to_parent(&mut s, &motions[k], &force[k], &moment[k]);
-            force[p] = s.add_vec(&force[p], &f);
-            moment[p] = s.add_vec(&moment[p], &nm);
+        let (f, nm) = force_to_parent(s, &motions[k], &force[k], &moment[k]);
+        match link.parent {
+            Some(p) => {
+                force[p] = s.add_vec(&force[p], &f);
+                moment[p] = s.add_vec(&moment[p], &nm);
+            }
+            None => {
+                root_force = s.add_vec(&root_force, &f);
+                root_moment = s.add_vec(&root_moment, &nm);
+            }
         }
     }
-    s.b.output(OutputArray {
-        name: output.into(),
-        shape: vec![n],
-        values: tau,
-        symmetric: false,
-    });
-    Some(crate::passes::dce::run(&s.b.finish()))
+    (tau, (root_force, root_moment))
 }

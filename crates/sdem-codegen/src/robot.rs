@@ -20,6 +20,13 @@
 //! | `inverse_dynamics_derivatives` | q, qd, qdd | tau, dtau_dq (n×n), dtau_dqd (n×n) |
 //! | `forward_dynamics_derivatives` | q, qd, tau | qdd, dqdd_dq, dqdd_dqd, dqdd_dtau = M⁻¹ (n×n each) |
 //! | `jacobian_dot_FRAME` | q, qd | Jdot (6×n) = dJ/dt |
+//! | `floating_inverse_dynamics` | base_pose, base_vel, base_acc, q, qd, qdd | base_wrench (6), tau (n − 6) |
+//! | `floating_mass_matrix` | q | M ((n)×(n)) in the base's body-frame velocity coordinates |
+//! | `floating_bias` | base_pose, base_vel, q, qd | bias (n) |
+//!
+//! The floating functions exist for floating-base trees without couplings
+//! (see [`crate::floating`]); their `q`, `qd`, `qdd` are the tree joints after
+//! the base's six coordinates.
 //!
 //! A frame named `dot_x` next to a frame `x` would give two functions named
 //! `jacobian_dot_x`; selecting that name, or compiling both, fails with an error
@@ -213,6 +220,8 @@ pub enum Kind {
     Friction,
     /// `base_regressor(q, qd, qdd, Yb)`.
     BaseRegressor,
+    /// A floating-base function, by name ([`crate::floating::FUNCTIONS`]).
+    Floating(&'static str),
 }
 
 impl RobotOutputs {
@@ -251,7 +260,20 @@ impl RobotOutputs {
         if !self.friction.is_empty() {
             k.push(Kind::Friction);
         }
+        k.extend(self.floating_kinds());
         k
+    }
+
+    /// The floating-base functions ([`crate::floating`]), for a floating-base tree
+    /// without couplings given by [`RobotOutputs::with_robot`].
+    pub fn floating_kinds(&self) -> Vec<Kind> {
+        match &self.tree {
+            Some(t) if crate::floating::applies(t) => crate::floating::FUNCTIONS
+                .iter()
+                .map(|f| Kind::Floating(*f))
+                .collect(),
+            _ => Vec::new(),
+        }
     }
 
     /// The derivative functions this robot has (selectable by name, not in
@@ -294,6 +316,7 @@ impl RobotOutputs {
             Kind::ForwardDynamicsDerivatives => "forward_dynamics_derivatives".into(),
             Kind::Friction => "friction".into(),
             Kind::BaseRegressor => "base_regressor".into(),
+            Kind::Floating(name) => (*name).into(),
         }
     }
 
@@ -484,6 +507,11 @@ impl RobotOutputs {
                      polynomials: use RobotOutputs::compile"
                         .into(),
                 ))
+            }
+            Kind::Floating(name) => {
+                return Err(Error::Function(format!(
+                    "{name} has no Lagrange-Euler form (it is made by the recursions)"
+                )))
             }
             Kind::JacobianDot(k) => {
                 let j = self.frames[*k]
@@ -687,6 +715,12 @@ impl RobotOutputs {
                 reports.push(report);
                 continue;
             }
+            if let Kind::Floating(name) = kind {
+                let (unit_function, report) = self.floating(name, pipeline)?;
+                functions.push(unit_function);
+                reports.push(report);
+                continue;
+            }
             let (f, mut summary) = self.function(kind)?;
             if f.inputs.iter().any(|i| i.name == "pi") {
                 match (&self.base, self.runtime_base) {
@@ -764,6 +798,21 @@ impl RobotOutputs {
             },
             reports,
         ))
+    }
+
+    /// A floating-base function, by the recursions ([`crate::floating`]).
+    fn floating(&self, name: &str, pipeline: &Pipeline) -> Result<(UnitFunction, Report)> {
+        let program = self
+            .tree
+            .as_ref()
+            .and_then(|t| crate::floating::program(t, name))
+            .ok_or_else(|| {
+                Error::Function(format!("{name}: the robot has no floating-base tree"))
+            })?;
+        let (program, mut report) = pipeline.run_program(program)?;
+        report.route = Route::Recursive;
+        let summary = crate::floating::summary(name, self.dof().saturating_sub(6));
+        Ok((UnitFunction { program, summary }, report))
     }
 
     /// The number of terms of `f`'s polynomials, if over the budget.

@@ -23,6 +23,15 @@
 //! - Jacobians have the linear velocity of the frame origin in rows 0–2 and the angular
 //!   velocity in rows 3–5 ([`Alignment`] says in which axes).
 //!
+//! # Floating base
+//!
+//! For a floating-base robot (a free joint in front of the tree),
+//! [`Oracle::floating_inverse_dynamics`], [`Oracle::floating_mass_matrix`] and
+//! [`Oracle::floating_bias`] treat the root as a free body: base pose (position,
+//! quaternion `(w, x, y, z)`), spatial velocity and its derivative in the root
+//! frame (linear first), and the tree joints after the base; see the
+//! `floating` module's functions for the layout.
+//!
 //! # Loop closures
 //!
 //! For a closure joining frames `a` and `b`, let `(R_a, p_a)` and `(R_b, p_b)` be their
@@ -54,6 +63,7 @@
 
 mod dynamics;
 mod error;
+mod floating;
 mod kinematics;
 mod loops;
 mod motion;
@@ -62,6 +72,7 @@ mod regressor;
 mod spatial;
 
 pub use error::{OracleError, Result};
+pub use floating::quaternion_rotation;
 pub use kinematics::Alignment;
 pub use oracle::Oracle;
 pub use regressor::PARAMETERS_PER_BODY;

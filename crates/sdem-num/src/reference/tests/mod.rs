@@ -5,6 +5,7 @@ mod closed_form;
 mod consistency;
 mod errors;
 mod features;
+mod floating;
 mod jacobians;
 mod lagrange;
 mod loops;
