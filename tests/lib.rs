@@ -23,7 +23,11 @@ pub fn examples_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples")
 }
 
-/// Every robot description in `examples/` (`*.toml`, `*.urdf`), sorted.
+/// Every robot description in `examples/` (`*.toml`, `*.urdf`) whose
+/// Lagrange–Euler model is in reach, sorted: floating-base robots over
+/// `sdem_codegen::floating::LAGRANGE_EULER_MAX_COORDINATES` coordinates (the
+/// humanoid) are left out; their floating functions are tested in
+/// `tests/floating_base.rs`.
 pub fn example_files() -> Vec<PathBuf> {
     let mut files: Vec<PathBuf> = std::fs::read_dir(examples_dir())
         .expect("examples/ exists")
@@ -33,6 +37,11 @@ pub fn example_files() -> Vec<PathBuf> {
                 p.extension().and_then(|e| e.to_str()),
                 Some("toml" | "urdf")
             )
+        })
+        .filter(|p| {
+            sdem_dynamics::model::load(p).map_or(true, |r| {
+                sdem_codegen::floating::default_selection(&r).is_none()
+            })
         })
         .collect();
     files.sort();

@@ -95,6 +95,8 @@ fn every_example_loads_with_its_size() {
         ("fourbar.toml", 3, 3, 1),
         ("slider_crank.toml", 3, 3, 1),
         ("delta.toml", 12, 12, 3),
+        ("quadruped.toml", 18, 18, 0),
+        ("humanoid.toml", 39, 39, 0),
     ];
     for (name, dof, joints, loops) in cases {
         let robot = load(name);

@@ -31,6 +31,12 @@ pub struct State {
     pub qdd: Vec<f64>,
     /// Joint forces (the input of forward dynamics).
     pub tau: Vec<f64>,
+    /// The floating functions' base pose: position, unit quaternion (w, x, y, z).
+    pub base_pose: Vec<f64>,
+    /// The floating functions' base velocity (linear, angular; root frame).
+    pub base_vel: Vec<f64>,
+    /// The floating functions' base acceleration (the derivative of `base_vel`).
+    pub base_acc: Vec<f64>,
 }
 
 impl State {
@@ -41,23 +47,49 @@ impl State {
             "qd" => Some(&self.qd),
             "qdd" => Some(&self.qdd),
             "tau" => Some(&self.tau),
+            "base_pose" => Some(&self.base_pose),
+            "base_vel" => Some(&self.base_vel),
+            "base_acc" => Some(&self.base_acc),
             _ => None,
         }
     }
 }
 
 /// `count` states for `dof` coordinates from `seed`: q in [−3.1, 3.1], q̇ in [−2, 2],
-/// q̈ in [−3, 3], τ in [−10, 10].
+/// q̈ in [−3, 3], τ in [−10, 10]; for the floating functions (drawn from a second
+/// generator, so the others do not depend on them) a base position in [−1, 1]³, a
+/// uniformly random unit quaternion, base velocity in [−2, 2] and acceleration
+/// in [−3, 3]. The floating functions' `q`, `qd`, `qdd` are the last entries of
+/// the state's (the tree joints after the base's six coordinates).
 pub fn random_states(dof: usize, count: usize, seed: u64) -> Vec<State> {
     let mut rng = SplitMix64::new(seed);
+    let mut base = SplitMix64::new(seed ^ 0x5DEE_CE66_D1CE_F10A);
     (0..count)
         .map(|_| State {
             q: rng.vector(dof, -3.1, 3.1),
             qd: rng.vector(dof, -2.0, 2.0),
             qdd: rng.vector(dof, -3.0, 3.0),
             tau: rng.vector(dof, -10.0, 10.0),
+            base_pose: {
+                let mut p = base.vector(3, -1.0, 1.0);
+                p.extend(unit_quaternion(&mut base));
+                p
+            },
+            base_vel: base.vector(6, -2.0, 2.0),
+            base_acc: base.vector(6, -3.0, 3.0),
         })
         .collect()
+}
+
+/// A uniformly distributed unit quaternion (rejection from the unit ball).
+fn unit_quaternion(rng: &mut SplitMix64) -> Vec<f64> {
+    loop {
+        let v = rng.vector(4, -1.0, 1.0);
+        let n = v.iter().map(|x| x * x).sum::<f64>().sqrt();
+        if n > 0.1 && n <= 1.0 {
+            return v.iter().map(|x| x / n).collect();
+        }
+    }
 }
 
 fn row_major(m: &DMatrix<f64>) -> Vec<f64> {
@@ -155,6 +187,35 @@ pub fn expected(
             out.extend(dqd);
             out.extend(dtau);
             out
+        }
+        Kind::Floating(name) => {
+            let tree = |x: &[f64]| -> Result<Vec<f64>, String> {
+                x.get(6..)
+                    .map(<[f64]>::to_vec)
+                    .ok_or_else(|| "a floating base has six coordinates first".to_string())
+            };
+            let (q, qd, qdd) = (tree(&st.q)?, tree(&st.qd)?, tree(&st.qdd)?);
+            match *name {
+                "floating_inverse_dynamics" => oracle
+                    .floating_inverse_dynamics(
+                        &st.base_pose,
+                        &st.base_vel,
+                        &st.base_acc,
+                        &q,
+                        &qd,
+                        &qdd,
+                    )
+                    .map_err(e)?
+                    .as_slice()
+                    .to_vec(),
+                "floating_mass_matrix" => row_major(&oracle.floating_mass_matrix(&q).map_err(e)?),
+                "floating_bias" => oracle
+                    .floating_bias(&st.base_pose, &st.base_vel, &q, &qd)
+                    .map_err(e)?
+                    .as_slice()
+                    .to_vec(),
+                other => return Err(format!("no reference for {other}")),
+            }
         }
         Kind::JacobianDot(f) => {
             let name = &outputs.frames[*f].name;
@@ -296,15 +357,20 @@ pub fn compare(
     Ok(rows)
 }
 
-/// The inputs of function k at a state, in parameter order.
-fn inputs<'a>(unit: &Unit, k: usize, st: &'a State) -> Result<Vec<&'a [f64]>, String> {
+/// The inputs of function k at a state, in parameter order: an array shorter
+/// than the state's takes its last entries (the floating functions' tree joints).
+pub fn inputs<'a>(unit: &Unit, k: usize, st: &'a State) -> Result<Vec<&'a [f64]>, String> {
     unit.functions[k]
         .program
         .inputs
         .iter()
         .map(|a| {
-            st.array(&a.name)
-                .ok_or_else(|| format!("unknown input array `{}`", a.name))
+            let x = st
+                .array(&a.name)
+                .ok_or_else(|| format!("unknown input array `{}`", a.name))?;
+            x.get(x.len().saturating_sub(a.len)..)
+                .filter(|t| t.len() == a.len)
+                .ok_or_else(|| format!("input `{}` needs {} values", a.name, a.len))
         })
         .collect()
 }

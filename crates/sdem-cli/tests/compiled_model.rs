@@ -21,12 +21,15 @@ fn examples() -> Vec<(String, Robot)> {
         .filter(|p| p.extension().is_some_and(|x| x == "toml" || x == "urdf"))
         .collect();
     paths.sort();
+    // Floating-base robots too large for the Lagrange-Euler model (the humanoid)
+    // have only the floating functions, which the compiled model does not use.
     paths
         .into_iter()
         .map(|p| {
             let robot = model::load(&p).unwrap_or_else(|e| panic!("{}: {e:?}", p.display()));
             (p.display().to_string(), robot)
         })
+        .filter(|(_, r)| sdem_codegen::floating::default_selection(r).is_none())
         .collect()
 }
 

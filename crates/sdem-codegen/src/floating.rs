@@ -304,9 +304,7 @@ fn newton_euler_program(chain: &Chain, with_acc: bool) -> Program {
         acc,
         u,
     };
-    let motions: Vec<Motion> = (0..n)
-        .map(|k| s.motion_from(chain, k, q_array))
-        .collect();
+    let motions: Vec<Motion> = (0..n).map(|k| s.motion_from(chain, k, q_array)).collect();
     let joint_arrays = Arrays {
         qd: Some(q_array + 1),
         qdd: with_acc.then_some(q_array + 2),
@@ -391,4 +389,49 @@ fn mass_matrix_program(chain: &Chain) -> Program {
         symmetric: true,
     });
     crate::passes::dce::run(&s.b.finish())
+}
+
+impl crate::robot::RobotOutputs {
+    /// The outputs of a floating-base robot for its floating functions alone,
+    /// with no symbolic derivation (they come from the recursions): only
+    /// [`FUNCTIONS`] can be selected and compiled. Fails unless the robot has a
+    /// free tree ([`free_tree`]).
+    pub fn floating_only(robot: &Robot) -> crate::Result<crate::robot::RobotOutputs> {
+        if !applies(robot) {
+            return Err(crate::Error::Function(format!(
+                "{}: the floating functions need a floating base and no couplings",
+                robot.name
+            )));
+        }
+        let joints = robot
+            .joints
+            .iter()
+            .map(|j| crate::backend::UnitJoint {
+                name: j.name.clone(),
+                kind: match j.kind {
+                    JointKind::Revolute => crate::backend::JointKind::Revolute,
+                    JointKind::Prismatic => crate::backend::JointKind::Prismatic,
+                },
+            })
+            .collect();
+        Ok(crate::robot::RobotOutputs {
+            name: robot.name.clone(),
+            joints,
+            vars: crate::function::VarMap::new(),
+            mass_matrix: Vec::new(),
+            coriolis: Vec::new(),
+            gravity: Vec::new(),
+            frames: Vec::new(),
+            regressor: None,
+            potential_energy: None,
+            loops: None,
+            tree: Some(robot.clone()),
+            method: crate::robot::Method::Recursive,
+            max_terms: None,
+            runtime_parameters: None,
+            friction: Default::default(),
+            base: None,
+            runtime_base: false,
+        })
+    }
 }

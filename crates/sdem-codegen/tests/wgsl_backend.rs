@@ -97,6 +97,12 @@ fn examples() -> Vec<PathBuf> {
 fn example_unit(path: &Path) -> Unit {
     let robot =
         sdem_dynamics::model::load(path).unwrap_or_else(|d| panic!("{}: {d}", path.display()));
+    if let Some((names, _)) = sdem_codegen::floating::default_selection(&robot) {
+        // Too large for the Lagrange-Euler model: the floating functions alone.
+        let outputs = RobotOutputs::floating_only(&robot).unwrap();
+        let kinds = outputs.select(&names).unwrap();
+        return outputs.compile(&kinds, &Pipeline::default()).unwrap().0;
+    }
     let options = DeriveOptions {
         loops: false,
         ..DeriveOptions::default()

@@ -16,6 +16,7 @@ use super::progress::ProgressLine;
 use sdem_codegen::backend::namer::Namer;
 use sdem_codegen::backend::{c, rust, wgsl, write_files, File, Precision, Target};
 use sdem_codegen::builder::derive_options_for;
+use sdem_codegen::floating;
 use sdem_codegen::ir::{text, OpCounts};
 use sdem_codegen::passes::{OptLevel, Pipeline, Report};
 use sdem_codegen::robot::{Kind, Method, Parameters, RobotOutputs};
@@ -137,53 +138,19 @@ fn build(args: &Args) -> Result<(), String> {
     phases.push(("load", t.elapsed()));
 
     let t = Instant::now();
-    let mut line = ProgressLine::on_terminal();
-    let runtime = args.params != Parameters::Constant;
-    // The base regressor needs the numeric base parameters: only when asked for.
-    let base = args.params == Parameters::RuntimeBase
-        || args.functions.iter().any(|f| f == "base_regressor");
-    let mut options = derive_options_for(&args.functions, args.method, &robot);
-    options.regressor |= runtime || base;
-    let model = Model::derive_with_progress(&robot, &options, &mut |p| {
-        let detail = format!("{}/{}", p.done, p.total);
-        line.show(
-            &format!("deriving {:<16}", p.group.name()),
-            p.done as f64,
-            p.total as f64,
-            &detail,
-        )
-    });
-    line.finish();
-    let model = model.map_err(|e| format!("deriving the model: {e}"))?;
-    let mut outputs = RobotOutputs::from_model(&model)
-        .map_err(|e| e.to_string())?
-        .with_robot(&robot)
-        .with_friction(&robot)
-        .map_err(|e| e.to_string())?
-        .with_method(args.method)
-        .with_max_terms(args.max_terms);
-    if base {
-        let map = sdem_cli::base::base_map(&robot).map_err(|e| format!("base parameters: {e}"))?;
-        outputs = outputs
-            .with_base_parameters(&map)
-            .map_err(|e| e.to_string())?;
-    }
-    outputs = match args.params {
-        Parameters::Constant => outputs,
-        Parameters::Runtime => outputs
-            .with_runtime_parameters()
-            .map_err(|e| e.to_string())?,
-        Parameters::RuntimeBase => outputs
-            .with_runtime_base_parameters()
-            .map_err(|e| e.to_string())?,
+    let functions = selection(&robot, &args.functions);
+    let outputs = if floating::only_floating(&functions) && args.params == Parameters::Constant {
+        RobotOutputs::floating_only(&robot).map_err(|e| e.to_string())?
+    } else {
+        derive(&robot, &functions, args)?
     };
     phases.push(("derive", t.elapsed()));
 
     let t = Instant::now();
-    let kinds: Vec<Kind> = if args.functions.is_empty() {
+    let kinds: Vec<Kind> = if functions.is_empty() {
         outputs.kinds()
     } else {
-        outputs.select(&args.functions).map_err(|e| e.to_string())?
+        outputs.select(&functions).map_err(|e| e.to_string())?
     };
     let pipeline = Pipeline {
         level: args.opt,
@@ -252,6 +219,70 @@ fn build(args: &Args) -> Result<(), String> {
         }
     }
     Ok(())
+}
+
+/// The functions to build: `--functions`, or, for a floating-base robot too large
+/// for the Lagrange-Euler derivation, its floating functions (with a note).
+fn selection(robot: &sdem_dynamics::Robot, functions: &[String]) -> Vec<String> {
+    if !functions.is_empty() {
+        return functions.to_vec();
+    }
+    match floating::default_selection(robot) {
+        Some((names, note)) => {
+            eprintln!("note: {note}");
+            names
+        }
+        None => Vec::new(),
+    }
+}
+
+/// The symbolic model of the selected functions, as outputs.
+fn derive(
+    robot: &sdem_dynamics::Robot,
+    functions: &[String],
+    args: &Args,
+) -> Result<RobotOutputs, String> {
+    let mut line = ProgressLine::on_terminal();
+    let runtime = args.params != Parameters::Constant;
+    // The base regressor needs the numeric base parameters: only when asked for.
+    let base =
+        args.params == Parameters::RuntimeBase || functions.iter().any(|f| f == "base_regressor");
+    let mut options = derive_options_for(functions, args.method, robot);
+    options.regressor |= runtime || base;
+    let model = Model::derive_with_progress(robot, &options, &mut |p| {
+        let detail = format!("{}/{}", p.done, p.total);
+        line.show(
+            &format!("deriving {:<16}", p.group.name()),
+            p.done as f64,
+            p.total as f64,
+            &detail,
+        )
+    });
+    line.finish();
+    let model = model.map_err(|e| format!("deriving the model: {e}"))?;
+    let mut outputs = RobotOutputs::from_model(&model)
+        .map_err(|e| e.to_string())?
+        .with_robot(robot)
+        .with_friction(robot)
+        .map_err(|e| e.to_string())?
+        .with_method(args.method)
+        .with_max_terms(args.max_terms);
+    if base {
+        let map = sdem_cli::base::base_map(robot).map_err(|e| format!("base parameters: {e}"))?;
+        outputs = outputs
+            .with_base_parameters(&map)
+            .map_err(|e| e.to_string())?;
+    }
+    outputs = match args.params {
+        Parameters::Constant => outputs,
+        Parameters::Runtime => outputs
+            .with_runtime_parameters()
+            .map_err(|e| e.to_string())?,
+        Parameters::RuntimeBase => outputs
+            .with_runtime_base_parameters()
+            .map_err(|e| e.to_string())?,
+    };
+    Ok(outputs)
 }
 
 /// The operation-count table printed at the end of every build.

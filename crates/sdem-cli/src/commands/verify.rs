@@ -14,6 +14,7 @@ use std::process::ExitCode;
 use sdem_cli::verify::{compare, evaluate_generated_c, evaluate_in_process, random_states, Row};
 use sdem_codegen::backend::{c, Precision};
 use sdem_codegen::builder::derive_options;
+use sdem_codegen::floating;
 use sdem_codegen::robot::{Kind, Method, RobotOutputs};
 use sdem_codegen::{OptLevel, Pipeline};
 use sdem_dynamics::Model;
@@ -68,25 +69,38 @@ fn verify(args: &Args) -> Result<bool, String> {
         return Err("--states must be at least 1".into());
     }
     let robot = super::load_robot(&args.path)?;
-    let model = Model::derive(&robot, &derive_options(&args.functions))
-        .map_err(|e| format!("deriving the model: {e}"))?;
-    let mut outputs = RobotOutputs::from_model(&model)
-        .map_err(|e| e.to_string())?
-        .with_robot(&robot)
-        .with_method(args.method)
-        .with_friction(&robot)
-        .map_err(|e| e.to_string())?;
-    // The base regressor needs the numeric base parameters: only when asked for.
-    if args.functions.iter().any(|f| f == "base_regressor") {
-        let map = sdem_cli::base::base_map(&robot).map_err(|e| format!("base parameters: {e}"))?;
-        outputs = outputs
-            .with_base_parameters(&map)
-            .map_err(|e| e.to_string())?;
+    let mut functions = args.functions.clone();
+    if functions.is_empty() {
+        if let Some((names, note)) = floating::default_selection(&robot) {
+            eprintln!("note: {note}");
+            functions = names;
+        }
     }
-    let kinds: Vec<Kind> = if args.functions.is_empty() {
+    let outputs = if floating::only_floating(&functions) {
+        RobotOutputs::floating_only(&robot).map_err(|e| e.to_string())?
+    } else {
+        let model = Model::derive(&robot, &derive_options(&functions))
+            .map_err(|e| format!("deriving the model: {e}"))?;
+        let mut outputs = RobotOutputs::from_model(&model)
+            .map_err(|e| e.to_string())?
+            .with_robot(&robot)
+            .with_method(args.method)
+            .with_friction(&robot)
+            .map_err(|e| e.to_string())?;
+        // The base regressor needs the numeric base parameters: only when asked for.
+        if functions.iter().any(|f| f == "base_regressor") {
+            let map =
+                sdem_cli::base::base_map(&robot).map_err(|e| format!("base parameters: {e}"))?;
+            outputs = outputs
+                .with_base_parameters(&map)
+                .map_err(|e| e.to_string())?;
+        }
+        outputs
+    };
+    let kinds: Vec<Kind> = if functions.is_empty() {
         outputs.kinds()
     } else {
-        outputs.select(&args.functions).map_err(|e| e.to_string())?
+        outputs.select(&functions).map_err(|e| e.to_string())?
     };
     let (unit, _) = outputs
         .compile(&kinds, &Pipeline::new(OptLevel::O2))

@@ -30,7 +30,10 @@ fn qmul(a: [f64; 4], b: [f64; 4]) -> [f64; 4] {
 fn pose_of(x: &[f64]) -> Vec<f64> {
     let half = |i: usize| (0.5 * x[3 + i]).sin_cos();
     let ((sx, cx), (sy, cy), (sz, cz)) = (half(0), half(1), half(2));
-    let q = qmul(qmul([cx, sx, 0.0, 0.0], [cy, 0.0, sy, 0.0]), [cz, 0.0, 0.0, sz]);
+    let q = qmul(
+        qmul([cx, sx, 0.0, 0.0], [cy, 0.0, sy, 0.0]),
+        [cz, 0.0, 0.0, sz],
+    );
     vec![x[0], x[1], x[2], q[0], q[1], q[2], q[3]]
 }
 
@@ -119,7 +122,8 @@ fn inverse_dynamics_maps_to_the_euler_coordinates() {
             );
             // ν = G ẋ, ν̇ = G ẍ + Ġ ẋ (Ġ by a central difference along the motion).
             let h = 1e-6;
-            let shifted = |t: f64| -> Vec<f64> { x.iter().zip(&xd).map(|(a, b)| a + t * b).collect() };
+            let shifted =
+                |t: f64| -> Vec<f64> { x.iter().zip(&xd).map(|(a, b)| a + t * b).collect() };
             let gdot = (velocity_map(&shifted(h)) - velocity_map(&shifted(-h))) / (2.0 * h);
             let nu = &g * &xd_v;
             let nu_dot = &g * &xdd_v + gdot * &xd_v;
