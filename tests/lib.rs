@@ -39,9 +39,8 @@ pub fn example_files() -> Vec<PathBuf> {
             )
         })
         .filter(|p| {
-            sdem_dynamics::model::load(p).map_or(true, |r| {
-                sdem_codegen::floating::default_selection(&r).is_none()
-            })
+            !sdem_dynamics::model::load(p)
+                .is_ok_and(|r| sdem_codegen::floating::default_selection(&r).is_some())
         })
         .collect();
     files.sort();

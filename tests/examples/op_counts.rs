@@ -1,10 +1,12 @@
 //! Writes docs/op-counts.md to stdout: the operation counts of every generated
-//! function of PUMA 560 and the 7-joint arm at -O0, -O1 and -O2.
+//! function of PUMA 560 and the 7-joint arm at -O0, -O1 and -O2, and of the
+//! floating-base functions of the quadruped and the humanoid.
 //!
 //! Run: `cargo run --release -p sdem-tests --example op_counts > docs/op-counts.md`.
 
 use std::path::Path;
 
+use sdem_codegen::floating;
 use sdem_codegen::passes::{OptLevel, Pipeline, Route};
 use sdem_codegen::robot::RobotOutputs;
 use sdem_codegen::OpCounts;
@@ -111,5 +113,54 @@ fn main() {
             "- {title} inverse dynamics at -O2: {} mul against ≤ {mul_goal} ({mul_met}){add}.",
             o.mul
         );
+    }
+    floating_section(&root);
+}
+
+/// The floating-base functions of the floating examples at -O2, with the
+/// Euler-coordinate inverse dynamics and mass matrix where they are generated.
+fn floating_section(root: &Path) {
+    println!("\n## Floating base\n");
+    println!(
+        "The floating functions (free root body: base pose and spatial velocity; \
+         `docs/generated-api.md`, *Floating base*) at -O2, and, where the \
+         Lagrange-Euler derivation is in reach, the Euler-coordinate inverse dynamics \
+         and mass matrix of the same robot (six more coordinates).\n"
+    );
+    println!("| robot | DOF | function | mul | add | div | trig | route |");
+    println!("| --- | ---: | --- | ---: | ---: | ---: | ---: | --- |");
+    let pipeline = Pipeline::new(OptLevel::O2);
+    for file in ["examples/quadruped.toml", "examples/humanoid.toml"] {
+        let robot = sdem_dynamics::model::load(root.join(file)).expect("loading the robot");
+        let names: Vec<String> = floating::FUNCTIONS.iter().map(|f| f.to_string()).collect();
+        let mut rows = Vec::new();
+        let outputs = RobotOutputs::floating_only(&robot).expect("a floating base");
+        let kinds = outputs.select(&names).expect("floating functions");
+        let (_, reports) = outputs.compile(&kinds, &pipeline).expect("compiling");
+        rows.extend(reports);
+        if floating::default_selection(&robot).is_none() {
+            let model = Model::derive(&robot, &DeriveOptions::dynamics()).expect("deriving");
+            let outputs = RobotOutputs::from_model(&model)
+                .expect("outputs")
+                .with_robot(&robot);
+            let kinds = outputs
+                .select(&["inverse_dynamics".into(), "mass_matrix".into()])
+                .expect("functions");
+            let (_, reports) = outputs.compile(&kinds, &pipeline).expect("compiling");
+            rows.extend(reports);
+        }
+        for r in rows {
+            let o = r.result.ops;
+            println!(
+                "| `{file}` | {} | {} | {} | {} | {} | {} | {} |",
+                robot.joints.len(),
+                r.function,
+                o.mul,
+                o.add,
+                o.div,
+                o.trig,
+                r.route
+            );
+        }
     }
 }

@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 
 use nalgebra::DVector;
-use sdem_cli::verify::{expected, random_states};
+use sdem_cli::verify::{expected, inputs, random_states};
 use sdem_codegen::backend::c::{self, Options};
 use sdem_codegen::backend::{write_files, Precision, Unit};
 use sdem_codegen::passes::{OptLevel, Pipeline};
@@ -110,12 +110,7 @@ fn check_robot(robot: &Robot, seed: u64, states: usize, clang: bool) {
     let mut calls: Vec<(usize, usize)> = Vec::new();
     for (si, st) in states.iter().enumerate() {
         for k in 0..kinds.len() {
-            let arrays: Vec<&[f64]> = unit.functions[k]
-                .program
-                .inputs
-                .iter()
-                .map(|a| st.array(&a.name).expect("a known input array"))
-                .collect();
+            let arrays = inputs(&unit, k, st).expect("known input arrays");
             let _ = write!(input, "{k}");
             for a in arrays {
                 for x in a {

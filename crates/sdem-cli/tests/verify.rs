@@ -129,3 +129,40 @@ fn a_missing_generated_directory_is_a_clear_error() {
     assert_eq!(out.status.code(), Some(1), "{t}");
     assert!(t.contains("not found") && t.contains("sdem build"), "{t}");
 }
+
+#[test]
+fn the_humanoid_builds_its_floating_functions_and_their_c_verifies() {
+    let robot = example("humanoid.toml");
+    let dir = scratch("humanoid");
+    let d = dir.to_str().unwrap();
+    let out = sdem(&["build", robot.to_str().unwrap(), "--target", "c", "-o", d]);
+    let t = text(&out);
+    assert!(out.status.success(), "{t}");
+    assert!(
+        t.contains("note: humanoid: 39 coordinates with a floating base"),
+        "{t}"
+    );
+    let header = std::fs::read_to_string(dir.join("humanoid.h")).unwrap();
+    for f in [
+        "humanoid_floating_inverse_dynamics(const double *base_pose",
+        "humanoid_floating_mass_matrix(const double *q, double *M)",
+        "humanoid_floating_bias(",
+        "quaternion (w, x, y, z)",
+    ] {
+        assert!(header.contains(f), "{f} missing:\n{header}");
+    }
+    assert!(!header.contains("humanoid_inverse_dynamics("), "{header}");
+    let out = sdem(&[
+        "verify",
+        robot.to_str().unwrap(),
+        "--states",
+        "20",
+        "--generated",
+        d,
+    ]);
+    let t = text(&out);
+    assert!(out.status.success(), "{t}");
+    assert!(t.contains("generated C in"), "{t}");
+    assert_eq!(t.lines().filter(|l| l.ends_with(" ok")).count(), 6, "{t}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -270,7 +270,8 @@ impl RobotOutputs {
         match &self.tree {
             Some(t) if crate::floating::applies(t) => crate::floating::FUNCTIONS
                 .iter()
-                .map(|f| Kind::Floating(*f))
+                .copied()
+                .map(Kind::Floating)
                 .collect(),
             _ => Vec::new(),
         }

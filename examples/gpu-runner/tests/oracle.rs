@@ -159,6 +159,7 @@ fn check_robot(file: &str, seed: u64) {
                     unreachable!("derivative functions are not in the default selection")
                 }
                 Kind::BaseRegressor => unreachable!("no base map is given here"),
+                Kind::Floating(_) => unreachable!("the robots checked here have fixed bases"),
             };
             assert_eq!(want.len(), g.len(), "{what}");
             let scale = want.iter().fold(1.0f64, |m, x| m.max(x.abs()));

@@ -5,6 +5,10 @@
 //! `coriolis` (h(q, q̇)), `gravity` (g), `fk:FRAME` (the top three rows of the
 //! 4×4 pose, row-major), `jacobian:FRAME` (world-aligned, 6 × dof, row-major)
 //! and `jacobian-body:FRAME` (body-aligned). FRAME is a frame or link name.
+//! For floating-base robots also `floating-inverse-dynamics` (base wrench,
+//! then τ of the tree joints), `floating-mass-matrix` and `floating-bias`
+//! (see docs/generated-api.md, *Floating base*), evaluated by the generated
+//! program (the recursions; nothing is derived symbolically).
 //!
 //! The derivative functions run the optimised program that `sdem build`
 //! generates (through the IR evaluator): `inverse-dynamics-derivatives` (τ,
@@ -18,6 +22,12 @@
 //! `tau_<joint>` (forward-dynamics derivatives); other columns are ignored, blank
 //! lines and lines starting with `#` skipped. The output has one row per state
 //! and a header naming each value after the joints in order.
+//! The floating functions read
+//! `q_<joint>`, `qd_<joint>`, `qdd_<joint>` of the tree joints (after the
+//! base's six coordinates) and the base state: `base_x, base_y, base_z,
+//! base_qw, base_qx, base_qy, base_qz` (pose), `base_vx, base_vy, base_vz,
+//! base_wx, base_wy, base_wz` (velocity, root frame) and `base_dvx` … `base_dwz`
+//! (its derivative), each where the function takes it.
 
 use std::fmt::Write;
 use std::io::IsTerminal;
@@ -82,6 +92,8 @@ pub enum Function {
     ForwardDynamicsDerivatives,
     /// J̇ of a frame (the generated `jacobian_dot_FRAME`).
     JacobianDot(String),
+    /// A floating-base function (`sdem_codegen::floating::FUNCTIONS`).
+    Floating(&'static str),
 }
 
 impl Function {
@@ -101,6 +113,9 @@ impl Function {
             "gravity" => Function::Gravity,
             "inverse-dynamics-derivatives" => Function::InverseDynamicsDerivatives,
             "forward-dynamics-derivatives" => Function::ForwardDynamicsDerivatives,
+            "floating-inverse-dynamics" => Function::Floating("floating_inverse_dynamics"),
+            "floating-mass-matrix" => Function::Floating("floating_mass_matrix"),
+            "floating-bias" => Function::Floating("floating_bias"),
             _ => {
                 if let Some(f) = text.strip_prefix("fk:") {
                     Function::Fk(frame(f)?)
@@ -114,8 +129,9 @@ impl Function {
                     return Err(format!(
                         "unknown function `{text}`; expected inverse-dynamics, mass-matrix, coriolis, \
                          gravity, fk:FRAME, jacobian:FRAME, jacobian-body:FRAME, \
-                         inverse-dynamics-derivatives, forward-dynamics-derivatives or \
-                         jacobian-dot:FRAME"
+                         inverse-dynamics-derivatives, forward-dynamics-derivatives, \
+                         jacobian-dot:FRAME, floating-inverse-dynamics, floating-mass-matrix or \
+                         floating-bias"
                     ));
                 }
             }
@@ -160,6 +176,7 @@ impl Function {
             Function::InverseDynamicsDerivatives
             | Function::ForwardDynamicsDerivatives
             | Function::JacobianDot(_) => {}
+            Function::Floating(_) => {}
         }
         o
     }
@@ -318,6 +335,7 @@ fn outputs<'m>(model: &'m Model, function: &Function) -> (Vec<&'m Poly>, Vec<Str
             }
             (values, names)
         }
+        Function::Floating(_) => (Vec::new(), Vec::new()),
         Function::Jacobian(_) | Function::JacobianBody(_) => {
             let Some(f) = model.frames.first() else {
                 return (Vec::new(), Vec::new());
@@ -347,6 +365,9 @@ pub fn evaluate(
     file: &str,
     format: Format,
 ) -> Result<String, String> {
+    if let Function::Floating(name) = function {
+        return evaluate_floating(robot, name, states_text, file, format);
+    }
     let model = Model::derive(robot, &function.options()).map_err(|e| e.to_string())?;
     let joints = model.symbols.coordinate_names();
     let states = parse_states(states_text, file, &joints, function.arrays())?;
@@ -365,12 +386,163 @@ pub fn evaluate(
             (names, rows)
         }
     };
+    let joints: Vec<String> = joints.iter().map(|j| j.to_string()).collect();
+    Ok(render(robot, function, &joints, &names, &rows, format))
+}
+
+/// The CSV columns of the floating functions' base arrays.
+fn base_columns(array: &str) -> Option<Vec<String>> {
+    let names: &[&str] = match array {
+        "base_pose" => &["x", "y", "z", "qw", "qx", "qy", "qz"],
+        "base_vel" => &["vx", "vy", "vz", "wx", "wy", "wz"],
+        "base_acc" => &["dvx", "dvy", "dvz", "dwx", "dwy", "dwz"],
+        _ => return None,
+    };
+    Some(names.iter().map(|n| format!("base_{n}")).collect())
+}
+
+/// A floating function by its generated program, on the CSV columns it takes.
+fn evaluate_floating(
+    robot: &sdem_dynamics::Robot,
+    name: &'static str,
+    text: &str,
+    file: &str,
+    format: Format,
+) -> Result<String, String> {
+    let program = sdem_codegen::floating::program(robot, name).ok_or_else(|| {
+        format!(
+            "{name} needs a floating base (`base = \"floating\"`) and no couplings; `{}` has \
+             neither or both",
+            robot.name
+        )
+    })?;
+    let joints: Vec<String> = robot.joints[6..].iter().map(|j| j.name.clone()).collect();
+    let mut columns: Vec<Vec<String>> = Vec::new();
+    for input in &program.inputs {
+        columns.push(match base_columns(&input.name) {
+            Some(c) => c,
+            None => joints
+                .iter()
+                .map(|j| format!("{}_{j}", input.name))
+                .collect(),
+        });
+    }
+    let table = read_columns(text, file, &columns.concat())?;
+    let mut evaluator =
+        sdem_codegen::ir::eval::Evaluator::new(&program).map_err(|e| e.to_string())?;
+    let mut rows = Vec::with_capacity(table.len());
+    for row in &table {
+        let mut at = 0;
+        let arrays: Vec<&[f64]> = columns
+            .iter()
+            .map(|c| {
+                let a = &row[at..at + c.len()];
+                at += c.len();
+                a
+            })
+            .collect();
+        let out = evaluator.eval_to_vecs(&arrays).map_err(|e| e.to_string())?;
+        rows.push(out.concat());
+    }
+    let coordinates: Vec<String> = [
+        "base_vx", "base_vy", "base_vz", "base_wx", "base_wy", "base_wz",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .chain(joints.iter().cloned())
+    .collect();
+    let base = ["fx", "fy", "fz", "nx", "ny", "nz"];
+    let names: Vec<String> = match name {
+        "floating_mass_matrix" => coordinates
+            .iter()
+            .flat_map(|r| coordinates.iter().map(move |c| format!("M_{r}_{c}")))
+            .collect(),
+        "floating_bias" => coordinates.iter().map(|c| format!("bias_{c}")).collect(),
+        _ => base
+            .iter()
+            .map(|b| format!("base_{b}"))
+            .chain(joints.iter().map(|j| format!("tau_{j}")))
+            .collect(),
+    };
+    Ok(render(
+        robot,
+        &Function::Floating(name),
+        &joints,
+        &names,
+        &rows,
+        format,
+    ))
+}
+
+/// Reads the named columns of a CSV table (header first; other columns ignored,
+/// blank and `#` lines skipped), one row of values per data line.
+fn read_columns(text: &str, file: &str, wanted: &[String]) -> Result<Vec<Vec<f64>>, String> {
+    let mut lines = text
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
+    let Some((header_line, header)) = lines.next() else {
+        return Err(format!("{file}: no header line"));
+    };
+    let names: Vec<&str> = header.split(',').map(str::trim).collect();
+    let idx = wanted
+        .iter()
+        .map(|w| {
+            names.iter().position(|n| n == w).ok_or_else(|| {
+                format!(
+                    "{file}:{}: missing column `{w}` (the header needs {})",
+                    header_line + 1,
+                    wanted.join(", ")
+                )
+            })
+        })
+        .collect::<Result<Vec<usize>, String>>()?;
+    lines
+        .map(|(line_no, line)| {
+            let fields: Vec<&str> = line.split(',').map(str::trim).collect();
+            if fields.len() != names.len() {
+                return Err(format!(
+                    "{file}:{}: {} fields, the header has {}",
+                    line_no + 1,
+                    fields.len(),
+                    names.len()
+                ));
+            }
+            idx.iter()
+                .map(|&i| {
+                    fields[i]
+                        .parse::<f64>()
+                        .ok()
+                        .filter(|x| x.is_finite())
+                        .ok_or_else(|| {
+                            format!(
+                                "{file}:{}: column `{}`: `{}` is not a finite number",
+                                line_no + 1,
+                                names[i],
+                                fields[i]
+                            )
+                        })
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// The table of values in `format`.
+fn render(
+    robot: &sdem_dynamics::Robot,
+    function: &Function,
+    joints: &[String],
+    names: &[String],
+    rows: &[Vec<f64>],
+    format: Format,
+) -> String {
     let mut out = String::new();
     match format {
         Format::Csv => {
             out.push_str(&names.join(","));
             out.push('\n');
-            for row in &rows {
+            for row in rows {
                 let cells: Vec<String> = row.iter().map(|x| x.to_string()).collect();
                 out.push_str(&cells.join(","));
                 out.push('\n');
@@ -383,7 +555,6 @@ pub fn evaluate(
                     .collect::<Vec<_>>()
                     .join(", ")
             };
-            let joint_names: Vec<String> = joints.iter().map(|j| j.to_string()).collect();
             let _ = writeln!(out, "{{");
             let _ = writeln!(out, "  \"robot\": {},", json_string(&robot.name));
             let _ = writeln!(
@@ -391,8 +562,8 @@ pub fn evaluate(
                 "  \"function\": {},",
                 json_string(&function_name(function))
             );
-            let _ = writeln!(out, "  \"joints\": [{}],", quoted(&joint_names));
-            let _ = writeln!(out, "  \"outputs\": [{}],", quoted(&names));
+            let _ = writeln!(out, "  \"joints\": [{}],", quoted(joints));
+            let _ = writeln!(out, "  \"outputs\": [{}],", quoted(names));
             let _ = writeln!(out, "  \"values\": [");
             for (i, row) in rows.iter().enumerate() {
                 let cells: Vec<String> = row.iter().map(|x| x.to_string()).collect();
@@ -403,7 +574,7 @@ pub fn evaluate(
             let _ = writeln!(out, "}}");
         }
     }
-    Ok(out)
+    out
 }
 
 /// Runs the optimised program of the generated function `name` (as `sdem build`
@@ -469,6 +640,7 @@ fn function_name(f: &Function) -> String {
         Function::InverseDynamicsDerivatives => "inverse-dynamics-derivatives".into(),
         Function::ForwardDynamicsDerivatives => "forward-dynamics-derivatives".into(),
         Function::JacobianDot(n) => format!("jacobian-dot:{n}"),
+        Function::Floating(n) => n.replace('_', "-"),
     }
 }
 
@@ -552,6 +724,10 @@ mod tests {
         assert_eq!(
             Function::parse("forward-dynamics-derivatives").unwrap(),
             Function::ForwardDynamicsDerivatives
+        );
+        assert_eq!(
+            Function::parse("floating-bias").unwrap(),
+            Function::Floating("floating_bias")
         );
         assert!(Function::parse("energy")
             .unwrap_err()

@@ -103,15 +103,15 @@ impl Oracle {
         if let Some(a) = qdd {
             check_len("qdd", a, n)?;
         }
-        for j in 0..ROOT {
-            self.ws.q[j] = 0.0;
-            self.ws.qd[j] = 0.0;
-            self.ws.qdd[j] = 0.0;
-        }
-        for i in 0..n {
-            self.ws.q[ROOT + i] = q[i];
-            self.ws.qd[ROOT + i] = qd[i];
-            self.ws.qdd[ROOT + i] = qdd.map_or(0.0, |a| a[i]);
+        let ws = &mut self.ws;
+        ws.q[..ROOT].fill(0.0);
+        ws.qd[..ROOT].fill(0.0);
+        ws.qdd[..ROOT].fill(0.0);
+        ws.q[ROOT..].copy_from_slice(q);
+        ws.qd[ROOT..].copy_from_slice(qd);
+        match qdd {
+            Some(a) => ws.qdd[ROOT..].copy_from_slice(a),
+            None => ws.qdd[ROOT..].fill(0.0),
         }
         self.update_local();
         Ok(n)
@@ -209,10 +209,8 @@ impl Oracle {
             ws.force[joint.parent] += fp;
         }
         let root: Force = ws.force[ROOT];
-        for i in 0..3 {
-            out[i] = root.f[i];
-            out[3 + i] = root.n[i];
-        }
+        out.rows_mut(0, 3).copy_from(&root.f);
+        out.rows_mut(3, 3).copy_from(&root.n);
         Ok(out)
     }
 
