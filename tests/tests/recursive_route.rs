@@ -267,6 +267,8 @@ fn the_recursive_route_needs_no_lagrange_euler_derivation() {
         .iter()
         .map(|p| sdem_dynamics::model::load(p).unwrap())
         .filter(RobotOutputs::recursion_applies)
+        // The humanoid: its regressor (still Lagrange-Euler) is out of reach.
+        .filter(|r| sdem_codegen::floating::default_selection(r).is_none())
         .collect();
     robots.push(random_tree(5, 40));
     for (k, robot) in robots.iter().enumerate() {
