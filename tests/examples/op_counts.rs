@@ -1,6 +1,7 @@
 //! Writes docs/op-counts.md to stdout: the operation counts of every generated
-//! function of PUMA 560 and the 7-joint arm at -O0, -O1 and -O2, and of the
-//! floating-base functions of the quadruped and the humanoid.
+//! function of PUMA 560 and the 7-joint arm at -O0, -O1 and -O2, of their
+//! derivative functions by both routes, and of the floating-base functions of the
+//! quadruped and the humanoid.
 //!
 //! Run: `cargo run --release -p sdem-tests --example op_counts > docs/op-counts.md`.
 
@@ -8,7 +9,7 @@ use std::path::Path;
 
 use sdem_codegen::floating;
 use sdem_codegen::passes::{OptLevel, Pipeline, Route};
-use sdem_codegen::robot::RobotOutputs;
+use sdem_codegen::robot::{Kind, Method, RobotOutputs};
 use sdem_codegen::OpCounts;
 use sdem_dynamics::{DeriveOptions, FrameSelection, Model};
 
@@ -114,7 +115,55 @@ fn main() {
             o.mul
         );
     }
+    derivatives_section(&root);
     floating_section(&root);
+}
+
+/// The derivative functions of PUMA 560 and the 7-joint arm at -O2 by both routes.
+fn derivatives_section(root: &Path) {
+    println!("\n## Derivative functions\n");
+    println!(
+        "`inverse_dynamics_derivatives` and `forward_dynamics_derivatives` at -O2: `le` \
+         differentiates the Lagrange–Euler polynomials in the ring, `ne` the Newton–Euler \
+         program in forward mode on the DAG; `auto` keeps the cheaper (the `ne` column \
+         here for both robots).\n"
+    );
+    println!("| robot | function | le mul | le add | ne mul | ne add |");
+    println!("| --- | --- | ---: | ---: | ---: | ---: |");
+    let kinds = [
+        Kind::InverseDynamicsDerivatives,
+        Kind::ForwardDynamicsDerivatives,
+    ];
+    let pipeline = Pipeline::new(OptLevel::O2);
+    for (title, file) in &ROBOTS[..2] {
+        let robot = sdem_dynamics::model::load(root.join(file)).expect("loading the robot");
+        let model = Model::derive(&robot, &DeriveOptions::dynamics()).expect("deriving");
+        let outputs = RobotOutputs::from_model(&model)
+            .expect("outputs")
+            .with_robot(&robot);
+        let counts = |method: Method| {
+            let (_, reports) = outputs
+                .clone()
+                .with_method(method)
+                .compile(&kinds, &pipeline)
+                .expect("compiling");
+            reports
+                .into_iter()
+                .map(|r| r.result.ops)
+                .collect::<Vec<_>>()
+        };
+        let (le, ne) = (counts(Method::LagrangeEuler), counts(Method::Recursive));
+        for (k, kind) in kinds.iter().enumerate() {
+            println!(
+                "| {title} | {} | {} | {} | {} | {} |",
+                outputs.function_name(kind),
+                le[k].mul,
+                le[k].add,
+                ne[k].mul,
+                ne[k].add
+            );
+        }
+    }
 }
 
 /// The floating-base functions of the floating examples at -O2, with the
