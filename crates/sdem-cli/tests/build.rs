@@ -1,14 +1,9 @@
 //! `sdem build` end to end: files, summary, --emit ir, levels, determinism, errors.
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
-fn sdem(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_sdem"))
-        .args(args)
-        .output()
-        .unwrap()
-}
+mod common;
+use common::sdem;
 
 fn model() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/in/good/planar_2r.toml")

@@ -1,20 +1,15 @@
 //! `sdem check` end to end: the binary's output and exit codes.
 
 use std::path::PathBuf;
-use std::process::{Command, Output};
+use std::process::Output;
+
+mod common;
+use common::sdem;
 
 fn input(path: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .join("../../tests/in")
         .join(path)
-}
-
-fn sdem(args: &[&std::ffi::OsStr]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_sdem"))
-        .args(args)
-        .env("NO_COLOR", "1")
-        .output()
-        .expect("sdem runs")
 }
 
 fn check(path: &str) -> Output {
@@ -84,6 +79,6 @@ fn missing_file_exits_one() {
 
 #[test]
 fn usage_errors_exit_two() {
-    assert_eq!(sdem(&["check".as_ref()]).status.code(), Some(2));
-    assert_eq!(sdem(&["frobnicate".as_ref()]).status.code(), Some(2));
+    assert_eq!(sdem(&["check"]).status.code(), Some(2));
+    assert_eq!(sdem(&["frobnicate"]).status.code(), Some(2));
 }

@@ -9,32 +9,10 @@
 //! C, too slow to compile in the suite). `human15` (15 coordinates) is left out to
 //! keep the suite fast.
 
-use std::path::PathBuf;
-use std::process::{Command, Output};
+mod common;
+use common::{example, sdem, text};
 
 const FUNCTIONS: &str = "inverse_dynamics_derivatives,forward_dynamics_derivatives,jacobian_dot";
-
-fn example(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../examples")
-        .join(name)
-}
-
-fn sdem(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_sdem"))
-        .args(args)
-        .env("NO_COLOR", "1")
-        .output()
-        .expect("sdem runs")
-}
-
-fn text(out: &Output) -> String {
-    format!(
-        "{}{}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    )
-}
 
 fn verify(robot: &str, extra: &[&str]) -> String {
     let path = example(robot);

@@ -1,16 +1,12 @@
 //! `sdem eval` end to end: values against the numeric oracle, formats, errors.
 
 use std::path::PathBuf;
-use std::process::{Command, Output};
 
 use sdem_num::fixtures::SplitMix64;
 use sdem_num::Oracle;
 
-fn example(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../examples")
-        .join(name)
-}
+mod common;
+use common::{example, sdem};
 
 fn scratch(name: &str, text: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("sdem-eval-test-{}", std::process::id()));
@@ -18,14 +14,6 @@ fn scratch(name: &str, text: &str) -> PathBuf {
     let path = dir.join(name);
     std::fs::write(&path, text).unwrap();
     path
-}
-
-fn sdem(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_sdem"))
-        .args(args)
-        .env("NO_COLOR", "1")
-        .output()
-        .expect("sdem runs")
 }
 
 const JOINTS: [&str; 6] = ["j1", "j2", "j3", "j4", "j5", "j6"];

@@ -2,18 +2,14 @@
 //! description, derivative estimation and CSV diagnostics.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
 use sdem_dynamics::Robot;
 use sdem_num::fixtures::SplitMix64;
 use sdem_num::identify::{BaseParameters, FourierTrajectory};
 use sdem_num::Oracle;
 
-fn example(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../examples")
-        .join(name)
-}
+mod common;
+use common::{example, sdem};
 
 fn scratch(name: &str, text: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("sdem-identify-test-{}", std::process::id()));
@@ -21,14 +17,6 @@ fn scratch(name: &str, text: &str) -> PathBuf {
     let path = dir.join(name);
     std::fs::write(&path, text).unwrap();
     path
-}
-
-fn sdem(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_sdem"))
-        .args(args)
-        .env("NO_COLOR", "1")
-        .output()
-        .expect("sdem runs")
 }
 
 fn text_of(bytes: &[u8]) -> String {

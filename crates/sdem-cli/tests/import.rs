@@ -2,9 +2,11 @@
 //! and writes nothing for an invalid URDF.
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use sdem_dynamics::model;
+
+mod common;
+use common::sdem;
 
 fn workspace() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
@@ -14,13 +16,6 @@ fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("sdem-import-{}-{name}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("scratch directory");
     dir
-}
-
-fn sdem(args: &[&std::ffi::OsStr]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_sdem"))
-        .args(args)
-        .output()
-        .expect("sdem runs")
 }
 
 #[test]

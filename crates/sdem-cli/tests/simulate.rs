@@ -1,21 +1,9 @@
 //! `sdem simulate` end to end: CSV and SVG output, closed chains, error exits.
 
 use std::path::PathBuf;
-use std::process::{Command, Output};
 
-fn example(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../examples")
-        .join(name)
-}
-
-fn sdem(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_sdem"))
-        .args(args)
-        .env("NO_COLOR", "1")
-        .output()
-        .expect("sdem runs")
-}
+mod common;
+use common::{example, sdem};
 
 fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("sdem-simulate-test-{}", std::process::id()));
