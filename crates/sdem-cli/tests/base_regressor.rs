@@ -3,34 +3,19 @@
 //! parameters, then its friction coefficients), the runtime-base functions at `π_b`
 //! equal the constant-folded ones, and a base map of another robot is refused.
 
-use std::path::PathBuf;
-
 use nalgebra::DVector;
 use sdem_cli::base::base_map;
-use sdem_cli::verify::{expected, random_states, State};
-use sdem_codegen::ir::eval::Evaluator;
+use sdem_cli::verify::{expected, random_states};
 use sdem_codegen::passes::{OptLevel, Pipeline};
 use sdem_codegen::robot::{Kind, RobotOutputs};
 use sdem_codegen::Program;
-use sdem_dynamics::{model, DeriveOptions, Friction, Model, Robot};
+use sdem_dynamics::{DeriveOptions, Friction, Model, Robot};
 use sdem_num::fixtures::random_tree;
 use sdem_num::identify::BaseParameters;
 use sdem_num::Oracle;
 
-const DYNAMICS: [Kind; 5] = [
-    Kind::InverseDynamics,
-    Kind::MassMatrix,
-    Kind::Coriolis,
-    Kind::Gravity,
-    Kind::ForwardDynamics,
-];
-
-fn example(name: &str) -> Robot {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../examples")
-        .join(name);
-    model::load(&path).unwrap()
-}
+mod common;
+use common::{robot as example, run, DYNAMICS};
 
 fn outputs(robot: &Robot) -> RobotOutputs {
     let options = DeriveOptions {
@@ -49,22 +34,6 @@ fn outputs(robot: &Robot) -> RobotOutputs {
 fn programs(outputs: &RobotOutputs, kinds: &[Kind], level: OptLevel) -> Vec<Program> {
     let (unit, _) = outputs.compile(kinds, &Pipeline::new(level)).unwrap();
     unit.functions.into_iter().map(|f| f.program).collect()
-}
-
-fn run(program: &Program, st: &State, pi: &[f64]) -> Vec<f64> {
-    let inputs: Vec<&[f64]> = program
-        .inputs
-        .iter()
-        .map(|i| match i.name.as_str() {
-            "pi" => pi,
-            name => st.array(name).unwrap(),
-        })
-        .collect();
-    Evaluator::new(program)
-        .unwrap()
-        .eval_to_vecs(&inputs)
-        .unwrap()
-        .concat()
 }
 
 fn assert_close(got: &[f64], want: &[f64], tol: f64, what: &str) {

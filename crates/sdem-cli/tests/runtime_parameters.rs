@@ -3,33 +3,18 @@
 //! `pi`, and with the robot's own parameters they equal the constant-folded
 //! functions.
 
-use std::path::PathBuf;
-
-use sdem_cli::verify::{expected, random_states, State};
-use sdem_codegen::ir::eval::Evaluator;
+use sdem_cli::verify::{expected, random_states};
 use sdem_codegen::passes::{OptLevel, Pipeline};
-use sdem_codegen::robot::{Kind, RobotOutputs};
+use sdem_codegen::robot::RobotOutputs;
 use sdem_codegen::Program;
-use sdem_dynamics::{model, DeriveOptions, Model, Robot};
+use sdem_dynamics::{DeriveOptions, Model, Robot};
 use sdem_num::fixtures::{random_tree, SplitMix64};
 use sdem_num::Oracle;
 
-const DYNAMICS: [Kind; 5] = [
-    Kind::InverseDynamics,
-    Kind::MassMatrix,
-    Kind::Coriolis,
-    Kind::Gravity,
-    Kind::ForwardDynamics,
-];
-
-fn example(name: &str) -> Robot {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../examples")
-        .join(name);
-    model::load(&path).unwrap()
-}
-
 /// The constant-folded and the runtime-parameter outputs of `robot`.
+mod common;
+use common::{robot as example, run, DYNAMICS};
+
 fn outputs(robot: &Robot) -> (RobotOutputs, RobotOutputs) {
     let options = DeriveOptions {
         regressor: true,
@@ -44,23 +29,6 @@ fn outputs(robot: &Robot) -> (RobotOutputs, RobotOutputs) {
 fn programs(outputs: &RobotOutputs, level: OptLevel) -> Vec<Program> {
     let (unit, _) = outputs.compile(&DYNAMICS, &Pipeline::new(level)).unwrap();
     unit.functions.into_iter().map(|f| f.program).collect()
-}
-
-/// The program's output at `st`, with `pi` for the input of that name.
-fn run(program: &Program, st: &State, pi: &[f64]) -> Vec<f64> {
-    let inputs: Vec<&[f64]> = program
-        .inputs
-        .iter()
-        .map(|i| match i.name.as_str() {
-            "pi" => pi,
-            name => st.array(name).unwrap(),
-        })
-        .collect();
-    Evaluator::new(program)
-        .unwrap()
-        .eval_to_vecs(&inputs)
-        .unwrap()
-        .concat()
 }
 
 fn parameters(robot: &Robot) -> Vec<f64> {

@@ -7,11 +7,48 @@ use std::ffi::OsStr;
 use std::path::PathBuf;
 use std::process::{Command, Output};
 
+use sdem_cli::verify::State;
+use sdem_codegen::ir::eval::Evaluator;
+use sdem_codegen::robot::Kind;
+use sdem_codegen::Program;
+use sdem_dynamics::Robot;
+
+/// The five dynamics functions, in API order.
+pub const DYNAMICS: [Kind; 5] = [
+    Kind::InverseDynamics,
+    Kind::MassMatrix,
+    Kind::Coriolis,
+    Kind::Gravity,
+    Kind::ForwardDynamics,
+];
+
 /// `examples/NAME` of the repository.
 pub fn example(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .join("../../examples")
         .join(name)
+}
+
+/// The robot of `examples/NAME`.
+pub fn robot(name: &str) -> Robot {
+    sdem_dynamics::model::load(example(name)).expect("the example loads")
+}
+
+/// `program`'s outputs, concatenated, at `st`, with `pi` for the input of that name.
+pub fn run(program: &Program, st: &State, pi: &[f64]) -> Vec<f64> {
+    let inputs: Vec<&[f64]> = program
+        .inputs
+        .iter()
+        .map(|i| match i.name.as_str() {
+            "pi" => pi,
+            name => st.array(name).expect("the state has every input"),
+        })
+        .collect();
+    Evaluator::new(program)
+        .expect("a valid program")
+        .eval_to_vecs(&inputs)
+        .expect("evaluates")
+        .concat()
 }
 
 /// Every robot description (`.toml`, `.urdf`) in `examples/`, sorted.
