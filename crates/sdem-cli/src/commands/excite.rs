@@ -11,11 +11,9 @@
 //! warning where the trajectory leaves them.
 
 use std::fmt::Write;
-use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use sdem_dynamics::model::{self, RenderOptions};
 use sdem_dynamics::Robot;
 use sdem_num::identify::{BaseParameters, FourierTrajectory};
 use sdem_num::Oracle;
@@ -131,14 +129,10 @@ pub fn excite(robot: &Robot, args: &Args) -> Result<(String, String), String> {
 
 /// Runs the command.
 pub fn run(args: &Args) -> ExitCode {
-    let options = RenderOptions {
-        color: std::io::stderr().is_terminal() && std::env::var_os("NO_COLOR").is_none(),
-        width: 100,
-    };
-    let robot = match model::load(&args.path) {
+    let robot = match super::load_robot(&args.path) {
         Ok(r) => r,
-        Err(d) => {
-            eprint!("{}", d.render(options));
+        Err(e) => {
+            eprintln!("error: {e}");
             return ExitCode::from(1);
         }
     };
