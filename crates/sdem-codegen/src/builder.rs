@@ -318,38 +318,23 @@ impl Builder {
             return Err(BuildError::ModelImplNeedsConstantParameters { path: shown });
         }
         let robot = model::load(path).map_err(BuildError::Description)?;
-        let mut options = derive_options_for(&self.functions, self.method, &robot);
-        options.regressor |= runtime || self.base.is_some();
-        let model = Model::derive(&robot, &options).map_err(|e| BuildError::Derive {
-            path: shown.clone(),
-            message: e.to_string(),
-        })?;
         let codegen = |source: crate::Error| BuildError::Codegen {
             path: shown.clone(),
             source,
         };
-        let mut outputs = RobotOutputs::from_model(&model)
-            .map_err(codegen)?
-            .with_robot(&robot)
-            .with_friction(&robot)
-            .map_err(codegen)?
-            .with_method(self.method)
-            .with_max_terms(self.max_terms);
-        if let Some(source) = &self.base {
-            let map = source
-                .base_map(&robot)
-                .map_err(|e| codegen(crate::Error::Function(format!("base parameters: {e}"))))?;
-            outputs = outputs.with_base_parameters(&map).map_err(codegen)?;
-        }
-        outputs = match self.parameters {
-            Parameters::Constant => outputs,
-            Parameters::Runtime => outputs.with_runtime_parameters().map_err(codegen)?,
-            Parameters::RuntimeBase => outputs.with_runtime_base_parameters().map_err(codegen)?,
+        let functions = self.selection(&robot, metadata)?;
+        let floating_only = crate::floating::only_floating(&functions)
+            && self.parameters == Parameters::Constant
+            && self.base.is_none();
+        let outputs = if floating_only {
+            RobotOutputs::floating_only(&robot).map_err(codegen)?
+        } else {
+            self.outputs(&robot, &functions, &shown)?
         };
-        let kinds = if self.functions.is_empty() {
+        let kinds = if functions.is_empty() {
             outputs.kinds()
         } else {
-            outputs.select(&self.functions).map_err(codegen)?
+            outputs.select(&functions).map_err(codegen)?
         };
         let loops = [Kind::LoopResidual, Kind::LoopJacobian, Kind::LoopGamma];
         if self.model_impl && !robot.loops.is_empty() && !loops.iter().all(|k| kinds.contains(k)) {
@@ -386,6 +371,69 @@ impl Builder {
         .map_err(codegen)?;
         write_files(&out_dir, &files).map_err(codegen)?;
         Ok(files.iter().map(|f| out_dir.join(&f.name)).collect())
+    }
+
+    /// The functions to generate: [`Builder::functions`], or, for a floating-base
+    /// robot too large for the Lagrange–Euler derivation (and no
+    /// [`Builder::model_impl`], which needs it), its floating functions, said in a
+    /// `cargo:warning` with the other cargo metadata (as `sdem build` notes it).
+    fn selection(
+        &self,
+        robot: &Robot,
+        metadata: &mut dyn std::io::Write,
+    ) -> Result<Vec<String>, BuildError> {
+        if !self.functions.is_empty() || self.model_impl {
+            return Ok(self.functions.clone());
+        }
+        match crate::floating::default_selection(robot) {
+            Some((names, note)) => {
+                if self.cargo_metadata {
+                    writeln!(metadata, "cargo:warning={note}").map_err(BuildError::Metadata)?;
+                }
+                Ok(names)
+            }
+            None => Ok(Vec::new()),
+        }
+    }
+
+    /// The symbolic model of `functions` (every function when empty), as outputs
+    /// with this builder's parameters.
+    fn outputs(
+        &self,
+        robot: &Robot,
+        functions: &[String],
+        shown: &str,
+    ) -> Result<RobotOutputs, BuildError> {
+        let runtime = self.parameters != Parameters::Constant;
+        let mut options = derive_options_for(functions, self.method, robot);
+        options.regressor |= runtime || self.base.is_some();
+        let model = Model::derive(robot, &options).map_err(|e| BuildError::Derive {
+            path: shown.to_string(),
+            message: e.to_string(),
+        })?;
+        let codegen = |source: crate::Error| BuildError::Codegen {
+            path: shown.to_string(),
+            source,
+        };
+        let mut outputs = RobotOutputs::from_model(&model)
+            .map_err(codegen)?
+            .with_robot(robot)
+            .with_friction(robot)
+            .map_err(codegen)?
+            .with_method(self.method)
+            .with_max_terms(self.max_terms);
+        if let Some(source) = &self.base {
+            let map = source
+                .base_map(robot)
+                .map_err(|e| codegen(crate::Error::Function(format!("base parameters: {e}"))))?;
+            outputs = outputs.with_base_parameters(&map).map_err(codegen)?;
+        }
+        outputs = match self.parameters {
+            Parameters::Constant => outputs,
+            Parameters::Runtime => outputs.with_runtime_parameters().map_err(codegen)?,
+            Parameters::RuntimeBase => outputs.with_runtime_base_parameters().map_err(codegen)?,
+        };
+        Ok(outputs)
     }
 }
 

@@ -184,3 +184,31 @@ fn the_model_impl_of_a_closed_chain_needs_its_loop_functions() {
     assert!(!dir.join("fourbar.rs").exists());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A floating-base robot too large for the Lagrange–Euler derivation gets its
+/// floating functions alone by default, with a cargo warning saying so, as from
+/// `sdem build` (the full derivation of the humanoid would not finish).
+#[test]
+fn a_large_floating_robot_gets_its_floating_functions_by_default() {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/humanoid.toml");
+    let out = scratch("humanoid");
+    let mut builder = Builder::new();
+    builder.out_dir(&out);
+    let (result, metadata) = directives(&builder, &path);
+    let files = result.unwrap();
+    let text = std::fs::read_to_string(&files[0]).unwrap();
+    for f in [
+        "floating_inverse_dynamics",
+        "floating_mass_matrix",
+        "floating_bias",
+    ] {
+        assert!(text.contains(&format!("pub fn {f}(")), "{f} missing");
+    }
+    assert!(!text.contains("pub fn inverse_dynamics("));
+    assert!(
+        metadata
+            .lines()
+            .any(|l| l.starts_with("cargo:warning=") && l.contains("floating_inverse_dynamics")),
+        "{metadata}"
+    );
+}
