@@ -1,6 +1,6 @@
 //! How derivation and optimisation scale with the size of the robot: time, peak
 //! memory and the operation counts of inverse dynamics, for serial chains of 2–30
-//! joints, walker trees of 15–60 joints, random trees and the example robots, by
+//! joints, walker trees of 6–60 joints, random trees and the example robots, by
 //! the Lagrange–Euler route (`--method le`, where it finishes in reasonable time)
 //! and the recursive route (`--method ne`, which derives no polynomials for the
 //! dynamics).

@@ -459,8 +459,8 @@ pub fn derive_options(functions: &[String]) -> DeriveOptions {
 /// [`derive_options`] for a derivation route: with [`Method::Recursive`] on a robot
 /// the recursions apply to ([`RobotOutputs::recursion_applies`]), the
 /// Lagrange–Euler polynomials of M, h, g and τ are not derived at all (the
-/// recursions make the dynamics functions and their derivatives, in time linear
-/// in the tree's size); `potential_energy` is then not generated.
+/// recursions make the dynamics functions and their derivatives, with operation
+/// counts linear in the tree's size); `potential_energy` is then not generated.
 /// `sdem build --method ne` and [`Builder::method`] use it.
 pub fn derive_options_for(functions: &[String], method: Method, robot: &Robot) -> DeriveOptions {
     let mut options = derive_options(functions);
