@@ -11,8 +11,12 @@
 //!   polynomials differentiated in the ring, the Newton–Euler DAG in forward
 //!   mode) agree, and `auto` keeps the cheaper.
 //!
-//! The oracle comparison (finite differences of the numeric reference at 200
-//! states per example) is `crates/sdem-cli/tests/derivatives.rs`.
+//! - joint friction: both derivative functions of a chain with viscous and
+//!   Coulomb friction (a prismatic joint among them), by both routes, against
+//!   central differences of the numeric reference, which adds the same friction.
+//!
+//! The oracle comparison of the examples (finite differences of the numeric
+//! reference at 200 states per example) is `crates/sdem-cli/tests/derivatives.rs`.
 
 use sdem_codegen::ir::eval::Evaluator;
 use sdem_codegen::passes::{OptLevel, Pipeline, Route};
@@ -20,6 +24,7 @@ use sdem_codegen::robot::{Kind, Method, RobotOutputs};
 use sdem_codegen::Program;
 use sdem_dynamics::{DeriveOptions, Model, Robot};
 use sdem_num::fixtures::{random_chain, SplitMix64};
+use sdem_num::Oracle;
 
 fn example(name: &str) -> Robot {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -252,6 +257,91 @@ fn derivatives_without_lagrange_euler_polynomials() {
                 eb.eval_to_vecs(&inputs).unwrap(),
             );
             assert_eq!(u, v, "{}", pa.name);
+        }
+    }
+}
+
+/// Joint friction `F_v q̇ + F_c sign(q̇)` is in both derivative functions, by both
+/// routes: `∂τ/∂q̇` gains `F_v` on the diagonal (sign has zero derivative away from
+/// 0), and the forward derivatives follow. Checked against central differences of
+/// the reference (which adds the same friction) at states with every `|q̇| ≥ 0.05`,
+/// so that no difference step crosses a Coulomb jump.
+#[test]
+fn friction_is_in_both_derivative_functions_by_both_routes() {
+    let mut robot = random_chain(31, 5);
+    for (j, viscous, coulomb) in [(0, 0.8, 1.5), (2, 0.0, 0.4), (3, 1.3, 0.7), (4, 2.0, 0.0)] {
+        robot.joints[j].friction = Some(sdem_dynamics::Friction { viscous, coulomb });
+    }
+    let model = Model::derive(&robot, &DeriveOptions::dynamics()).unwrap();
+    let out = RobotOutputs::from_model(&model)
+        .unwrap()
+        .with_robot(&robot)
+        .with_friction(&robot)
+        .unwrap();
+    let kinds = [
+        Kind::InverseDynamicsDerivatives,
+        Kind::ForwardDynamicsDerivatives,
+    ];
+    let mut oracle = Oracle::new(&robot).unwrap();
+    let n = robot.dof();
+    for (method, route, seed) in [
+        (Method::LagrangeEuler, Route::LagrangeEuler, 41),
+        (Method::Recursive, Route::Recursive, 42),
+    ] {
+        let (p, routes) = programs(&out, &kinds, method);
+        assert_eq!(routes, [route, route]);
+        let (mut inv, mut fwd) = (
+            Evaluator::new(&p[0]).unwrap(),
+            Evaluator::new(&p[1]).unwrap(),
+        );
+        let mut rng = SplitMix64::new(seed);
+        for st in 0..40 {
+            let what = |f: &str| format!("{method:?} state {st}: {f}");
+            let q = rng.vector(n, -3.1, 3.1);
+            let qd: Vec<f64> = rng
+                .vector(n, -2.0, 2.0)
+                .into_iter()
+                .map(|v| {
+                    if v.abs() < 0.05 {
+                        v + 0.1f64.copysign(v)
+                    } else {
+                        v
+                    }
+                })
+                .collect();
+            let qdd = rng.vector(n, -3.0, 3.0);
+            let tau = rng.vector(n, -10.0, 10.0);
+            let mut id = |q: &[f64], qd: &[f64], qdd: &[f64]| {
+                oracle
+                    .inverse_dynamics(q, qd, qdd)
+                    .unwrap()
+                    .as_slice()
+                    .to_vec()
+            };
+            let got = inv.eval_to_vecs(&[&q, &qd, &qdd]).unwrap();
+            assert_close(&got[0], &id(&q, &qd, &qdd), 1e-9, &what("tau"));
+            let num = differences(&q, |x| id(x, &qd, &qdd));
+            assert_close(&got[1], &num, 1e-6, &what("dtau_dq"));
+            let num = differences(&qd, |x| id(&q, x, &qdd));
+            assert_close(&got[2], &num, 1e-6, &what("dtau_dqd"));
+            let mut qdd_of = |q: &[f64], qd: &[f64], tau: &[f64]| {
+                let m = oracle.mass_matrix(q).unwrap();
+                let b = nalgebra::DVector::from_column_slice(tau) - oracle.bias(q, qd).unwrap();
+                m.lu().solve(&b).unwrap().as_slice().to_vec()
+            };
+            let got = fwd.eval_to_vecs(&[&q, &qd, &tau]).unwrap();
+            let acc = qdd_of(&q, &qd, &tau);
+            assert_close(&got[0], &acc, 1e-9, &what("qdd"));
+            let fd_close = |got: &[f64], num: &[f64], what: &str| {
+                let tol = 1e-6 * scale(&acc).max(scale(num)) / scale(num);
+                assert_close(got, num, tol, what);
+            };
+            let num = differences(&q, |x| qdd_of(x, &qd, &tau));
+            fd_close(&got[1], &num, &what("dqdd_dq"));
+            let num = differences(&qd, |x| qdd_of(&q, x, &tau));
+            fd_close(&got[2], &num, &what("dqdd_dqd"));
+            let num = differences(&tau, |x| qdd_of(&q, &qd, x));
+            fd_close(&got[3], &num, &what("dqdd_dtau"));
         }
     }
 }

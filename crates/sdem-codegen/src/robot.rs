@@ -876,6 +876,8 @@ impl RobotOutputs {
             Kind::MassMatrix => (crate::crba::mass_matrix(tree), crate::crba::INFO),
             Kind::InverseDynamicsDerivatives => (
                 crate::rnea::recursion(tree, Terms::InverseDynamics)
+                    .map(|tau| self.with_modelled_friction(tau))
+                    .transpose()?
                     .map(|tau| {
                         crate::tangent::jacobians(
                             &tau,
@@ -894,9 +896,7 @@ impl RobotOutputs {
             _ => (None, crate::rnea::INFO),
         };
         let program = match (kind, program) {
-            (Kind::InverseDynamics, Some(p)) if !self.friction.is_empty() => {
-                Some(self.add_friction(p, "tau")?)
-            }
+            (Kind::InverseDynamics, Some(p)) => Some(self.with_modelled_friction(p)?),
             (_, program) => program,
         };
         match program {
@@ -1287,6 +1287,16 @@ impl RobotOutputs {
             *p = self.friction.extend_regressor(y, n, *p);
         }
         Ok(self)
+    }
+
+    /// `program` with the joint friction, if any, added to its output `tau` (so that the
+    /// tangents of the derivative route see it too).
+    fn with_modelled_friction(&self, program: Program) -> Result<Program> {
+        if self.friction.is_empty() {
+            Ok(program)
+        } else {
+            self.add_friction(program, "tau")
+        }
     }
 
     /// `program` with the joint friction added to its output `output` (reading `qd`).
