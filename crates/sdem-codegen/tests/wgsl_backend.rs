@@ -18,7 +18,7 @@ use sdem_codegen::backend::wgsl::{self, keywords::is_reserved, Options};
 use sdem_codegen::backend::{JointKind, Unit, UnitJoint};
 use sdem_codegen::function::{Source, VarMap};
 use sdem_codegen::passes::Pipeline;
-use sdem_codegen::robot::{FrameOutputs, RobotOutputs};
+use sdem_codegen::robot::{FrameOutputs, Method, RobotOutputs};
 use sdem_dynamics::{DeriveOptions, Model};
 use sdem_poly::{Poly, Var};
 
@@ -369,5 +369,52 @@ fn the_evaluator_agrees_with_a_hand_evaluation_of_the_layout() {
             offset += output.len();
         }
         assert_eq!(offset, p.output_stride);
+    }
+}
+
+/// The derivative functions (`inverse_dynamics_derivatives`,
+/// `forward_dynamics_derivatives`, `jacobian_dot_FRAME`) of the PUMA 560 and the
+/// SCARA, by both routes of the inverse derivatives: every module validates, with
+/// the documented bindings and one entry point per function whose strides are its
+/// arrays' lengths (their values on a device: `examples/gpu-runner/tests/derivatives.rs`).
+#[test]
+fn derivative_functions_validate_with_naga() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples");
+    for file in ["puma560.toml", "scara.toml"] {
+        let robot = sdem_dynamics::model::load(dir.join(file)).unwrap();
+        let options = DeriveOptions {
+            loops: false,
+            ..DeriveOptions::default()
+        };
+        let model = Model::derive(&robot, &options).unwrap();
+        for method in [Method::LagrangeEuler, Method::Recursive] {
+            let what = format!("{file} {method:?}");
+            let outputs = RobotOutputs::from_model(&model)
+                .unwrap()
+                .with_robot(&robot)
+                .with_method(method);
+            let kinds = outputs.derivative_kinds();
+            let (unit, _) = outputs.compile(&kinds, &Pipeline::default()).unwrap();
+            let source = &wgsl::write(&unit, &Options::default()).unwrap()[0].content;
+            let module = validate(source, &what);
+            check_bindings(&module, &what);
+            let got = entry_points(&module);
+            let points = wgsl::entry_points(&unit, &Options::default());
+            assert_eq!(got.len(), kinds.len(), "{what}");
+            let n = unit.joints.len();
+            for (p, f) in points.iter().zip(&unit.functions) {
+                assert!(
+                    got.contains(&(p.name.clone(), [64, 1, 1])),
+                    "{what}: {}",
+                    p.name
+                );
+                let want = match f.program.name.as_str() {
+                    "inverse_dynamics_derivatives" => (3 * n, n + 2 * n * n),
+                    "forward_dynamics_derivatives" => (3 * n, n + 3 * n * n),
+                    _ => (2 * n, 6 * n),
+                };
+                assert_eq!((p.input_stride, p.output_stride), want, "{what} {}", p.name);
+            }
+        }
     }
 }
