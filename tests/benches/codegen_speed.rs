@@ -1,6 +1,10 @@
 //! Generated C, generated Rust and the numeric oracle, in one run: inverse
 //! dynamics, mass matrix and forward dynamics of examples/puma560.toml and
-//! examples/arm7.urdf.
+//! examples/arm7.urdf; then the same three (generated C and the oracle) for
+//! random serial chains of 15 and 30 joints (`--method ne`: their polynomials
+//! are out of reach), and the floating-base functions of examples/quadruped.toml
+//! and examples/humanoid.toml (`floating_inverse_dynamics` against the oracle's
+//! free-body RNEA, `floating_mass_matrix` against its CRBA).
 //!
 //! The C code is generated at -O2 into a temporary directory together with a
 //! small timing program (clock_gettime, many calls over a ring of random
@@ -22,11 +26,12 @@ use std::time::Instant;
 use nalgebra::DMatrix;
 use sdem_codegen::backend::c::{self, Options};
 use sdem_codegen::backend::{write_files, Unit};
+use sdem_codegen::builder::derive_options_for;
 use sdem_codegen::passes::{OptLevel, Pipeline};
-use sdem_codegen::robot::{Kind, RobotOutputs};
+use sdem_codegen::robot::{Kind, Method, RobotOutputs};
 use sdem_downstream::{arm7, puma560};
 use sdem_dynamics::{DeriveOptions, FrameSelection, Model, Robot};
-use sdem_num::fixtures::SplitMix64;
+use sdem_num::fixtures::{random_chain, SplitMix64};
 use sdem_num::Oracle;
 
 /// States in the ring the timed calls walk through.
@@ -38,25 +43,58 @@ const REPEATS: usize = 5;
 
 const FUNCTIONS: [&str; 3] = ["inverse_dynamics", "mass_matrix", "forward_dynamics"];
 
+/// The floating-base functions timed.
+const FLOATING: [&str; 2] = ["floating_inverse_dynamics", "floating_mass_matrix"];
+
+/// A ring of random states: `n` joint coordinates each, and a base state
+/// (pose with a unit quaternion, velocity, acceleration) for floating robots.
 struct States {
+    n: usize,
     q: Vec<f64>,
     qd: Vec<f64>,
     qdd: Vec<f64>,
     tau: Vec<f64>,
+    pose: Vec<f64>,
+    base_vel: Vec<f64>,
+    base_acc: Vec<f64>,
 }
 
 fn states(n: usize, seed: u64) -> States {
     let mut rng = SplitMix64::new(seed);
-    let mut v = |scale: f64| -> Vec<f64> {
-        (0..STATES * n)
+    let mut v = |len: usize, scale: f64| -> Vec<f64> {
+        (0..STATES * len)
             .map(|_| rng.uniform(-scale, scale))
             .collect()
     };
+    let (q, qd, qdd, tau) = (v(n, 3.0), v(n, 2.0), v(n, 2.0), v(n, 10.0));
+    let (base_vel, base_acc) = (v(6, 2.0), v(6, 2.0));
+    let mut pose = v(7, 1.0);
+    for p in pose.chunks_exact_mut(7) {
+        let norm = p[3..].iter().map(|x| x * x).sum::<f64>().sqrt();
+        p[3..].iter_mut().for_each(|x| *x /= norm);
+    }
     States {
-        q: v(3.0),
-        qd: v(2.0),
-        qdd: v(2.0),
-        tau: v(10.0),
+        n,
+        q,
+        qd,
+        qdd,
+        tau,
+        pose,
+        base_vel,
+        base_acc,
+    }
+}
+
+/// The C call of function `f` on state `k` of the ring, writing `out`.
+fn c_call(prefix: &str, f: &str) -> String {
+    match f {
+        "inverse_dynamics" => format!("{prefix}_{f}(Q + k, QD + k, QDD + k, out)"),
+        "mass_matrix" | "floating_mass_matrix" => format!("{prefix}_{f}(Q + k, out)"),
+        "forward_dynamics" => format!("{prefix}_{f}(Q + k, QD + k, TAU + k, out)"),
+        "floating_inverse_dynamics" => format!(
+            "{prefix}_{f}(POSE + 7 * s, BV + 6 * s, BA + 6 * s, Q + k, QD + k, QDD + k, out, out + 6)"
+        ),
+        _ => unreachable!("no timing call for {f}"),
     }
 }
 
@@ -71,11 +109,20 @@ fn c_array(name: &str, xs: &[f64]) -> String {
 
 /// The timing program: for each function, the fastest of REPEATS runs of CALLS
 /// calls, in ns per call; a checksum keeps the calls alive.
-fn timing_program(prefix: &str, n: usize, s: &States) -> String {
+fn timing_program(prefix: &str, functions: &[&str], s: &States) -> String {
+    let n = s.n;
     let mut p = format!(
         "#define _POSIX_C_SOURCE 199309L\n#include <stdio.h>\n#include <time.h>\n#include \"{prefix}.h\"\n"
     );
-    for (name, xs) in [("Q", &s.q), ("QD", &s.qd), ("QDD", &s.qdd), ("TAU", &s.tau)] {
+    for (name, xs) in [
+        ("Q", &s.q),
+        ("QD", &s.qd),
+        ("QDD", &s.qdd),
+        ("TAU", &s.tau),
+        ("POSE", &s.pose),
+        ("BV", &s.base_vel),
+        ("BA", &s.base_acc),
+    ] {
         p.push_str(&c_array(name, xs));
     }
     let _ = writeln!(
@@ -83,20 +130,17 @@ fn timing_program(prefix: &str, n: usize, s: &States) -> String {
         "static double now(void) {{ struct timespec t; clock_gettime(CLOCK_MONOTONIC, &t); return t.tv_sec * 1e9 + t.tv_nsec; }}"
     );
     let _ = writeln!(p, "static volatile double sink;");
+    let dim = n + 6;
     let _ = writeln!(
         p,
         "int main(void) {{ static double out[{}]; double best, t0, t; long i; int r;",
-        n * n + n
+        dim * dim + dim
     );
-    for f in FUNCTIONS {
-        let call = match f {
-            "inverse_dynamics" => format!("{prefix}_{f}(Q + k, QD + k, QDD + k, out)"),
-            "mass_matrix" => format!("{prefix}_{f}(Q + k, out)"),
-            _ => format!("{prefix}_{f}(Q + k, QD + k, TAU + k, out)"),
-        };
+    for f in functions {
+        let call = c_call(prefix, f);
         let _ = writeln!(
             p,
-            "best = 1e300; for (r = 0; r <= {REPEATS}; r++) {{ t0 = now(); for (i = 0; i < {CALLS}; i++) {{ long k = (i % {STATES}) * {n}; {call}; sink += out[0]; }} t = (now() - t0) / {CALLS}; if (r > 0 && t < best) best = t; }} printf(\"{f} %.2f\\n\", best);"
+            "best = 1e300; for (r = 0; r <= {REPEATS}; r++) {{ t0 = now(); for (i = 0; i < {CALLS}; i++) {{ long s = i % {STATES}, k = s * {n}; {call}; sink += out[0]; }} t = (now() - t0) / {CALLS}; if (r > 0 && t < best) best = t; }} printf(\"{f} %.2f\\n\", best);"
         );
     }
     p.push_str("return 0; }\n");
@@ -110,39 +154,48 @@ fn scratch(tag: &str) -> PathBuf {
     dir
 }
 
-/// Generates and compiles the C code and the timing program; runs it.
-fn time_generated(robot: &Robot, dir: &Path, s: &States) -> Vec<(String, f64)> {
+/// The outputs of a fixed-base robot's dynamics, derived by `method`
+/// (`Method::Recursive` derives no polynomials for them).
+fn dynamics_outputs(robot: &Robot, method: Method) -> RobotOutputs {
+    let options = match method {
+        Method::Recursive => derive_options_for(&[], Method::Recursive, robot),
+        _ => DeriveOptions::dynamics(),
+    };
     let options = DeriveOptions {
         frames: FrameSelection::Named(Vec::new()),
         jacobians: false,
         regressor: false,
         loops: false,
-        ..DeriveOptions::dynamics()
+        ..options
     };
     let model = Model::derive(robot, &options).expect("deriving");
-    let outputs = RobotOutputs::from_model(&model)
+    RobotOutputs::from_model(&model)
         .expect("outputs")
-        .with_robot(robot);
-    let kinds = [
-        Kind::InverseDynamics,
-        Kind::MassMatrix,
-        Kind::ForwardDynamics,
-    ];
+        .with_robot(robot)
+        .with_method(method)
+}
+
+/// Compiles `kinds` of `outputs` to C with a timing program for `functions`;
+/// runs it.
+fn time_generated(
+    outputs: &RobotOutputs,
+    kinds: &[Kind],
+    functions: &[&str],
+    dir: &Path,
+    s: &States,
+) -> Vec<(String, f64)> {
     let pipeline = Pipeline {
         level: OptLevel::O2,
         verify_each: false,
     };
-    let (unit, _): (Unit, _) = outputs.compile(&kinds, &pipeline).expect("compiling");
+    let (unit, _): (Unit, _) = outputs.compile(kinds, &pipeline).expect("compiling");
     let copt = Options {
         prefix: Some("bot".into()),
         ..Options::default()
     };
     write_files(dir, &c::write(&unit, &copt).expect("writing C")).expect("writing files");
-    std::fs::write(
-        dir.join("timing.c"),
-        timing_program("bot", outputs.dof(), s),
-    )
-    .expect("writing the timing program");
+    std::fs::write(dir.join("timing.c"), timing_program("bot", functions, s))
+        .expect("writing the timing program");
     let exe = dir.join("timing");
     let cc = Command::new("cc")
         .args(["-std=c99", "-O3", "-march=native", "-o"])
@@ -291,12 +344,56 @@ fn time_oracle(robot: &Robot, s: &States) -> Vec<(String, f64)> {
     ]
 }
 
+/// The oracle's floating-base functions over the ring: the rows of [`FLOATING`].
+fn time_oracle_floating(robot: &Robot, s: &States) -> Vec<(String, f64)> {
+    let mut o = Oracle::new(robot).expect("oracle");
+    let n = o.floating_dof().expect("a floating base");
+    let mut out = vec![0.0; 6 + n];
+    let mut m = DMatrix::zeros(6 + n, 6 + n);
+    let at = |k: usize, len: usize| k * len..(k + 1) * len;
+    let id = time_rust(|k| {
+        o.floating_inverse_dynamics_into(
+            &s.pose[at(k, 7)],
+            &s.base_vel[at(k, 6)],
+            &s.base_acc[at(k, 6)],
+            &s.q[at(k, n)],
+            &s.qd[at(k, n)],
+            &s.qdd[at(k, n)],
+            &mut out,
+        )
+        .expect("floating rnea");
+        out[0]
+    });
+    let mm = time_rust(|k| {
+        o.floating_mass_matrix_into(&s.q[at(k, n)], &mut m)
+            .expect("floating crba");
+        m[(0, 0)]
+    });
+    vec![(FLOATING[0].into(), id), (FLOATING[1].into(), mm)]
+}
+
+fn row(tag: &str, f: &str, c: f64, rust: Option<f64>, oracle: f64) {
+    let (r, ratio) = match rust {
+        Some(r) => (format!("{r:.1}"), format!("{:.1}x", oracle / r)),
+        None => ("—".into(), "—".into()),
+    };
+    println!(
+        "| {tag} | {f} | {c:.1} | {r} | {oracle:.1} | {:.1}x | {ratio} |",
+        oracle / c
+    );
+}
+
 fn main() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     println!(
         "| robot | function | generated C ns | generated Rust ns | oracle ns | oracle / C | oracle / Rust |"
     );
     println!("| --- | --- | ---: | ---: | ---: | ---: | ---: |");
+    let kinds = [
+        Kind::InverseDynamics,
+        Kind::MassMatrix,
+        Kind::ForwardDynamics,
+    ];
     for (tag, file) in [
         ("puma560", "examples/puma560.toml"),
         ("arm7", "examples/arm7.urdf"),
@@ -305,18 +402,47 @@ fn main() {
         let n = Oracle::new(&robot).expect("oracle").dof();
         let s = states(n, 0x5eed ^ n as u64);
         let dir = scratch(tag);
-        let generated = time_generated(&robot, &dir, &s);
+        let outputs = dynamics_outputs(&robot, Method::Auto);
+        let generated = time_generated(&outputs, &kinds, &FUNCTIONS, &dir, &s);
         let rust = match tag {
             "puma560" => time_generated_rust!(puma560, &s),
             _ => time_generated_rust!(arm7, &s),
         };
         let oracle = time_oracle(&robot, &s);
         for (((f, g), (_, r)), (_, o)) in generated.iter().zip(&rust).zip(&oracle) {
-            println!(
-                "| {tag} | {f} | {g:.1} | {r:.1} | {o:.1} | {:.1}x | {:.1}x |",
-                o / g,
-                o / r
-            );
+            row(tag, f, *g, Some(*r), *o);
+        }
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+    for n in [15, 30] {
+        let robot = random_chain(7 + n as u64, n);
+        let tag = format!("chain{n}");
+        let s = states(n, 0x5eed ^ n as u64);
+        let dir = scratch(&tag);
+        let outputs = dynamics_outputs(&robot, Method::Recursive);
+        let generated = time_generated(&outputs, &kinds, &FUNCTIONS, &dir, &s);
+        let oracle = time_oracle(&robot, &s);
+        for ((f, g), (_, o)) in generated.iter().zip(&oracle) {
+            row(&tag, f, *g, None, *o);
+        }
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+    for (tag, file) in [
+        ("quadruped", "examples/quadruped.toml"),
+        ("humanoid", "examples/humanoid.toml"),
+    ] {
+        let robot = sdem_dynamics::model::load(root.join(file)).expect("loading the robot");
+        let n = Oracle::new(&robot)
+            .and_then(|o| o.floating_dof())
+            .expect("a floating base");
+        let s = states(n, 0x5eed ^ n as u64);
+        let dir = scratch(tag);
+        let outputs = RobotOutputs::floating_only(&robot).expect("floating outputs");
+        let kinds: Vec<Kind> = FLOATING.iter().map(|&f| Kind::Floating(f)).collect();
+        let generated = time_generated(&outputs, &kinds, &FLOATING, &dir, &s);
+        let oracle = time_oracle_floating(&robot, &s);
+        for ((f, g), (_, o)) in generated.iter().zip(&oracle) {
+            row(tag, f, *g, None, *o);
         }
         let _ = std::fs::remove_dir_all(&dir);
     }

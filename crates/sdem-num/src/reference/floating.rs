@@ -24,7 +24,7 @@ use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 use sdem_dynamics::JointKind;
 
 use super::error::{OracleError, Result};
-use super::oracle::{check_len, Oracle};
+use super::oracle::{check_len, check_shape, Oracle};
 use super::spatial::{Force, Motion};
 
 /// The root body of a floating base.
@@ -143,8 +143,33 @@ impl Oracle {
         qd: &[f64],
         qdd: &[f64],
     ) -> Result<DVector<f64>> {
+        let mut out = DVector::zeros(6 + q.len());
+        self.floating_inverse_dynamics_into(
+            base_pose,
+            base_vel,
+            base_acc,
+            q,
+            qd,
+            qdd,
+            out.as_mut_slice(),
+        )?;
+        Ok(out)
+    }
+
+    /// [`Oracle::floating_inverse_dynamics`] into `out` (6 + n), without allocating.
+    #[allow(clippy::too_many_arguments)]
+    pub fn floating_inverse_dynamics_into(
+        &mut self,
+        base_pose: &[f64],
+        base_vel: &[f64],
+        base_acc: &[f64],
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+        out: &mut [f64],
+    ) -> Result<()> {
         check_len("base_acc", base_acc, 6)?;
-        self.floating_rnea(base_pose, base_vel, Some(base_acc), q, qd, Some(qdd))
+        self.floating_rnea(base_pose, base_vel, Some(base_acc), q, qd, Some(qdd), out)
     }
 
     /// The floating-base bias `[base part; joint part]` (6 + n): inverse
@@ -156,9 +181,24 @@ impl Oracle {
         q: &[f64],
         qd: &[f64],
     ) -> Result<DVector<f64>> {
-        self.floating_rnea(base_pose, base_vel, None, q, qd, None)
+        let mut out = DVector::zeros(6 + q.len());
+        self.floating_bias_into(base_pose, base_vel, q, qd, out.as_mut_slice())?;
+        Ok(out)
     }
 
+    /// [`Oracle::floating_bias`] into `out` (6 + n), without allocating.
+    pub fn floating_bias_into(
+        &mut self,
+        base_pose: &[f64],
+        base_vel: &[f64],
+        q: &[f64],
+        qd: &[f64],
+        out: &mut [f64],
+    ) -> Result<()> {
+        self.floating_rnea(base_pose, base_vel, None, q, qd, None, out)
+    }
+
+    #[allow(clippy::too_many_arguments)]
     fn floating_rnea(
         &mut self,
         base_pose: &[f64],
@@ -167,11 +207,13 @@ impl Oracle {
         q: &[f64],
         qd: &[f64],
         qdd: Option<&[f64]>,
-    ) -> Result<DVector<f64>> {
+        out: &mut [f64],
+    ) -> Result<()> {
         check_len("base_pose", base_pose, 7)?;
         check_len("base_vel", base_vel, 6)?;
         let r = quaternion_rotation(&base_pose[3..7])?;
         let n = self.load_tree(q, qd, qdd)?;
+        check_len("out", out, 6 + n)?;
         let vec3 = |x: &[f64]| Vector3::new(x[0], x[1], x[2]);
         let ws = &mut self.ws;
         ws.vel[ROOT] = Motion {
@@ -200,7 +242,6 @@ impl Oracle {
             let v = &ws.vel[body];
             ws.force[body] = inertia.apply(&ws.acc[body]) + v.cross_force(&inertia.apply(v));
         }
-        let mut out = DVector::zeros(6 + n);
         for (j, joint) in self.joints.iter().enumerate().skip(ROOT).rev() {
             let body = j + 1;
             let f = ws.force[body];
@@ -209,9 +250,9 @@ impl Oracle {
             ws.force[joint.parent] += fp;
         }
         let root: Force = ws.force[ROOT];
-        out.rows_mut(0, 3).copy_from(&root.f);
-        out.rows_mut(3, 3).copy_from(&root.n);
-        Ok(out)
+        out[..3].copy_from_slice(root.f.as_slice());
+        out[3..6].copy_from_slice(root.n.as_slice());
+        Ok(())
     }
 
     /// The floating-base mass matrix ((6 + n) × (6 + n)) in the coordinates
@@ -221,16 +262,28 @@ impl Oracle {
     /// moved along joint k's motion, in the root frame.
     pub fn floating_mass_matrix(&mut self, q: &[f64]) -> Result<DMatrix<f64>> {
         let n = self.floating_dof()?;
-        let zero = vec![0.0; n];
-        self.load_tree(q, &zero, None)?;
+        let mut m = DMatrix::zeros(6 + n, 6 + n);
+        self.floating_mass_matrix_into(q, &mut m)?;
+        Ok(m)
+    }
+
+    /// [`Oracle::floating_mass_matrix`] into `m` ((6 + n) × (6 + n)), without
+    /// allocating.
+    pub fn floating_mass_matrix_into(&mut self, q: &[f64], m: &mut DMatrix<f64>) -> Result<()> {
+        let n = self.floating_dof()?;
+        check_len("q", q, n)?;
+        check_shape("floating mass matrix", m, (6 + n, 6 + n))?;
+        let ws = &mut self.ws;
+        ws.q[..ROOT].fill(0.0);
+        ws.q[ROOT..].copy_from_slice(q);
+        self.update_local();
         let ws = &mut self.ws;
         ws.composite.copy_from_slice(&self.inertia);
         for (j, joint) in self.joints.iter().enumerate().skip(ROOT).rev() {
             let moved = ws.local[j + 1].inertia_to_parent(&ws.composite[j + 1]);
             ws.composite[joint.parent] += moved;
         }
-        let dim = 6 + n;
-        let mut m = DMatrix::zeros(dim, dim);
+        m.fill(0.0);
         let base_rows = |m: &mut DMatrix<f64>, col: usize, f: &Force| {
             for i in 0..3 {
                 m[(i, col)] = f.f[i];
@@ -247,7 +300,7 @@ impl Oracle {
                 unit.w[c - 3] = 1.0;
             }
             let f = ws.composite[ROOT].apply(&unit);
-            base_rows(&mut m, c, &f);
+            base_rows(m, c, &f);
         }
         for (i, joint) in self.joints.iter().enumerate().skip(ROOT) {
             let mut f: Force = ws.composite[i + 1].apply(&joint.s);
@@ -262,8 +315,8 @@ impl Oracle {
                 m[(k, i)] = value;
             }
             f = ws.local[body].force_to_parent(&f);
-            base_rows(&mut m, i, &f);
+            base_rows(m, i, &f);
         }
-        Ok(m)
+        Ok(())
     }
 }
