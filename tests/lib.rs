@@ -3,6 +3,8 @@
 //! This library holds what several of those test files share: the example robots and the
 //! comparison of a symbolic [`Model`] with the numeric reference [`Oracle`].
 
+pub mod accuracy;
+
 use std::path::{Path, PathBuf};
 
 use std::f64::consts::FRAC_PI_2;

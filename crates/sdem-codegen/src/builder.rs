@@ -340,9 +340,12 @@ impl Builder {
         if self.model_impl && !robot.loops.is_empty() && !loops.iter().all(|k| kinds.contains(k)) {
             return Err(BuildError::ModelImplNeedsLoops { path: shown });
         }
-        let (unit, _) = outputs
-            .compile(&kinds, &Pipeline::new(self.opt))
-            .map_err(codegen)?;
+        let pipeline = Pipeline::new(self.opt);
+        let (mut unit, mut reports) = outputs.compile(&kinds, &pipeline).map_err(codegen)?;
+        if precision == Precision::F32 {
+            let ranges = crate::passes::sum_order::Ranges::for_robot(&robot, &unit.joints);
+            crate::passes::sum_order::apply(&mut unit, &mut reports, &ranges, &pipeline);
+        }
         let files = match self.target {
             Target::C => c::write(
                 &unit,

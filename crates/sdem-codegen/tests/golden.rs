@@ -215,8 +215,13 @@ fn planar2_golden_ir_and_c() {
 #[test]
 fn planar2_golden_wgsl() {
     use sdem_codegen::backend::wgsl;
+    use sdem_codegen::passes::sum_order::{self, Ranges};
     let robot = planar2();
-    let (unit, _) = robot.compile(&robot.kinds(), &Pipeline::default()).unwrap();
+    let pipeline = Pipeline::default();
+    let (mut unit, mut reports) = robot.compile(&robot.kinds(), &pipeline).unwrap();
+    // What `sdem build --target wgsl` writes: the unit finished for f32.
+    let ranges = Ranges::new(&unit.joints, &[]);
+    sum_order::apply(&mut unit, &mut reports, &ranges, &pipeline);
     let files = wgsl::write(&unit, &wgsl::Options::default()).unwrap();
     assert_eq!(files.len(), 1);
     assert_eq!(files[0].name, "planar2.wgsl");

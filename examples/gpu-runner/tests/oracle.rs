@@ -4,16 +4,16 @@
 //!
 //! Inputs are drawn in f64, rounded to f32 for the GPU, and the oracle is
 //! evaluated at the rounded values, so only the kernel's own arithmetic is
-//! measured. Tolerance, per output array of one state:
-//! `|gpu − oracle|∞ ≤ 1e-4 · max(1, |oracle|∞)`. Why 1e-4: f32's unit
+//! measured. The kernels are what `sdem build --target wgsl` writes (the -O2
+//! pipeline, then `sum-order`). Tolerance, per output array of one state:
+//! `|gpu − oracle|∞ ≤ 1e-5 · max(1, |oracle|∞)`. Why 1e-5: f32's unit
 //! roundoff is 6e-8; lavapipe's sin/cos are within 1 ulp and its sqrt and
-//! division within 0.5 ulp (shared/NOTES-deps.md), so the kernel's error is
-//! that of its straight-line sums of products, about (number of terms) × u ×
-//! (largest intermediate term). With a few hundred terms whose partial sums
-//! exceed the result by up to ~10× (cancellation in τ and D), that is 1e-6 to
-//! 1e-5 of the scale; 1e-4 leaves a decade of margin, while any layout, stride
-//! or indexing mistake gives errors of order 1. Forward dynamics is checked by
-//! its residual `|M·q̈ − (τ − bias)|∞ ≤ 1e-4 · (1 + |b|∞ + |M|∞·|q̈|∞)`, as
+//! division within 0.5 ulp (shared/NOTES-deps.md); the same programs evaluated
+//! in f32 on the CPU err by at most 4e-6 of the output's largest element over
+//! every example robot (docs/f32-accuracy.md), and these tests measure at most
+//! 2e-6 here. 1e-5 leaves a factor 5, while any layout, stride or indexing
+//! mistake gives errors of order 1. Forward dynamics is checked by
+//! its residual `|M·q̈ − (τ − bias)|∞ ≤ 1e-5 · (1 + |b|∞ + |M|∞·|q̈|∞)`, as
 //! the C backend's f32 test does: the forward error of a solve grows with M's
 //! condition number, the backward error does not. The largest error seen is
 //! printed.
@@ -31,7 +31,7 @@ use sdem_num::fixtures::SplitMix64;
 use sdem_num::{Alignment, Oracle};
 
 const STATES: usize = 4096;
-const TOL: f64 = 1e-4;
+const TOL: f64 = 1e-5;
 
 fn row_major(m: &DMatrix<f64>) -> Vec<f64> {
     let mut v = Vec::with_capacity(m.len());

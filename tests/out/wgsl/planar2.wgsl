@@ -30,10 +30,11 @@
 //   jacobian_tip (2, 12): q[0..2] -> J[0..12] (6x2 row-major)
 //
 // Accuracy: every value is f32 (unit roundoff 6e-8); the code is the same
-// straight-line program as the C and Rust backends (sin/cos once per angle).
-// Expect errors of 1e-6 to 1e-5 of the output's largest magnitude on a device
-// with correctly rounded arithmetic and sin/cos within a few ulp; sdem's tests
-// accept 1e-4 * max(1, |reference|). forward_dynamics solves M qdd = tau - bias
+// straight-line program as the C and Rust backends (sin/cos once per angle),
+// its sums reassociated for f32. Expect errors of 1e-7 to 4e-6 of the output's
+// largest magnitude on a device with correctly rounded arithmetic and sin/cos
+// within a few ulp (up to 1e-3 where sin/cos only meet WGSL's 2^-11); sdem's
+// tests accept 1e-5 * max(1, |reference|). forward_dynamics solves M qdd = tau - bias
 // by an unrolled L^T D L factorisation: its residual is of the same order, its
 // error in qdd grows with the condition number of M.
 
@@ -57,46 +58,46 @@ fn inverse_dynamics(
     }
     let src = state * 6u;
     let dst = state * 2u;
-    let t0 = inputs[src];
-    let t1 = sin(t0);
-    let t2 = inputs[src + 1u];
-    let t3 = sin(t2);
-    let t4 = t1 * t3;
-    let t5 = cos(t0);
-    let t6 = cos(t2);
-    let t7 = t5 * t6;
-    let t8 = t7 - t4;
-    let t10 = t8 * 0.22857143f;
-    let t11 = t5 + t10;
-    let t13 = t6 * 0.02329984f;
-    let t15 = t13 + 0.051987767f;
-    let t16 = inputs[src + 4u];
+    let t1 = inputs[src + 3u];
+    let t2 = 0.5f * t1;
+    let t3 = inputs[src + 2u];
+    let t4 = t2 + t3;
+    let t5 = inputs[src + 1u];
+    let t6 = sin(t5);
+    let t7 = t1 * t6;
+    let t8 = t4 * t7;
+    let t10 = t8 * (-0.02329984f);
+    let t12 = cos(t5);
+    let t13 = 0.01164992f * t12;
+    let t15 = t13 + 0.007572448f;
+    let t16 = inputs[src + 5u];
     let t17 = t15 * t16;
-    let t18 = t11 + t17;
-    let t19 = inputs[src + 3u];
-    let t20 = t3 * t19;
-    let t22 = t19 * 0.5f;
-    let t23 = inputs[src + 2u];
-    let t24 = t22 + t23;
-    let t25 = t20 * t24;
-    let t27 = t25 * (-0.02329984f);
-    let t28 = t18 + t27;
-    let t30 = t6 * 0.01164992f;
-    let t32 = t30 + 0.007572448f;
-    let t33 = inputs[src + 5u];
-    let t34 = t32 * t33;
-    let t35 = t28 + t34;
+    let t18 = t10 + t17;
+    let t20 = t12 * 0.02329984f;
+    let t22 = t20 + 0.051987767f;
+    let t23 = inputs[src + 4u];
+    let t24 = t22 * t23;
+    let t25 = t18 + t24;
+    let t26 = inputs[src];
+    let t27 = sin(t26);
+    let t28 = t6 * t27;
+    let t29 = cos(t26);
+    let t30 = t12 * t29;
+    let t31 = t30 - t28;
+    let t33 = t31 * 0.22857143f;
+    let t34 = t25 + t33;
+    let t35 = t29 + t34;
     let t37 = t35 * 6.867f;
     outputs[dst] = t37;
-    let t39 = t8 * 19.62f;
-    let t40 = t3 * t23;
-    let t41 = t23 * t40;
+    let t39 = t16 * 0.65f;
+    let t40 = t3 * t6;
+    let t41 = t3 * t40;
     let t42 = t39 + t41;
-    let t44 = t6 + 0.65f;
-    let t45 = t16 * t44;
-    let t46 = t42 + t45;
-    let t47 = t33 * 0.65f;
-    let t48 = t46 + t47;
+    let t43 = t12 + 0.65f;
+    let t44 = t23 * t43;
+    let t45 = t42 + t44;
+    let t47 = t31 * 19.62f;
+    let t48 = t45 + t47;
     let t50 = t48 * 0.08f;
     outputs[dst + 1u] = t50;
 }
@@ -114,12 +115,12 @@ fn mass_matrix(
     let src = state * 2u;
     let dst = state * 4u;
     outputs[dst + 3u] = 0.052f;
-    let t1 = inputs[src + 1u];
-    let t2 = cos(t1);
-    let t3 = 0.16f * t2;
+    let t0 = inputs[src + 1u];
+    let t1 = cos(t0);
+    let t3 = t1 * 0.16f;
     let t5 = t3 + 0.357f;
     outputs[dst] = t5;
-    let t7 = t2 * 0.08f;
+    let t7 = t1 * 0.08f;
     let t9 = t7 + 0.052f;
     outputs[dst + 1u] = t9;
     outputs[dst + 2u] = t9;
@@ -137,11 +138,11 @@ fn coriolis(
     }
     let src = state * 4u;
     let dst = state * 2u;
-    let t1 = inputs[src + 3u];
-    let t2 = 0.5f * t1;
+    let t0 = inputs[src + 3u];
+    let t2 = t0 * 0.5f;
     let t3 = inputs[src + 2u];
     let t4 = t2 + t3;
-    let t5 = t1 * t4;
+    let t5 = t0 * t4;
     let t6 = inputs[src + 1u];
     let t7 = sin(t6);
     let t8 = t5 * t7;
@@ -165,9 +166,9 @@ fn gravity(
     }
     let src = state * 2u;
     let dst = state * 2u;
-    let t0 = inputs[src + 1u];
+    let t0 = inputs[src];
     let t1 = sin(t0);
-    let t2 = inputs[src];
+    let t2 = inputs[src + 1u];
     let t3 = sin(t2);
     let t4 = t1 * t3;
     let t5 = cos(t0);
@@ -176,7 +177,7 @@ fn gravity(
     let t8 = t7 - t4;
     let t10 = t8 * 1.5696f;
     outputs[dst + 1u] = t10;
-    let t12 = t6 * 6.867f;
+    let t12 = t5 * 6.867f;
     let t13 = t10 + t12;
     outputs[dst] = t13;
 }
@@ -193,44 +194,44 @@ fn forward_dynamics(
     }
     let src = state * 6u;
     let dst = state * 2u;
-    let t0 = inputs[src];
-    let t1 = sin(t0);
-    let t2 = inputs[src + 1u];
-    let t3 = sin(t2);
-    let t4 = t1 * t3;
-    let t5 = cos(t0);
-    let t6 = cos(t2);
-    let t7 = t5 * t6;
-    let t8 = t7 - t4;
-    let t10 = t8 * 0.22857143f;
-    let t11 = t5 + t10;
-    let t12 = inputs[src + 3u];
-    let t13 = t3 * t12;
-    let t15 = t12 * 0.5f;
-    let t16 = inputs[src + 2u];
-    let t17 = t15 + t16;
-    let t18 = t13 * t17;
-    let t20 = t18 * (-0.02329984f);
-    let t21 = t11 + t20;
+    let t1 = inputs[src + 3u];
+    let t2 = 0.5f * t1;
+    let t3 = inputs[src + 2u];
+    let t4 = t2 + t3;
+    let t5 = inputs[src + 1u];
+    let t6 = sin(t5);
+    let t7 = t1 * t6;
+    let t8 = t4 * t7;
+    let t10 = t8 * (-0.02329984f);
+    let t11 = inputs[src];
+    let t12 = sin(t11);
+    let t13 = t6 * t12;
+    let t14 = cos(t5);
+    let t15 = cos(t11);
+    let t16 = t14 * t15;
+    let t17 = t16 - t13;
+    let t19 = t17 * 0.22857143f;
+    let t20 = t10 + t19;
+    let t21 = t15 + t20;
     let t23 = t21 * 6.867f;
     let t24 = inputs[src + 4u];
     let t25 = t24 - t23;
-    let t27 = t8 * 19.62f;
-    let t28 = t3 * t16;
-    let t29 = t16 * t28;
+    let t27 = t17 * 19.62f;
+    let t28 = t3 * t6;
+    let t29 = t3 * t28;
     let t30 = t27 + t29;
     let t32 = t30 * 0.08f;
     let t33 = inputs[src + 5u];
     let t34 = t33 - t32;
-    let t35 = t6 * 0.08f;
+    let t35 = t14 * 0.08f;
     let t37 = t35 + 0.052f;
     let t39 = t37 * 19.23077f;
     let t40 = t34 * t39;
     let t41 = t25 - t40;
     let t42 = t37 * t39;
-    let t44 = t6 * 0.16f;
-    let t46 = t44 + 0.357f;
-    let t47 = t46 - t42;
+    let t44 = t14 * 0.16f;
+    let t45 = t44 - t42;
+    let t47 = t45 + 0.357f;
     let t49 = 1.0f / t47;
     let t50 = t41 * t49;
     outputs[dst] = t50;
@@ -262,9 +263,9 @@ fn fk_tip(
     outputs[dst + 14u] = 0.0f;
     outputs[dst + 10u] = 1.0f;
     outputs[dst + 15u] = 1.0f;
-    let t0 = inputs[src + 1u];
+    let t0 = inputs[src];
     let t1 = sin(t0);
-    let t2 = inputs[src];
+    let t2 = inputs[src + 1u];
     let t3 = sin(t2);
     let t4 = t1 * t3;
     let t5 = cos(t0);
@@ -280,11 +281,11 @@ fn fk_tip(
     let t12 = -t11;
     outputs[dst + 1u] = t12;
     let t15 = t8 * 0.8f;
-    let t16 = t6 + t15;
+    let t16 = t5 + t15;
     let t18 = t16 * 0.5f;
     outputs[dst + 3u] = t18;
     let t19 = t11 * 0.8f;
-    let t20 = t3 + t19;
+    let t20 = t1 + t19;
     let t21 = 0.5f * t20;
     outputs[dst + 7u] = t21;
 }
@@ -309,9 +310,9 @@ fn jacobian_tip(
     outputs[dst + 9u] = 0.0f;
     outputs[dst + 10u] = 1.0f;
     outputs[dst + 11u] = 1.0f;
-    let t0 = inputs[src + 1u];
+    let t0 = inputs[src];
     let t1 = cos(t0);
-    let t2 = inputs[src];
+    let t2 = inputs[src + 1u];
     let t3 = sin(t2);
     let t4 = t1 * t3;
     let t5 = sin(t0);
@@ -320,7 +321,7 @@ fn jacobian_tip(
     let t8 = t4 + t7;
     let t10 = t8 * (-0.4f);
     outputs[dst + 1u] = t10;
-    let t12 = t3 * (-0.5f);
+    let t12 = t5 * (-0.5f);
     let t13 = t10 + t12;
     outputs[dst] = t13;
     let t14 = t3 * t5;
@@ -328,7 +329,7 @@ fn jacobian_tip(
     let t16 = t15 - t14;
     let t18 = t16 * 0.4f;
     outputs[dst + 3u] = t18;
-    let t20 = t6 * 0.5f;
+    let t20 = t1 * 0.5f;
     let t21 = t18 + t20;
     outputs[dst + 2u] = t21;
 }

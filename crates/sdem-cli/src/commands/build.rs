@@ -18,7 +18,7 @@ use sdem_codegen::backend::{c, rust, wgsl, write_files, File, Precision, Target}
 use sdem_codegen::builder::derive_options_for;
 use sdem_codegen::floating;
 use sdem_codegen::ir::{text, OpCounts};
-use sdem_codegen::passes::{OptLevel, Pipeline, Report};
+use sdem_codegen::passes::{sum_order, OptLevel, Pipeline, Report};
 use sdem_codegen::robot::{Kind, Method, Parameters, RobotOutputs};
 use sdem_dynamics::model::{self, RenderOptions};
 use sdem_dynamics::Model;
@@ -156,9 +156,13 @@ fn build(args: &Args) -> Result<(), String> {
         level: args.opt,
         verify_each: args.verify_each,
     };
-    let (unit, reports) = outputs
+    let (mut unit, mut reports) = outputs
         .compile(&kinds, &pipeline)
         .map_err(|e| e.to_string())?;
+    if precision == Precision::F32 {
+        let ranges = sum_order::Ranges::for_robot(&robot, &unit.joints);
+        sum_order::apply(&mut unit, &mut reports, &ranges, &pipeline);
+    }
     phases.push(("optimise", t.elapsed()));
 
     let t = Instant::now();

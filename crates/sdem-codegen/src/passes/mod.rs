@@ -17,6 +17,7 @@ pub mod fold;
 pub mod merge;
 pub mod schedule;
 pub mod structure;
+pub mod sum_order;
 pub mod trig;
 
 use std::fmt;
@@ -39,7 +40,7 @@ pub struct PassInfo {
 }
 
 /// The passes in the order the pipeline runs them.
-pub const PASSES: [PassInfo; 8] = [
+pub const PASSES: [PassInfo; 9] = [
     merge::INFO,
     structure::INFO,
     trig::INFO,
@@ -48,6 +49,7 @@ pub const PASSES: [PassInfo; 8] = [
     cse::INFO,
     dce::INFO,
     schedule::INFO,
+    sum_order::INFO,
 ];
 
 /// How hard to optimise.

@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 
 use sdem_codegen::backend::wgsl::{self, EntryPoint, Options};
 use sdem_codegen::backend::Unit;
+use sdem_codegen::passes::sum_order::{self, Ranges};
 use sdem_codegen::passes::Pipeline;
 use sdem_codegen::robot::{Kind, RobotOutputs};
 use sdem_dynamics::{DeriveOptions, Model, Robot};
@@ -46,15 +47,20 @@ pub fn outputs(robot: &Robot) -> RobotOutputs {
         .with_robot(robot)
 }
 
-/// The unit for `kinds` at -O2, its WGSL and its entry points.
+/// The unit for `kinds` at -O2 finished for f32 (`sum-order`, as `sdem build
+/// --target wgsl` does), its WGSL and its entry points.
 pub fn generate(
     outputs: &RobotOutputs,
     kinds: &[Kind],
     options: &Options,
 ) -> (Unit, String, Vec<EntryPoint>) {
-    let (unit, _) = outputs
-        .compile(kinds, &Pipeline::default())
-        .expect("compile");
+    let pipeline = Pipeline::default();
+    let (mut unit, mut reports) = outputs.compile(kinds, &pipeline).expect("compile");
+    let ranges = match &outputs.tree {
+        Some(robot) => Ranges::for_robot(robot, &unit.joints),
+        None => Ranges::new(&unit.joints, &[]),
+    };
+    sum_order::apply(&mut unit, &mut reports, &ranges, &pipeline);
     let files = wgsl::write(&unit, options).expect("write");
     let points = wgsl::entry_points(&unit, options);
     (unit, files[0].content.clone(), points)

@@ -24,8 +24,9 @@
 //! Scalars are `f32`: WGSL has no portable `f64`, so the writer takes no
 //! precision. The code is the same straight-line program as the C and Rust
 //! backends (sin/cos once per angle, forward dynamics through the unrolled
-//! LᵀDL solve), evaluated in f32; the header comment states the accuracy to
-//! expect. Names from the input reach identifiers only through the
+//! LᵀDL solve), evaluated in f32; callers finish the unit for f32 with
+//! [`crate::passes::sum_order::apply`] first (the CLI and the [`crate::Builder`]
+//! do), and the header comment states the accuracy to expect. Names from the input reach identifiers only through the
 //! [`super::namer::Namer`] (avoiding [`keywords::is_reserved`]) and comments only
 //! as printable ASCII with no `/*` or `*/`.
 

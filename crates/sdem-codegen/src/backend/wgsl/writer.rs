@@ -234,10 +234,11 @@ impl Writer<'_> {
         }
         line("");
         line("Accuracy: every value is f32 (unit roundoff 6e-8); the code is the same");
-        line("straight-line program as the C and Rust backends (sin/cos once per angle).");
-        line("Expect errors of 1e-6 to 1e-5 of the output's largest magnitude on a device");
-        line("with correctly rounded arithmetic and sin/cos within a few ulp; sdem's tests");
-        line("accept 1e-4 * max(1, |reference|). forward_dynamics solves M qdd = tau - bias");
+        line("straight-line program as the C and Rust backends (sin/cos once per angle),");
+        line("its sums reassociated for f32. Expect errors of 1e-7 to 4e-6 of the output's");
+        line("largest magnitude on a device with correctly rounded arithmetic and sin/cos");
+        line("within a few ulp (up to 1e-3 where sin/cos only meet WGSL's 2^-11); sdem's");
+        line("tests accept 1e-5 * max(1, |reference|). forward_dynamics solves M qdd = tau - bias");
         line("by an unrolled L^T D L factorisation: its residual is of the same order, its");
         line("error in qdd grows with the condition number of M.");
         let mut out = format!("{GENERATED}\n{s}");
