@@ -57,6 +57,7 @@ mod frames;
 mod gravity;
 mod loops;
 mod mass;
+mod parallel;
 mod regressor;
 
 use std::time::Instant;

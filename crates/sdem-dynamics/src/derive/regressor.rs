@@ -5,23 +5,29 @@
 //! [`crate::Inertia::standard_parameters`]: `m, m·c_x, m·c_y, m·c_z, I_xx,
 //! I_xy, I_xz, I_yy, I_yz, I_zz`, the inertia about the body origin.
 //!
-//! Eqs. (1)–(4) are linear in each body's pseudo-inertia, so column `(b, p)`
-//! is the Lagrange–Euler `τ` of body `b` alone with unit parameter `p`. In
-//! body `b`'s frame, with its velocity `V = Σ_x s_x q̇_x = (ω, v)` (joint
-//! twists `s_x` in that frame), the kinetic energy
-//! `T = ½(ωᵀ I ω + 2 (ω × h)·v + m v·v)` is linear in `(m, h, I)`; Lagrange's
-//! equations `τ_i = d/dt ∂T/∂q̇_i − ∂T/∂q_i + ∂V/∂q_i` are then exact
-//! polynomial differentiation (`d/dt = Σ_m q̇_m ∂/∂q_m + q̈_m ∂/∂q̇_m`), with
-//! the potential term `∂V/∂q_i = −g_b·(ω_i × h + m v_i)`, `g_b` gravity in the
-//! body frame.
-//! The route differs from the composite-inertia `τ` of [`super::mass`], so
-//! `Y·π = τ` is a check.
+//! Column `(b, p)` is the torque that body `b` alone, with unit parameter `p`,
+//! asks of the joints on its path. It is computed by the Newton–Euler
+//! equations in body `b`'s frame, where the parameters are constants: with the
+//! body's velocity `V = Σ_x s_x q̇_x = (ω, v)` (joint twists `s_x` in that
+//! frame, `v` the velocity of the body origin), its derivative
+//! `V̇ = Σ_m ∂V/∂q_m q̇_m + Σ_x s_x q̈_x = (α, v̇)` and gravity `g_b` in the
+//! body frame, the wrench the joints must supply about the origin is
+//!
+//! ```text
+//! n = I α + ω × (I ω) + h × a        a = v̇ + ω × v − g_b
+//! f = m a − h × α + ω × (ω × h)
+//! ```
+//!
+//! linear in `(m, h, I)`. Carried up the path one joint transform at a time,
+//! the wrench gives `τ_i = s_i · (n, f)` for each joint `i` on the path, with
+//! `s_i` the joint's constant twist in its child's frame. The route differs from the Lagrange–Euler `τ` of [`super::mass`] and
+//! [`super::coriolis`], so `Y·π = τ` is a check.
 
-use sdem_poly::{Poly, Var};
+use sdem_poly::Poly;
 
 use super::gravity::gravity_in_bodies;
-use super::{chop, sum_tree};
-use crate::kinematics::{dot, mac, msub, zero3, Kinematics};
+use super::{chop, parallel};
+use crate::kinematics::{cross, dot, mac, zero3, Kinematics, PolyVec3, Twist};
 use crate::poly_matrix::PolyMatrix;
 use crate::robot::{JointId, Robot};
 use crate::symbols::Symbols;
@@ -32,28 +38,120 @@ pub const PARAMETERS_PER_BODY: usize = 10;
 /// The six (r, s) pairs of the symmetric inertia, in parameter order.
 const INERTIA_PAIRS: [(usize, usize); 6] = [(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)];
 
-/// The full-coordinate regressor (`N × 10·(bodies − 1)`).
+/// The full-coordinate regressor (`N × 10·(bodies − 1)`), on all cores.
 pub(crate) fn regressor(
     robot: &Robot,
     symbols: &Symbols,
     kin: &Kinematics,
-    mut progress: impl FnMut(usize, usize),
+    progress: impl FnMut(usize, usize),
+) -> PolyMatrix {
+    regressor_on(robot, symbols, kin, parallel::threads(), progress)
+}
+
+/// The regressor on `workers` threads: first each body's unit wrenches, then
+/// one job per (body, parameter) carrying its wrench up the path.
+pub(super) fn regressor_on(
+    robot: &Robot,
+    symbols: &Symbols,
+    kin: &Kinematics,
+    workers: usize,
+    progress: impl FnMut(usize, usize),
 ) -> PolyMatrix {
     let n = robot.joints.len();
-    let nb = robot.bodies.len();
+    let bodies = robot.bodies.len().saturating_sub(1);
     let g_body = gravity_in_bodies(robot, kin);
     let qd: Vec<Poly> = (0..n).map(|j| Poly::var(symbols.qd(j))).collect();
     let qdd: Vec<Poly> = (0..n).map(|j| Poly::var(symbols.qdd(j))).collect();
-    let mut y = PolyMatrix::zeros(n, PARAMETERS_PER_BODY * nb.saturating_sub(1));
-    // Ten scratch plain variables past q, q̇, q̈ stand for one body's parameters.
-    let pi_index = (3 * n) as u16;
-    let pi: Vec<Poly> = (0..PARAMETERS_PER_BODY as u16)
-        .map(|p| Poly::plain(pi_index + p))
+    // Deepest bodies first: their jobs are the largest.
+    let mut order: Vec<usize> = (0..bodies).collect();
+    order.sort_by_key(|&k| std::cmp::Reverse(kin.paths[k + 1].len()));
+    let wrenches = parallel::map(
+        bodies,
+        &order,
+        workers,
+        |k| {
+            let b = k + 1;
+            let tw = &kin.body_twists[b];
+            BodyMotion::new(symbols, &kin.paths[b], tw, &qd, &qdd, &g_body[b]).unit_wrenches()
+        },
+        |_, _| {},
+    );
+    let jobs = bodies * PARAMETERS_PER_BODY;
+    let job_order: Vec<usize> = order
+        .iter()
+        .flat_map(|&k| (0..PARAMETERS_PER_BODY).map(move |p| k * PARAMETERS_PER_BODY + p))
         .collect();
-    for b in 1..nb {
-        let path: &[JointId] = &kin.paths[b];
-        let tw = &kin.body_twists[b];
-        // The body's velocity V = Σ_x s_x q̇_x in its own frame.
+    let columns = parallel::map(
+        jobs,
+        &job_order,
+        workers,
+        |job| {
+            let (k, p) = (job / PARAMETERS_PER_BODY, job % PARAMETERS_PER_BODY);
+            column(robot, kin, &kin.paths[k + 1], wrenches[k][p].clone())
+        },
+        progress,
+    );
+    let mut y = PolyMatrix::zeros(n, PARAMETERS_PER_BODY * bodies);
+    for (job, entries) in columns.into_iter().enumerate() {
+        for (joint, tau) in entries {
+            *y.get_mut(joint, job) = tau;
+        }
+    }
+    y
+}
+
+/// One column: the wrench `(n, f)` of a body, in its frame, carried up `path`
+/// one joint transform at a time and projected on each joint's constant twist
+/// in its child's frame.
+fn column(
+    robot: &Robot,
+    kin: &Kinematics,
+    path: &[JointId],
+    (mut moment, mut force): (PolyVec3, PolyVec3),
+) -> Vec<(JointId, Poly)> {
+    let mut out = Vec::with_capacity(path.len());
+    for (step, &k) in path.iter().rev().enumerate() {
+        let child = robot.joints[k].child;
+        let s = kin.body_twists[child]
+            .last()
+            .expect("a joint's twist in its child");
+        let mut tau = dot(&s.angular, &moment);
+        tau += &dot(&s.linear, &force);
+        out.push((k, chop(tau)));
+        if step + 1 < path.len() {
+            let x = &kin.joint_transforms[k];
+            let f = x.rotate(&force);
+            let mut n = x.rotate(&moment);
+            let lever = cross(&x.translation, &f);
+            for r in 0..3 {
+                n[r] += &lever[r];
+            }
+            moment = n;
+            force = f;
+        }
+    }
+    out
+}
+
+/// A body's velocity and acceleration in its own frame.
+struct BodyMotion {
+    /// Angular velocity ω.
+    w: PolyVec3,
+    /// Angular acceleration α.
+    alpha: PolyVec3,
+    /// `a = v̇ + ω × v − g_b`: the origin's acceleration, gravity removed.
+    accel: PolyVec3,
+}
+
+impl BodyMotion {
+    fn new(
+        symbols: &Symbols,
+        path: &[JointId],
+        tw: &[Twist],
+        qd: &[Poly],
+        qdd: &[Poly],
+        g: &PolyVec3,
+    ) -> BodyMotion {
         let mut w = zero3();
         let mut v = zero3();
         for (pos, &x) in path.iter().enumerate() {
@@ -62,71 +160,67 @@ pub(crate) fn regressor(
                 mac(&mut v[r], &tw[pos].linear[r], &qd[x]);
             }
         }
-        // Twice the kinetic energy per unit parameter, ⟨V, V⟩_p.
-        let mut energy: Vec<Poly> = Vec::with_capacity(PARAMETERS_PER_BODY);
-        energy.push(dot(&v, &v));
+        // V̇ = Σ_m ∂V/∂q_m q̇_m + Σ_x s_x q̈_x (V depends on the path's angles only).
+        let mut alpha = zero3();
+        let mut accel = zero3();
+        for (pos, &x) in path.iter().enumerate() {
+            for r in 0..3 {
+                mac(&mut alpha[r], &tw[pos].angular[r], &qdd[x]);
+                mac(&mut accel[r], &tw[pos].linear[r], &qdd[x]);
+                mac(&mut alpha[r], &symbols.diff_joint(&w[r], x), &qd[x]);
+                mac(&mut accel[r], &symbols.diff_joint(&v[r], x), &qd[x]);
+            }
+        }
+        let wxv = cross(&w, &v);
         for r in 0..3 {
-            // 2 (ω × e_r)·v = 2 (ω_{r+2} v_{r+1} − ω_{r+1} v_{r+2})
-            let (r1, r2) = ((r + 1) % 3, (r + 2) % 3);
-            let mut e = Poly::zero();
-            mac(&mut e, &w[r2], &v[r1]);
-            msub(&mut e, &w[r1], &v[r2]);
-            energy.push(e.scale(2.0));
+            accel[r] += &wxv[r];
+            accel[r] -= &g[r];
         }
-        for &(r, s) in &INERTIA_PAIRS {
-            let mut e = Poly::zero();
-            mac(&mut e, &w[r], &w[s]);
-            energy.push(if r == s { e } else { e.scale(2.0) });
-        }
-        // With symbolic parameters π_p the per-parameter work is shared: the kinetic
-        // energy T = ½ Σ_p π_p ⟨V, V⟩_p is linear in π, and Y_ip = ∂τ_i/∂π_p.
-        let mut kinetic = Poly::zero();
-        for (p, e2) in energy.iter().enumerate() {
-            mac(&mut kinetic, e2, &pi[p].scale(0.5));
-        }
-        let g = &g_body[b];
-        for (pos, &i) in path.iter().enumerate() {
-            // d/dt ∂T/∂q̇_i − ∂T/∂q_i + ∂V/∂q_i
-            let momentum = kinetic.diff_plain(plain_index(symbols.qd(i)));
-            let mut parts = vec![-symbols.diff_joint(&kinetic, i)];
-            for &m in path {
-                let dm = symbols.diff_joint(&momentum, m);
-                if !dm.is_zero() {
-                    parts.push(dm * &qd[m]);
-                }
-                let dk = momentum.diff_plain(plain_index(symbols.qd(m)));
-                if !dk.is_zero() {
-                    parts.push(dk * &qdd[m]);
-                }
-            }
-            // ∂V/∂q_i = −g_b·(π_m v_i + ω_i × π_h), with
-            // g_b·(ω_i × e_r) = ω_{r+2} g_{r+1} − ω_{r+1} g_{r+2}.
-            let s = &tw[pos];
-            let mut gv = Poly::zero();
-            for r in 0..3 {
-                mac(&mut gv, &g[r], &s.linear[r]);
-            }
-            parts.push(-(gv * &pi[0]));
-            for r in 0..3 {
-                let (r1, r2) = ((r + 1) % 3, (r + 2) % 3);
-                let mut e = Poly::zero();
-                msub(&mut e, &s.angular[r2], &g[r1]);
-                mac(&mut e, &s.angular[r1], &g[r2]);
-                parts.push(e * &pi[1 + r]);
-            }
-            let tau = sum_tree(parts);
-            for p in 0..PARAMETERS_PER_BODY {
-                *y.get_mut(i, PARAMETERS_PER_BODY * (b - 1) + p) =
-                    chop(tau.diff_plain(pi_index + p as u16));
-            }
-        }
-        progress(b, nb - 1);
+        BodyMotion { w, alpha, accel }
     }
-    y
+
+    /// The wrench `(n, f)` for each unit standard parameter, in parameter order.
+    fn unit_wrenches(&self) -> Vec<(PolyVec3, PolyVec3)> {
+        let (w, alpha, accel) = (&self.w, &self.alpha, &self.accel);
+        let mut out = Vec::with_capacity(PARAMETERS_PER_BODY);
+        // m: n = 0, f = a.
+        out.push((zero3(), accel.clone()));
+        // h = e_r: n = e_r × a, f = −e_r × α + ω ω_r − e_r |ω|².
+        let ww = dot(w, w);
+        for r in 0..3 {
+            let mut f = unit_cross(r, alpha).map(|p| -p);
+            for (k, fk) in f.iter_mut().enumerate() {
+                mac(fk, &w[k], &w[r]);
+            }
+            f[r] -= &ww;
+            out.push((unit_cross(r, accel), f));
+        }
+        // I = e_r e_sᵀ + e_s e_rᵀ (or e_r e_rᵀ): n = I α + ω × (I ω), f = 0.
+        for &(r, s) in &INERTIA_PAIRS {
+            let apply = |u: &PolyVec3| {
+                let mut out = zero3();
+                out[r] += &u[s];
+                if r != s {
+                    out[s] += &u[r];
+                }
+                out
+            };
+            let mut moment = apply(alpha);
+            let gyro = cross(w, &apply(w));
+            for k in 0..3 {
+                moment[k] += &gyro[k];
+            }
+            out.push((moment, zero3()));
+        }
+        out
+    }
 }
 
-fn plain_index(v: Var) -> u16 {
-    match v {
-        Var::Plain(i) | Var::Cos(i) | Var::Sin(i) => i,
-    }
+/// `e_r × u`.
+fn unit_cross(r: usize, u: &PolyVec3) -> PolyVec3 {
+    let (r1, r2) = ((r + 1) % 3, (r + 2) % 3);
+    let mut out = zero3();
+    out[r1] = -&u[r2];
+    out[r2] = u[r1].clone();
+    out
 }

@@ -337,6 +337,20 @@ fn regressor_times_parameters_is_tau_on_random_trees() {
 }
 
 #[test]
+fn the_regressor_does_not_depend_on_the_threads() {
+    let robot = random_tree(3, 6, false);
+    let symbols = Symbols::new(&robot).unwrap();
+    let kin = Kinematics::new(&robot, &symbols);
+    let serial = regressor::regressor_on(&robot, &symbols, &kin, 1, |_, _| {});
+    for workers in [2, 5] {
+        let mut ticks = 0;
+        let parallel = regressor::regressor_on(&robot, &symbols, &kin, workers, |_, _| ticks += 1);
+        assert_eq!(serial, parallel);
+        assert_eq!(ticks, 10 * 6);
+    }
+}
+
+#[test]
 fn direct_and_christoffel_agree_and_d_minus_2c_is_skew() {
     for seed in 0..5 {
         let robot = random_tree(10 + seed, 3 + seed as usize, false);
