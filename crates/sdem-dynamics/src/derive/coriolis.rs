@@ -18,7 +18,7 @@ use std::collections::HashMap;
 use sdem_poly::{Poly, Var};
 
 use super::mass::Composite;
-use super::sum_tree;
+use super::{parallel, sum_tree};
 use crate::kinematics::{cross, dot, mac, msub, Kinematics, PolyVec3};
 use crate::poly_matrix::PolyMatrix;
 use crate::robot::{JointKind, Robot};
@@ -197,23 +197,23 @@ pub(crate) fn direct(
 /// `h_i = Σ_k h_ikk q̇_k² + 2 Σ_{k<m} h_ikm q̇_k q̇_m` in the full coordinates.
 pub(crate) fn velocity_vector(symbols: &Symbols, t: &Christoffel) -> Vec<Poly> {
     let n = t.dim();
-    (0..n)
-        .map(|i| {
-            let mut parts = Vec::new();
-            for k in 0..n {
-                for m in k..n {
-                    let h = t.get(i, k, m);
-                    if h.is_zero() {
-                        continue;
-                    }
-                    let factor = if k == m { 1.0 } else { 2.0 };
-                    let qq = Poly::var(symbols.qd(k)) * Poly::var(symbols.qd(m)).scale(factor);
-                    let mut p = Poly::zero();
-                    p.add_product(h, &qq);
-                    parts.push(p);
+    let order: Vec<usize> = (0..n).collect();
+    let row = |i: usize| {
+        let mut parts = Vec::new();
+        for k in 0..n {
+            for m in k..n {
+                let h = t.get(i, k, m);
+                if h.is_zero() {
+                    continue;
                 }
+                let factor = if k == m { 1.0 } else { 2.0 };
+                let qq = Poly::var(symbols.qd(k)) * Poly::var(symbols.qd(m)).scale(factor);
+                let mut p = Poly::zero();
+                p.add_product(h, &qq);
+                parts.push(p);
             }
-            sum_tree(parts)
-        })
-        .collect()
+        }
+        sum_tree(parts)
+    };
+    parallel::map(n, &order, parallel::threads(), row, |_, _| {})
 }
