@@ -6,9 +6,31 @@
 //! (optional arguments: the number of states, default 4096, then robot file names).
 
 use sdem_codegen::robot::Method;
-use sdem_tests::accuracy::{robot_rows, Error32};
+use sdem_tests::accuracy::{robot_rows, Error32, Row};
 
 const STATES: usize = 4096;
+
+/// `before → after`.
+fn fmt(b: f64, a: f64) -> String {
+    format!("{b:.1e} → {a:.1e}")
+}
+
+/// Prints one table row and records its after/before median ratio.
+fn print_row(name: &str, row: &Row, ratios: &mut Vec<f64>) {
+    let (b, a): (Error32, Error32) = (row.before, row.after);
+    if b.median > 0.0 {
+        ratios.push(a.median / b.median);
+    }
+    println!(
+        "| {name} | {} | {} | {} | {} | {} | {} |",
+        row.function,
+        row.adds.1,
+        fmt(b.median, a.median),
+        fmt(b.p99, a.p99),
+        fmt(b.normwise, a.normwise),
+        fmt(b.elementwise, a.elementwise),
+    );
+}
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -59,7 +81,6 @@ fn main() {
          quadruped) show large relative errors at some states; its residual stays at the \
          level of the other functions (the WGSL tests check the residual).\n"
     );
-    let fmt = |b: f64, a: f64| format!("{b:.1e} → {a:.1e}");
     println!("| robot | function | adds | median | p99 | max | element |");
     println!("| --- | --- | ---: | ---: | ---: | ---: | ---: |");
     let mut ratios = Vec::new();
@@ -70,19 +91,7 @@ fn main() {
             .to_string_lossy()
             .to_string();
         for row in robot_rows(&path, Method::Auto, count, 0xacc) {
-            let (b, a): (Error32, Error32) = (row.before, row.after);
-            if b.median > 0.0 {
-                ratios.push(a.median / b.median);
-            }
-            println!(
-                "| {name} | {} | {} | {} | {} | {} | {} |",
-                row.function,
-                row.adds.1,
-                fmt(b.median, a.median),
-                fmt(b.p99, a.p99),
-                fmt(b.normwise, a.normwise),
-                fmt(b.elementwise, a.elementwise),
-            );
+            print_row(&name, &row, &mut ratios);
         }
     }
     let geo = geometric_mean(&ratios);
@@ -108,19 +117,7 @@ fn main() {
         }
         let path = sdem_tests::examples_dir().join(name);
         for row in robot_rows(&path, Method::LagrangeEuler, count, 0xacc) {
-            let (b, a): (Error32, Error32) = (row.before, row.after);
-            if b.median > 0.0 {
-                ratios.push(a.median / b.median);
-            }
-            println!(
-                "| {name} | {} | {} | {} | {} | {} | {} |",
-                row.function,
-                row.adds.1,
-                fmt(b.median, a.median),
-                fmt(b.p99, a.p99),
-                fmt(b.normwise, a.normwise),
-                fmt(b.elementwise, a.elementwise),
-            );
+            print_row(name, &row, &mut ratios);
         }
     }
     println!(
