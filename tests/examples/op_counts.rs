@@ -1,7 +1,8 @@
 //! Writes docs/op-counts.md to stdout: the operation counts of every generated
 //! function of PUMA 560 and the 7-joint arm at -O0, -O1 and -O2, of their
-//! derivative functions by both routes, and of the floating-base functions of the
-//! quadruped and the humanoid.
+//! derivative functions by both routes, of `forward_dynamics` by each of its three
+//! routes (arm7, PUMA 560, human15, a 30-joint chain), and of the floating-base
+//! functions of the quadruped and the humanoid.
 //!
 //! Run: `cargo run --release -p sdem-tests --example op_counts > docs/op-counts.md`.
 
@@ -116,7 +117,68 @@ fn main() {
         );
     }
     derivatives_section(&root);
+    forward_dynamics_section(&root);
     floating_section(&root);
+}
+
+/// `forward_dynamics` at -O2 by each route: Lagrange–Euler (where the derivation
+/// is in reach), recursive (CRBA + RNEA + factorisation) and ABA; `auto`'s pick.
+fn forward_dynamics_section(root: &Path) {
+    println!("\n## Forward dynamics routes\n");
+    println!(
+        "`forward_dynamics` at -O2 by each route (`--method le`, `ne`, `aba`; \
+         `docs/generated-api.md`, *How the code is made*): mul + add (div), and the \
+         route `auto` keeps. `chain30` is `sdem_num::fixtures::random_chain(30, 30)` \
+         (general axes, offsets and inertias, as in `docs/scaling.md`); its \
+         Lagrange-Euler derivation is out of reach.\n"
+    );
+    println!("| robot | DOF | le | ne | aba | auto |");
+    println!("| --- | ---: | ---: | ---: | ---: | --- |");
+    let pipeline = Pipeline::new(OptLevel::O2);
+    let robots = [
+        ("arm7", Some("examples/arm7.urdf")),
+        ("puma560", Some("examples/puma560.toml")),
+        ("human15", Some("examples/human15.toml")),
+        ("chain30", None),
+    ];
+    for (name, file) in robots {
+        let robot = match file {
+            Some(f) => sdem_dynamics::model::load(root.join(f)).expect("loading the robot"),
+            None => sdem_num::fixtures::random_chain(30, 30),
+        };
+        let with_le = file.is_some();
+        let options = if with_le {
+            DeriveOptions::dynamics()
+        } else {
+            let only = ["forward_dynamics".to_string()];
+            sdem_codegen::builder::derive_options_for(&only, Method::Recursive, &robot)
+        };
+        let model = Model::derive(&robot, &options).expect("deriving");
+        let outputs = RobotOutputs::from_model(&model)
+            .expect("outputs")
+            .with_robot(&robot);
+        let run = |method: Method| {
+            let (_, reports) = outputs
+                .clone()
+                .with_method(method)
+                .compile(&[Kind::ForwardDynamics], &pipeline)
+                .expect("compiling");
+            reports.into_iter().next().expect("one report")
+        };
+        let cell = |o: OpCounts| format!("{} + {} ({})", o.mul, o.add, o.div);
+        let le = if with_le {
+            cell(run(Method::LagrangeEuler).result.ops)
+        } else {
+            "—".to_string()
+        };
+        let auto = run(Method::Auto).route;
+        println!(
+            "| {name} | {} | {le} | {} | {} | {auto} |",
+            robot.dof(),
+            cell(run(Method::Recursive).result.ops),
+            cell(run(Method::Articulated).result.ops),
+        );
+    }
 }
 
 /// The derivative functions of PUMA 560 and the 7-joint arm at -O2 by both routes.

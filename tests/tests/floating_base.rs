@@ -1,5 +1,6 @@
 //! The floating-base functions (`floating_inverse_dynamics`,
-//! `floating_mass_matrix`, `floating_bias`: free root body, base pose and
+//! `floating_mass_matrix`, `floating_bias`, `floating_forward_dynamics`: free
+//! root body, base pose and
 //! spatial velocity) against the numeric reference's free-body RNEA and CRBA, at
 //! random states with uniformly random unit quaternions: the quadruped, the
 //! 39-coordinate humanoid (fewer states), a floating SCARA (the fixed example
@@ -7,9 +8,14 @@
 //! process (the IR evaluator) and, for the quadruped, as compiled C. Also: the
 //! floating functions are in the default selection exactly for floating bases,
 //! a quaternion of any non-zero length gives the same result, and the humanoid's
-//! outputs need no symbolic derivation.
+//! outputs need no symbolic derivation. Floating forward dynamics, compiled as C
+//! for the quadruped and the humanoid, is checked against the reference's
+//! `M x = [base_wrench; tau] − bias` solved by LU, and the reference's
+//! inverse dynamics of its result gives the forces back.
 
-use sdem_cli::verify::{compare, evaluate_generated_c, evaluate_in_process, random_states};
+use sdem_cli::verify::{
+    compare, evaluate_generated_c, evaluate_in_process, floating_system, random_states,
+};
 use sdem_codegen::backend::{c, write_files};
 use sdem_codegen::floating;
 use sdem_codegen::ir::eval::Evaluator;
@@ -33,13 +39,23 @@ fn unit(robot: &Robot) -> (RobotOutputs, Vec<Kind>, sdem_codegen::backend::Unit)
     let (unit, reports) = outputs
         .compile(&kinds, &Pipeline::new(OptLevel::O2))
         .unwrap();
-    assert_eq!(reports.len(), 3);
+    assert_eq!(reports.len(), floating::FUNCTIONS.len());
     (outputs, kinds, unit)
 }
 
-/// Checks the three functions of `robot` in process at `count` states.
+/// Checks the floating functions of `robot` in process at `count` states.
 fn check_in_process(robot: &Robot, seed: u64, count: usize) {
-    let (outputs, kinds, unit) = unit(robot);
+    check_some_in_process(robot, seed, count, &floating::FUNCTIONS);
+}
+
+/// Checks the floating functions `names` of `robot` in process at `count` states.
+fn check_some_in_process(robot: &Robot, seed: u64, count: usize, names: &[&str]) {
+    let outputs = RobotOutputs::floating_only(robot).unwrap();
+    let names: Vec<String> = names.iter().map(|n| n.to_string()).collect();
+    let kinds = outputs.select(&names).unwrap();
+    let (unit, _) = outputs
+        .compile(&kinds, &Pipeline::new(OptLevel::O2))
+        .unwrap();
     let mut oracle = Oracle::new(robot).unwrap();
     let states = random_states(robot.joints.len(), count, seed);
     let values = evaluate_in_process(&unit, &states).unwrap();
@@ -86,7 +102,14 @@ fn floating_scara_matches_the_reference() {
     .unwrap()
     .robot;
     assert_eq!(robot.joints.len(), 10);
-    check_in_process(&robot, 3, 300);
+    // The massless base turns about its z axis exactly as joint 1 does, so the
+    // floating mass matrix is singular (rows 5 and 6 agree): no forward dynamics.
+    let m = Oracle::new(&robot)
+        .unwrap()
+        .floating_mass_matrix(&[0.3, -0.2, 0.1, 0.4])
+        .unwrap();
+    assert!((m.row(5) - m.row(6)).amax() < 1e-12);
+    check_some_in_process(&robot, 3, 300, &floating::FUNCTIONS[..3]);
 }
 
 #[test]
@@ -217,6 +240,20 @@ fn floating_inputs_and_outputs_are_laid_out_as_documented() {
     );
     assert_eq!(shape(1), (vec![(s("q"), 12)], vec![(s("M"), vec![18, 18])]));
     assert_eq!(
+        shape(3),
+        (
+            vec![
+                (s("base_pose"), 7),
+                (s("base_vel"), 6),
+                (s("base_wrench"), 6),
+                (s("q"), 12),
+                (s("qd"), 12),
+                (s("tau"), 12)
+            ],
+            vec![(s("base_acc"), vec![6]), (s("qdd"), vec![12])]
+        )
+    );
+    assert_eq!(
         shape(2),
         (
             vec![
@@ -228,4 +265,73 @@ fn floating_inputs_and_outputs_are_laid_out_as_documented() {
             vec![(s("bias"), vec![18])]
         )
     );
+}
+
+/// `floating_forward_dynamics` of `robot` as compiled C at `count` states: its
+/// result against the reference's solve of `M x = [base_wrench; tau] − bias`
+/// (nalgebra LU), and the reference's floating inverse dynamics of the result
+/// against `[base_wrench; tau]`, both relative to the larger of 1 and the
+/// vector's largest entry.
+fn check_forward_dynamics_c(robot: &Robot, count: usize, seed: u64) {
+    let (_, _, unit) = unit(robot);
+    let k = unit
+        .functions
+        .iter()
+        .position(|f| f.program.name == "floating_forward_dynamics")
+        .unwrap();
+    let dir = std::env::temp_dir().join(format!(
+        "sdem-floating-fd-{}-{}",
+        robot.name,
+        std::process::id()
+    ));
+    let _ = std::fs::remove_dir_all(&dir);
+    let options = c::Options::default();
+    write_files(&dir, &c::write(&unit, &options).unwrap()).unwrap();
+    let states = random_states(robot.joints.len(), count, seed);
+    let values = evaluate_generated_c(&dir, &unit, &options, "cc", &states).unwrap();
+    let _ = std::fs::remove_dir_all(&dir);
+    let mut oracle = Oracle::new(robot).unwrap();
+    let rel = |got: &[f64], want: &[f64]| {
+        let scale = want.iter().fold(1.0f64, |m, x| m.max(x.abs()));
+        got.iter()
+            .zip(want)
+            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()))
+            / scale
+    };
+    let (mut worst_solve, mut worst_back) = (0.0f64, 0.0f64);
+    for (si, st) in states.iter().enumerate() {
+        let x = values[si][k].clone();
+        assert_eq!(x.len(), robot.joints.len());
+        let (m, b) = floating_system(&mut oracle, st).unwrap();
+        let want = m.lu().solve(&b).unwrap();
+        worst_solve = worst_solve.max(rel(&x, want.as_slice()));
+        let tree = |v: &[f64]| v[6..].to_vec();
+        let back = oracle
+            .floating_inverse_dynamics(
+                &st.base_pose,
+                &st.base_vel,
+                &x[..6],
+                &tree(&st.q),
+                &tree(&st.qd),
+                &x[6..],
+            )
+            .unwrap();
+        let forces: Vec<f64> = st.base_wrench.iter().chain(&st.tau[6..]).copied().collect();
+        worst_back = worst_back.max(rel(back.as_slice(), &forces));
+    }
+    assert!(
+        worst_solve <= TOL && worst_back <= TOL,
+        "{}: solve {worst_solve:e}, inverse dynamics back {worst_back:e}",
+        robot.name
+    );
+}
+
+#[test]
+fn quadruped_forward_dynamics_c_inverts_inverse_dynamics() {
+    check_forward_dynamics_c(&example("quadruped.toml"), 200, 11);
+}
+
+#[test]
+fn humanoid_forward_dynamics_c_inverts_inverse_dynamics() {
+    check_forward_dynamics_c(&example("humanoid.toml"), 200, 12);
 }

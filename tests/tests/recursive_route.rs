@@ -177,7 +177,7 @@ fn methods_agree_and_auto_keeps_the_cheaper() {
             );
             match auto_reports[f].route {
                 Route::LagrangeEuler => assert_eq!(ca, cl),
-                Route::Recursive => assert!(ca < cl),
+                Route::Recursive | Route::Articulated => assert!(ca < cl),
             }
             let mut a = Evaluator::new(&le[f]).unwrap();
             let mut b = Evaluator::new(&ne[f]).unwrap();

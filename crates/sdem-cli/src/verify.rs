@@ -5,7 +5,8 @@
 //! (the optimised program, by the IR evaluator: the arithmetic the generated
 //! code performs) and optionally as compiled generated C, and compared with the
 //! reference's value ([`expected`]). Errors are absolute and relative to
-//! `max(1, |reference|∞)`; forward dynamics is judged by its backward error
+//! `max(1, |reference|∞)`; forward dynamics (fixed or floating base) is judged
+//! by its backward error
 //! `|M q̈ − (τ − c − g)|∞ / (1 + |τ − c − g|∞ + |M|∞ |q̈|∞)`, which does not
 //! grow with the mass matrix's condition number.
 
@@ -37,6 +38,8 @@ pub struct State {
     pub base_vel: Vec<f64>,
     /// The floating functions' base acceleration (the derivative of `base_vel`).
     pub base_acc: Vec<f64>,
+    /// The floating forward dynamics' base wrench (force, moment; root frame).
+    pub base_wrench: Vec<f64>,
 }
 
 impl State {
@@ -50,6 +53,7 @@ impl State {
             "base_pose" => Some(&self.base_pose),
             "base_vel" => Some(&self.base_vel),
             "base_acc" => Some(&self.base_acc),
+            "base_wrench" => Some(&self.base_wrench),
             _ => None,
         }
     }
@@ -59,8 +63,9 @@ impl State {
 /// q̈ in [−3, 3], τ in [−10, 10]; for the floating functions (drawn from a second
 /// generator, so the others do not depend on them) a base position in [−1, 1]³, a
 /// uniformly random unit quaternion, base velocity in [−2, 2] and acceleration
-/// in [−3, 3]. The floating functions' `q`, `qd`, `qdd` are the last entries of
-/// the state's (the tree joints after the base's six coordinates).
+/// in [−3, 3], base wrench in [−10, 10]. The floating functions' `q`, `qd`,
+/// `qdd`, `tau` are the last entries of the state's (the tree joints after the
+/// base's six coordinates).
 pub fn random_states(dof: usize, count: usize, seed: u64) -> Vec<State> {
     let mut rng = SplitMix64::new(seed);
     let mut base = SplitMix64::new(seed ^ 0x5DEE_CE66_D1CE_F10A);
@@ -77,6 +82,7 @@ pub fn random_states(dof: usize, count: usize, seed: u64) -> Vec<State> {
             },
             base_vel: base.vector(6, -2.0, 2.0),
             base_acc: base.vector(6, -3.0, 3.0),
+            base_wrench: base.vector(6, -10.0, 10.0),
         })
         .collect()
 }
@@ -196,6 +202,14 @@ pub fn expected(
             };
             let (q, qd, qdd) = (tree(&st.q)?, tree(&st.qd)?, tree(&st.qdd)?);
             match *name {
+                "floating_forward_dynamics" => {
+                    let (m, b) = floating_system(oracle, st)?;
+                    m.lu()
+                        .solve(&b)
+                        .ok_or("the reference's floating mass matrix is singular")?
+                        .as_slice()
+                        .to_vec()
+                }
                 "floating_inverse_dynamics" => oracle
                     .floating_inverse_dynamics(
                         &st.base_pose,
@@ -235,6 +249,27 @@ pub fn expected(
                 .collect()
         }
     })
+}
+
+/// The reference's floating-base system `M x = [base_wrench; tau] − bias` at
+/// `st` (the tree joints are the state's entries after the first six).
+pub fn floating_system(
+    oracle: &mut Oracle,
+    st: &State,
+) -> Result<(DMatrix<f64>, DVector<f64>), String> {
+    let e = |e: sdem_num::OracleError| e.to_string();
+    let tree = |x: &[f64]| -> Result<Vec<f64>, String> {
+        x.get(6..)
+            .map(<[f64]>::to_vec)
+            .ok_or_else(|| "a floating base has six coordinates first".to_string())
+    };
+    let (q, qd, tau) = (tree(&st.q)?, tree(&st.qd)?, tree(&st.tau)?);
+    let m = oracle.floating_mass_matrix(&q).map_err(e)?;
+    let bias = oracle
+        .floating_bias(&st.base_pose, &st.base_vel, &q, &qd)
+        .map_err(e)?;
+    let forces: Vec<f64> = st.base_wrench.iter().chain(&tau).copied().collect();
+    Ok((m, DVector::from_vec(forces) - bias))
 }
 
 /// The relative step of the central differences: `h = FD_STEP · max(1, |x|)`.
@@ -348,6 +383,9 @@ pub fn compare(
                 let m = oracle.mass_matrix(&st.q).map_err(|e| e.to_string())?;
                 let b = DVector::from_column_slice(&st.tau)
                     - oracle.bias(&st.q, &st.qd).map_err(|e| e.to_string())?;
+                rows[k].record(si, &got, &want, Some((&m, &b)));
+            } else if *kind == Kind::Floating("floating_forward_dynamics") {
+                let (m, b) = floating_system(oracle, st)?;
                 rows[k].record(si, &got, &want, Some((&m, &b)));
             } else {
                 rows[k].record(si, &got, &want, None);

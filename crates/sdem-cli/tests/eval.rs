@@ -399,3 +399,81 @@ fn floating_inverse_dynamics_of_the_quadruped_matches_the_oracle() {
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("needs a floating base"));
 }
+
+/// `sdem eval --function floating-forward-dynamics` reads the base wrench and τ
+/// and writes base_acc and q̈, which the oracle's floating inverse dynamics maps
+/// back to the base wrench and τ.
+#[test]
+fn floating_forward_dynamics_of_the_quadruped_inverts_the_oracle() {
+    let path = example("quadruped.toml");
+    let robot = sdem_dynamics::model::load(&path).unwrap();
+    let joints: Vec<&str> = robot.joints[6..].iter().map(|j| j.name.as_str()).collect();
+    let mut cols: Vec<String> = [
+        "base_x", "base_y", "base_z", "base_qw", "base_qx", "base_qy", "base_qz", "base_vx",
+        "base_vy", "base_vz", "base_wx", "base_wy", "base_wz", "base_fx", "base_fy", "base_fz",
+        "base_nx", "base_ny", "base_nz",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    for p in ["q", "qd", "tau"] {
+        cols.extend(joints.iter().map(|j| format!("{p}_{j}")));
+    }
+    let mut rng = SplitMix64::new(9);
+    let mut text = cols.join(",") + "\n";
+    let mut states = Vec::new();
+    for _ in 0..4 {
+        let s = rng.vector(cols.len(), -2.0, 2.0);
+        let cells: Vec<String> = s.iter().map(|x| x.to_string()).collect();
+        text += &(cells.join(",") + "\n");
+        states.push(s);
+    }
+    let csv = scratch("quadruped_fd_states.csv", &text);
+    let out = sdem(&[
+        "eval",
+        path.to_str().unwrap(),
+        "--function",
+        "floating-forward-dynamics",
+        "--states",
+        csv.to_str().unwrap(),
+    ]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{stdout}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let mut lines = stdout.lines();
+    let header = lines.next().unwrap();
+    assert!(
+        header.starts_with("base_dvx,base_dvy,base_dvz,base_dwx,base_dwy,base_dwz,qdd_fl_hip"),
+        "{header}"
+    );
+    let mut oracle = Oracle::new(&robot).unwrap();
+    for s in &states {
+        let row: Vec<f64> = lines
+            .next()
+            .unwrap()
+            .split(',')
+            .map(|x| x.parse().unwrap())
+            .collect();
+        assert_eq!(row.len(), 18);
+        let back = oracle
+            .floating_inverse_dynamics(
+                &s[0..7],
+                &s[7..13],
+                &row[..6],
+                &s[19..31],
+                &s[31..43],
+                &row[6..],
+            )
+            .unwrap();
+        let forces: Vec<f64> = s[13..19].iter().chain(&s[43..55]).copied().collect();
+        for (g, w) in back.iter().zip(&forces) {
+            assert!(
+                (g - w).abs() <= 1e-9 * (1.0 + w.abs()),
+                "{back:?} vs {forces:?}"
+            );
+        }
+    }
+}

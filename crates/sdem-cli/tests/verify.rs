@@ -116,6 +116,7 @@ fn the_humanoid_builds_its_floating_functions_and_their_c_verifies() {
         "humanoid_floating_inverse_dynamics(const double *base_pose",
         "humanoid_floating_mass_matrix(const double *q, double *M)",
         "humanoid_floating_bias(",
+        "humanoid_floating_forward_dynamics(const double *base_pose",
         "quaternion (w, x, y, z)",
     ] {
         assert!(header.contains(f), "{f} missing:\n{header}");

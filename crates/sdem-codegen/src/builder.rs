@@ -459,7 +459,8 @@ pub fn derive_options(functions: &[String]) -> DeriveOptions {
     }
 }
 
-/// [`derive_options`] for a derivation route: with [`Method::Recursive`] on a robot
+/// [`derive_options`] for a derivation route: with [`Method::Recursive`] (or
+/// [`Method::Articulated`]) on a robot
 /// the recursions apply to ([`RobotOutputs::recursion_applies`]), the
 /// Lagrange–Euler polynomials of M, h, g and τ are not derived at all (the
 /// recursions make the dynamics functions and their derivatives, with operation
@@ -467,7 +468,8 @@ pub fn derive_options(functions: &[String]) -> DeriveOptions {
 /// `sdem build --method ne` and [`Builder::method`] use it.
 pub fn derive_options_for(functions: &[String], method: Method, robot: &Robot) -> DeriveOptions {
     let mut options = derive_options(functions);
-    if method == Method::Recursive && RobotOutputs::recursion_applies(robot) {
+    let recursive = matches!(method, Method::Recursive | Method::Articulated);
+    if recursive && RobotOutputs::recursion_applies(robot) {
         options.mass_matrix = false;
         options.coriolis = false;
         options.gravity = false;

@@ -93,7 +93,7 @@ fn nonzeros(s: &Sym, v: &V) -> usize {
 
 /// The origin `t` of the link frame in the parent's frame, and `u = Rᵀ t`; which to
 /// use (true: `u`, applied before the constant rotation).
-fn offset(s: &mut Sym, m: &Motion) -> (V, bool) {
+pub(crate) fn offset(s: &mut Sym, m: &Motion) -> (V, bool) {
     let t = m.origin;
     let u = s.constant_mat_t_vec(&m.rotation, &t);
     if nonzeros(s, &u) < nonzeros(s, &t) {
@@ -126,7 +126,7 @@ pub(crate) fn force_to_parent(s: &mut Sym, m: &Motion, f: &V, n: &V) -> (V, V) {
 }
 
 /// `Rot(z) I Rot(z)ᵀ` for a symmetric `I`.
-fn rot_z_sym(s: &mut Sym, (c, sn): (H, H), i: &M3) -> M3 {
+pub(crate) fn rot_z_sym(s: &mut Sym, (c, sn): (H, H), i: &M3) -> M3 {
     let ss = s.mul(sn, sn);
     let cs = s.mul(c, sn);
     let d = s.sub(i[0][0], i[1][1]);
@@ -150,7 +150,7 @@ fn rot_z_sym(s: &mut Sym, (c, sn): (H, H), i: &M3) -> M3 {
 }
 
 /// `R I Rᵀ` for a constant rotation `R` and a symmetric `I`.
-fn rotate_sym(s: &mut Sym, r: &[[f64; 3]; 3], i: &M3) -> M3 {
+pub(crate) fn rotate_sym(s: &mut Sym, r: &[[f64; 3]; 3], i: &M3) -> M3 {
     let rows = s.constant_mat(r);
     let cols: M3 = [0, 1, 2].map(|j| [i[0][j], i[1][j], i[2][j]]);
     let ri: M3 = [0, 1, 2].map(|a| [0, 1, 2].map(|j| s.dot(&rows[a], &cols[j])));

@@ -21,6 +21,13 @@
 //!   coordinates it does not depend on the base pose)
 //! - `floating_bias(base_pose, base_vel, q, qd) -> bias` (6+n: Coriolis,
 //!   centrifugal and gravity terms)
+//! - `floating_forward_dynamics(base_pose, base_vel, base_wrench, q, qd, tau) ->
+//!   base_acc, qdd`: the inverse of `floating_inverse_dynamics`, solving
+//!   `M [base_acc; qdd] = [base_wrench; tau] − bias` by the unrolled sparse
+//!   factorisation of [`crate::lower::solve`] (the base is the root of the
+//!   tree, so eliminating from the last coordinate makes no fill-in). The base
+//!   wrench is an input, as it is an output of inverse dynamics: zero for a
+//!   robot in flight, the external wrench on the root otherwise.
 //!
 //! The pose enters only through gravity, `Rᵀ g` with `R` the root's rotation.
 //! The quaternion need not be normalised: `R` is computed from the homogeneous
@@ -39,6 +46,7 @@ use sdem_dynamics::{Base, JointKind, Robot};
 use crate::chain::{Chain, Motion, Sym, H, V};
 use crate::crba::composite_rigid_body;
 use crate::ir::{Builder, Expr, InputArray, OutputArray, Program};
+use crate::lower::solve::{Entry, Factorisation};
 use crate::passes::fold::simplify;
 use crate::rnea::{body_wrench, newton_euler, u_matrix, Arrays, State};
 
@@ -50,10 +58,11 @@ pub const INFO: crate::passes::PassInfo = crate::passes::PassInfo {
 };
 
 /// The function names, in API order.
-pub const FUNCTIONS: [&str; 3] = [
+pub const FUNCTIONS: [&str; 4] = [
     "floating_inverse_dynamics",
     "floating_mass_matrix",
     "floating_bias",
+    "floating_forward_dynamics",
 ];
 
 /// Above this many coordinates (the six of the base included), the default
@@ -160,6 +169,11 @@ pub fn summary(name: &str, n: usize) -> String {
                 quaternion (w, x, y, z), normalised internally; base_vel[6] = root velocity in \
                 the root frame (linear velocity of the root origin, then angular velocity); \
                 base_acc[6] = its time derivative (same frame)";
+    let base_no_acc = base.split("; base_acc").next().unwrap_or(base).to_string();
+    let joints_tau = format!(
+        "q, qd, tau[{n}] = the tree joints, coordinates 6.. of the coordinate list (the first \
+         six, the base's Euler coordinates, are not used)"
+    );
     let joints = format!(
         "q, qd, qdd[{n}] = the tree joints, coordinates 6.. of the coordinate list (the first \
          six, the base's Euler coordinates, are not used)"
@@ -176,6 +190,13 @@ pub fn summary(name: &str, n: usize) -> String {
              the {n} tree joints; independent of the base pose. {joints}.",
             m = n + 6
         ),
+        "floating_forward_dynamics" => format!(
+            "Floating-base forward dynamics: base_acc[6] (the time derivative of base_vel) and \
+             qdd[{n}] such that M [base_acc; qdd] + bias = [base_wrench; tau], by an unrolled \
+             sparse L^T D L factorisation of M. base_wrench[6] = force, then moment about the \
+             root origin, root frame, acting on the root (zero in flight); {base_no_acc}; \
+             {joints_tau}."
+        ),
         _ => format!(
             "Floating-base bias bias[{m}] = C (base_vel, qd) + gravity terms (the base's six \
              first: force, moment, root frame), so that M [base_acc; qdd] + bias = \
@@ -185,17 +206,29 @@ pub fn summary(name: &str, n: usize) -> String {
     }
 }
 
-/// The program of the floating function `name` ([`FUNCTIONS`]) for `robot`;
-/// `None` when the robot has no free tree ([`free_tree`]) or the name is not
-/// one of them.
-pub fn program(robot: &Robot, name: &str) -> Option<Program> {
-    let tree = free_tree(robot)?;
-    let chain = Chain::with_root(&tree)?;
+/// The program of the floating function `name` ([`FUNCTIONS`]) for `robot`.
+/// Fails when the robot has no free tree ([`free_tree`]), the name is not one
+/// of them, or (forward dynamics) a joint carries no inertia at all, so that
+/// the mass matrix is singular.
+pub fn program(robot: &Robot, name: &str) -> crate::Result<Program> {
+    let chain = free_tree(robot)
+        .and_then(|tree| Chain::with_root(&tree))
+        .ok_or_else(|| {
+            crate::Error::Function(format!(
+                "{name} needs a floating base (`base = \"floating\"`) and no couplings; `{}` \
+                 has neither or both",
+                robot.name
+            ))
+        })?;
     match name {
-        "floating_inverse_dynamics" => Some(newton_euler_program(&chain, true)),
-        "floating_bias" => Some(newton_euler_program(&chain, false)),
-        "floating_mass_matrix" => Some(mass_matrix_program(&chain)),
-        _ => None,
+        "floating_inverse_dynamics" => Ok(newton_euler_program(&chain, true)),
+        "floating_bias" => Ok(newton_euler_program(&chain, false)),
+        "floating_mass_matrix" => Ok(mass_matrix_program(&chain)),
+        "floating_forward_dynamics" => forward_dynamics_program(&chain),
+        other => Err(crate::Error::Function(format!(
+            "{other} is not a floating function ({})",
+            FUNCTIONS.join(", ")
+        ))),
     }
 }
 
@@ -389,6 +422,61 @@ fn mass_matrix_program(chain: &Chain) -> Program {
         symmetric: true,
     });
     crate::passes::dce::run(&s.b.finish())
+}
+
+/// `floating_forward_dynamics`: the mass matrix and the bias imported into one
+/// program, then `M x = [base_wrench; tau] − bias` solved by the unrolled
+/// factorisation; `x` split into `base_acc` (6) and `qdd` (n).
+fn forward_dynamics_program(chain: &Chain) -> crate::Result<Program> {
+    let n = chain.links.len();
+    let mass = mass_matrix_program(chain);
+    let bias = newton_euler_program(chain, false);
+    let mut b = Builder::new(
+        "floating_forward_dynamics",
+        inputs(&[
+            ("base_pose", 7),
+            ("base_vel", 6),
+            ("base_wrench", 6),
+            ("q", n),
+            ("qd", n),
+            ("tau", n),
+        ]),
+    );
+    let m = b.import(&mass, &[3]).remove(0);
+    let bias = b.import(&bias, &[0, 1, 3, 4]).remove(0);
+    // rhs = [base_wrench; tau] − bias, built before the factorisation.
+    let rhs: Vec<Entry> = bias
+        .iter()
+        .enumerate()
+        .map(|(i, &v)| {
+            let f = if i < 6 {
+                b.input(2, i)
+            } else {
+                b.input(5, i - 6)
+            };
+            Some(match b.constant_of(v) {
+                Some(0.0) => f,
+                _ => b.difference(f, v),
+            })
+        })
+        .collect();
+    let x = Factorisation::new(&mut b, &m, n + 6)?.solve(&mut b, rhs);
+    let zero = b.constant(0.0);
+    let mut x: Vec<H> = x.into_iter().map(|e| e.unwrap_or(zero)).collect();
+    let qdd = x.split_off(6);
+    b.output(OutputArray {
+        name: "base_acc".into(),
+        shape: vec![6],
+        values: x,
+        symmetric: false,
+    });
+    b.output(OutputArray {
+        name: "qdd".into(),
+        shape: vec![n],
+        values: qdd,
+        symmetric: false,
+    });
+    Ok(crate::passes::dce::run(&b.finish()))
 }
 
 impl crate::robot::RobotOutputs {

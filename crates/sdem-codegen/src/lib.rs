@@ -75,6 +75,7 @@
 //! integrators run on generated code (the including crate depends on sdem-num).
 #![deny(missing_docs)]
 
+pub mod aba;
 pub mod backend;
 pub mod base;
 pub mod builder;

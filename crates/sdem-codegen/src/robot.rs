@@ -23,6 +23,7 @@
 //! | `floating_inverse_dynamics` | base_pose, base_vel, base_acc, q, qd, qdd | base_wrench (6), tau (n − 6) |
 //! | `floating_mass_matrix` | q | M ((n)×(n)) in the base's body-frame velocity coordinates |
 //! | `floating_bias` | base_pose, base_vel, q, qd | bias (n) |
+//! | `floating_forward_dynamics` | base_pose, base_vel, base_wrench, q, qd, tau | base_acc (6), qdd (n − 6) |
 //!
 //! The floating functions exist for floating-base trees without couplings
 //! (see [`crate::floating`]); their `q`, `qd`, `qdd` are the tree joints after
@@ -129,7 +130,11 @@ pub struct RobotOutputs {
 }
 
 /// Which derivation `inverse_dynamics`, `mass_matrix`, `coriolis`, `gravity` and
-/// `forward_dynamics` come from (`sdem build --method le|ne|auto`).
+/// `forward_dynamics` come from (`sdem build --method le|ne|aba|auto`).
+///
+/// `forward_dynamics` has three routes: Lagrange–Euler (`M⁻¹(τ − c − g)` from the
+/// polynomials), recursive (composite-rigid-body `M` and Newton–Euler bias, then
+/// the same factorisation) and the articulated-body algorithm ([`crate::aba`]).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum Method {
     /// `le`: the deriver's Lagrange–Euler polynomials, always.
@@ -137,8 +142,12 @@ pub enum Method {
     /// `ne`: the recursions over the tree (Newton–Euler, composite rigid body)
     /// wherever they exist (trees without couplings), at every `-O` level.
     Recursive,
-    /// `auto` (the default): at `-O2`, both where the recursive form exists, and the
-    /// one with fewer operations is kept; below `-O2`, Lagrange–Euler.
+    /// `aba`: as `ne`, and `forward_dynamics` by the articulated-body algorithm
+    /// (trees without couplings; others fall back as `ne` does).
+    Articulated,
+    /// `auto` (the default): at `-O2`, every route where it exists (for
+    /// `forward_dynamics` the articulated-body algorithm too), and the one with
+    /// fewer operations is kept; below `-O2`, Lagrange–Euler.
     #[default]
     Auto,
 }
@@ -149,8 +158,9 @@ impl std::str::FromStr for Method {
         match s {
             "le" => Ok(Method::LagrangeEuler),
             "ne" => Ok(Method::Recursive),
+            "aba" => Ok(Method::Articulated),
             "auto" => Ok(Method::Auto),
-            other => Err(format!("unknown method {other:?} (le, ne, auto)")),
+            other => Err(format!("unknown method {other:?} (le, ne, aba, auto)")),
         }
     }
 }
@@ -739,7 +749,16 @@ impl RobotOutputs {
                     }
                 }
             }
+            if *kind == Kind::ForwardDynamics && self.method == Method::Articulated {
+                if let Some((program, mut report)) = self.articulated(pipeline)? {
+                    report.route = Route::Articulated;
+                    functions.push(UnitFunction { program, summary });
+                    reports.push(report);
+                    continue;
+                }
+            }
             let only_recursive = !self.has_lagrange_euler_dynamics() && is_dynamics(kind);
+            let forced = matches!(self.method, Method::Recursive | Method::Articulated);
             let recursive = match self.method {
                 _ if only_recursive => Some(self.recursive(kind, pipeline)?.ok_or_else(|| {
                     Error::Function(format!(
@@ -749,14 +768,12 @@ impl RobotOutputs {
                     ))
                 })?),
                 Method::LagrangeEuler => None,
-                Method::Recursive => self.recursive(kind, pipeline)?,
+                Method::Recursive | Method::Articulated => self.recursive(kind, pipeline)?,
                 Method::Auto if pipeline.level >= OptLevel::O2 => self.recursive(kind, pipeline)?,
                 Method::Auto => None,
             };
             let (program, report) = match recursive {
-                Some((rec, mut rec_report, _))
-                    if self.method == Method::Recursive || only_recursive =>
-                {
+                Some((rec, mut rec_report, _)) if forced || only_recursive => {
                     rec_report.route = Route::Recursive;
                     (rec, rec_report)
                 }
@@ -788,6 +805,14 @@ impl RobotOutputs {
                 }
                 None => self.lagrange_euler(&f, pipeline)?,
             };
+            let (program, report) = match self.method {
+                Method::Auto
+                    if *kind == Kind::ForwardDynamics && pipeline.level >= OptLevel::O2 =>
+                {
+                    self.cheaper_articulated(program, report, pipeline)?
+                }
+                _ => (program, report),
+            };
             functions.push(UnitFunction { program, summary });
             reports.push(report);
         }
@@ -801,15 +826,58 @@ impl RobotOutputs {
         ))
     }
 
-    /// A floating-base function, by the recursions ([`crate::floating`]).
-    fn floating(&self, name: &str, pipeline: &Pipeline) -> Result<(UnitFunction, Report)> {
-        let program = self
+    /// `forward_dynamics` by the articulated-body algorithm, optimised; `None`
+    /// without a tree or when it does not apply ([`crate::aba::forward_dynamics`]).
+    fn articulated(&self, pipeline: &Pipeline) -> Result<Option<(Program, Report)>> {
+        match self
             .tree
             .as_ref()
-            .and_then(|t| crate::floating::program(t, name))
-            .ok_or_else(|| {
-                Error::Function(format!("{name}: the robot has no floating-base tree"))
-            })?;
+            .and_then(|t| crate::aba::forward_dynamics(t, &self.friction))
+        {
+            Some(p) => Ok(Some(pipeline.run_program(p)?)),
+            None => Ok(None),
+        }
+    }
+
+    /// `program` (forward dynamics by another route, with its `report`), or the
+    /// articulated-body algorithm when that costs less; the comparison is recorded
+    /// as a pass of the report.
+    fn cheaper_articulated(
+        &self,
+        program: Program,
+        mut report: Report,
+        pipeline: &Pipeline,
+    ) -> Result<(Program, Report)> {
+        let Some((aba, aba_report)) = self.articulated(pipeline)? else {
+            return Ok((program, report));
+        };
+        let kept = aba_report.result.ops.cost() < report.result.ops.cost();
+        report.passes.push(PassStat {
+            info: crate::aba::INFO,
+            before: report.result,
+            after: if kept {
+                aba_report.result
+            } else {
+                report.result
+            },
+            time: aba_report.time,
+            kept,
+        });
+        if kept {
+            report.result = aba_report.result;
+            report.route = Route::Articulated;
+            Ok((aba, report))
+        } else {
+            Ok((program, report))
+        }
+    }
+
+    /// A floating-base function, by the recursions ([`crate::floating`]).
+    fn floating(&self, name: &str, pipeline: &Pipeline) -> Result<(UnitFunction, Report)> {
+        let tree = self.tree.as_ref().ok_or_else(|| {
+            Error::Function(format!("{name}: the robot has no floating-base tree"))
+        })?;
+        let program = crate::floating::program(tree, name)?;
         let (program, mut report) = pipeline.run_program(program)?;
         report.route = Route::Recursive;
         let summary = crate::floating::summary(name, self.dof().saturating_sub(6));
@@ -1090,7 +1158,7 @@ impl RobotOutputs {
         };
         let (crba, crba_report) = pipeline.run_program(crba)?;
         let (f, _) = self.function(&Kind::MassMatrix)?;
-        let m = if self.method == Method::Recursive
+        let m = if matches!(self.method, Method::Recursive | Method::Articulated)
             || !self.has_lagrange_euler_dynamics()
             || self.over_budget(&f).is_some()
         {

@@ -201,6 +201,7 @@ fn a_large_floating_robot_gets_its_floating_functions_by_default() {
         "floating_inverse_dynamics",
         "floating_mass_matrix",
         "floating_bias",
+        "floating_forward_dynamics",
     ] {
         assert!(text.contains(&format!("pub fn {f}(")), "{f} missing");
     }

@@ -45,8 +45,9 @@ pub struct Args {
     /// Derivation of inverse_dynamics, mass_matrix, coriolis, gravity and
     /// forward_dynamics: le (Lagrange-Euler polynomials), ne (recursive Newton-Euler
     /// and composite rigid body over the tree; the polynomials are then not derived at
-    /// all, so large trees build quickly), auto (both at -O2, the cheaper kept).
-    #[arg(long, default_value = "auto", value_name = "le|ne|auto")]
+    /// all, so large trees build quickly), aba (as ne, and forward_dynamics by the
+    /// articulated-body algorithm), auto (every route at -O2, the cheapest kept).
+    #[arg(long, default_value = "auto", value_name = "le|ne|aba|auto")]
     pub method: Method,
     /// Expression-size budget: the most polynomial terms a function's Lagrange-Euler
     /// form may have; larger ones take the recursive route (auto) or fail with a message.

@@ -6,8 +6,9 @@
 //! 4×4 pose, row-major), `jacobian:FRAME` (world-aligned, 6 × dof, row-major)
 //! and `jacobian-body:FRAME` (body-aligned). FRAME is a frame or link name.
 //! For floating-base robots also `floating-inverse-dynamics` (base wrench,
-//! then τ of the tree joints), `floating-mass-matrix` and `floating-bias`
-//! (see docs/generated-api.md, *Floating base*), evaluated by the generated
+//! then τ of the tree joints), `floating-mass-matrix`, `floating-bias` and
+//! `floating-forward-dynamics` (base acceleration, then q̈ of the tree joints;
+//! see docs/generated-api.md, *Floating base*), evaluated by the generated
 //! program (the recursions; nothing is derived symbolically).
 //!
 //! The derivative functions run the optimised program that `sdem build`
@@ -26,8 +27,10 @@
 //! `q_<joint>`, `qd_<joint>`, `qdd_<joint>` of the tree joints (after the
 //! base's six coordinates) and the base state: `base_x, base_y, base_z,
 //! base_qw, base_qx, base_qy, base_qz` (pose), `base_vx, base_vy, base_vz,
-//! base_wx, base_wy, base_wz` (velocity, root frame) and `base_dvx` … `base_dwz`
-//! (its derivative), each where the function takes it.
+//! base_wx, base_wy, base_wz` (velocity, root frame), `base_dvx` … `base_dwz`
+//! (its derivative), `base_fx, base_fy, base_fz, base_nx, base_ny, base_nz`
+//! (the base wrench, root frame) and `tau_<joint>`, each where the function
+//! takes it.
 
 use std::fmt::Write;
 use std::io::IsTerminal;
@@ -116,6 +119,7 @@ impl Function {
             "floating-inverse-dynamics" => Function::Floating("floating_inverse_dynamics"),
             "floating-mass-matrix" => Function::Floating("floating_mass_matrix"),
             "floating-bias" => Function::Floating("floating_bias"),
+            "floating-forward-dynamics" => Function::Floating("floating_forward_dynamics"),
             _ => {
                 if let Some(f) = text.strip_prefix("fk:") {
                     Function::Fk(frame(f)?)
@@ -130,8 +134,8 @@ impl Function {
                         "unknown function `{text}`; expected inverse-dynamics, mass-matrix, coriolis, \
                          gravity, fk:FRAME, jacobian:FRAME, jacobian-body:FRAME, \
                          inverse-dynamics-derivatives, forward-dynamics-derivatives, \
-                         jacobian-dot:FRAME, floating-inverse-dynamics, floating-mass-matrix or \
-                         floating-bias"
+                         jacobian-dot:FRAME, floating-inverse-dynamics, floating-mass-matrix, \
+                         floating-bias or floating-forward-dynamics"
                     ));
                 }
             }
@@ -396,6 +400,7 @@ fn base_columns(array: &str) -> Option<Vec<String>> {
         "base_pose" => &["x", "y", "z", "qw", "qx", "qy", "qz"],
         "base_vel" => &["vx", "vy", "vz", "wx", "wy", "wz"],
         "base_acc" => &["dvx", "dvy", "dvz", "dwx", "dwy", "dwz"],
+        "base_wrench" => &["fx", "fy", "fz", "nx", "ny", "nz"],
         _ => return None,
     };
     Some(names.iter().map(|n| format!("base_{n}")).collect())
@@ -409,13 +414,7 @@ fn evaluate_floating(
     file: &str,
     format: Format,
 ) -> Result<String, String> {
-    let program = sdem_codegen::floating::program(robot, name).ok_or_else(|| {
-        format!(
-            "{name} needs a floating base (`base = \"floating\"`) and no couplings; `{}` has \
-             neither or both",
-            robot.name
-        )
-    })?;
+    let program = sdem_codegen::floating::program(robot, name).map_err(|e| e.to_string())?;
     let joints: Vec<String> = robot.joints[6..].iter().map(|j| j.name.clone()).collect();
     let mut columns: Vec<Vec<String>> = Vec::new();
     for input in &program.inputs {
@@ -458,6 +457,11 @@ fn evaluate_floating(
             .flat_map(|r| coordinates.iter().map(move |c| format!("M_{r}_{c}")))
             .collect(),
         "floating_bias" => coordinates.iter().map(|c| format!("bias_{c}")).collect(),
+        "floating_forward_dynamics" => base_columns("base_acc")
+            .unwrap_or_default()
+            .into_iter()
+            .chain(joints.iter().map(|j| format!("qdd_{j}")))
+            .collect(),
         _ => base
             .iter()
             .map(|b| format!("base_{b}"))
@@ -728,6 +732,10 @@ mod tests {
         assert_eq!(
             Function::parse("floating-bias").unwrap(),
             Function::Floating("floating_bias")
+        );
+        assert_eq!(
+            Function::parse("floating-forward-dynamics").unwrap(),
+            Function::Floating("floating_forward_dynamics")
         );
         assert!(Function::parse("energy")
             .unwrap_err()

@@ -48,7 +48,7 @@ pub struct Args {
     pub tol: Option<f64>,
     /// The derivation route, as for `sdem build --method` (the generated C must have
     /// been built with the same).
-    #[arg(long, default_value = "auto", value_name = "le|ne|auto")]
+    #[arg(long, default_value = "auto", value_name = "le|ne|aba|auto")]
     pub method: Method,
 }
 

@@ -137,6 +137,8 @@ pub enum Route {
     /// A recursion over the tree written into the IR (Newton–Euler for τ, c, g and
     /// the forward-dynamics bias; composite rigid body for the mass matrix).
     Recursive,
+    /// Forward dynamics by the articulated-body algorithm ([`crate::aba`]).
+    Articulated,
 }
 
 impl fmt::Display for Route {
@@ -144,6 +146,7 @@ impl fmt::Display for Route {
         f.write_str(match self {
             Route::LagrangeEuler => "L-E",
             Route::Recursive => "recursive",
+            Route::Articulated => "ABA",
         })
     }
 }
