@@ -133,6 +133,7 @@ fn the_humanoid_builds_its_floating_functions_and_their_c_verifies() {
     let t = text(&out);
     assert!(out.status.success(), "{t}");
     assert!(t.contains("generated C in"), "{t}");
-    assert_eq!(t.lines().filter(|l| l.ends_with(" ok")).count(), 6, "{t}");
+    // The four floating functions, in process and as C.
+    assert_eq!(t.lines().filter(|l| l.ends_with(" ok")).count(), 8, "{t}");
     let _ = std::fs::remove_dir_all(&dir);
 }

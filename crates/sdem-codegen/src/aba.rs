@@ -115,11 +115,13 @@ fn rigid(s: &mut Sym, p: &Params) -> Inertia {
     let h = s.constant_vec(&p.moment);
     let nh = h.map(|x| s.neg(x));
     let mut out = [[zero; 6]; 6];
-    for i in 0..3 {
-        for j in 0..3 {
-            out[i][j] = s.c(p.inertia[(i, j)]);
+    for (i, row) in out.iter_mut().take(3).enumerate() {
+        for (j, x) in row.iter_mut().take(3).enumerate() {
+            *x = s.c(p.inertia[(i, j)]);
         }
-        out[3 + i][3 + i] = m;
+    }
+    for (i, row) in out.iter_mut().enumerate().skip(3) {
+        row[i] = m;
     }
     // [h]× in the upper right block: (i, j) = −ε_ijk h_k; its transpose below.
     for (i, j, k) in [(0, 1, 2), (1, 2, 0), (2, 0, 1)] {
