@@ -6,7 +6,8 @@
 //! and examples/humanoid.toml (`floating_inverse_dynamics` against the oracle's
 //! free-body RNEA, `floating_mass_matrix` against its CRBA).
 //!
-//! The C code is generated at -O2 into a temporary directory together with a
+//! The C code is generated at -O2 (twice: with the default batched inline
+//! `sin`/`cos`, and with `--trig libm`) into a temporary directory together with a
 //! small timing program (clock_gettime, many calls over a ring of random
 //! states), compiled with `cc -O3 -march=native`, and run. The generated Rust is
 //! the `sdem-downstream` crate's (its build.rs runs the `Builder` at -O2; built
@@ -25,7 +26,7 @@ use std::time::Instant;
 
 use nalgebra::DMatrix;
 use sdem_codegen::backend::c::{self, Options};
-use sdem_codegen::backend::{write_files, Unit};
+use sdem_codegen::backend::{write_files, Trig, Unit};
 use sdem_codegen::builder::derive_options_for;
 use sdem_codegen::passes::{OptLevel, Pipeline};
 use sdem_codegen::robot::{Kind, Method, RobotOutputs};
@@ -183,6 +184,7 @@ fn time_generated(
     functions: &[&str],
     dir: &Path,
     s: &States,
+    trig: Trig,
 ) -> Vec<(String, f64)> {
     let pipeline = Pipeline {
         level: OptLevel::O2,
@@ -191,6 +193,7 @@ fn time_generated(
     let (unit, _): (Unit, _) = outputs.compile(kinds, &pipeline).expect("compiling");
     let copt = Options {
         prefix: Some("bot".into()),
+        trig,
         ..Options::default()
     };
     write_files(dir, &c::write(&unit, &copt).expect("writing C")).expect("writing files");
@@ -372,23 +375,48 @@ fn time_oracle_floating(robot: &Robot, s: &States) -> Vec<(String, f64)> {
     vec![(FLOATING[0].into(), id), (FLOATING[1].into(), mm)]
 }
 
-fn row(tag: &str, f: &str, c: f64, rust: Option<f64>, oracle: f64) {
+/// One table row: C with inline and with libm trig, Rust (if timed), the oracle.
+fn row(tag: &str, f: &str, c: (f64, f64), rust: Option<f64>, oracle: f64) {
     let (r, ratio) = match rust {
         Some(r) => (format!("{r:.1}"), format!("{:.1}x", oracle / r)),
         None => ("—".into(), "—".into()),
     };
     println!(
-        "| {tag} | {f} | {c:.1} | {r} | {oracle:.1} | {:.1}x | {ratio} |",
-        oracle / c
+        "| {tag} | {f} | {:.1} | {:.1} | {r} | {oracle:.1} | {:.1}x | {:.1}x | {ratio} |",
+        c.0,
+        c.1,
+        oracle / c.0,
+        oracle / c.1
     );
+}
+
+/// [`time_generated`] with inline and with libm trig: (function, (inline ns, libm ns)).
+fn time_generated_both(
+    outputs: &RobotOutputs,
+    kinds: &[Kind],
+    functions: &[&str],
+    tag: &str,
+    s: &States,
+) -> Vec<(String, (f64, f64))> {
+    let mut times = Vec::new();
+    for trig in [Trig::Inline, Trig::Libm] {
+        let dir = scratch(tag);
+        times.push(time_generated(outputs, kinds, functions, &dir, s, trig));
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+    times[0]
+        .iter()
+        .zip(&times[1])
+        .map(|((f, a), (_, b))| (f.clone(), (*a, *b)))
+        .collect()
 }
 
 fn main() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     println!(
-        "| robot | function | generated C ns | generated Rust ns | oracle ns | oracle / C | oracle / Rust |"
+        "| robot | function | generated C ns | C, libm trig ns | generated Rust ns | oracle ns | oracle / C | oracle / C libm | oracle / Rust |"
     );
-    println!("| --- | --- | ---: | ---: | ---: | ---: | ---: |");
+    println!("| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |");
     let kinds = [
         Kind::InverseDynamics,
         Kind::MassMatrix,
@@ -401,9 +429,8 @@ fn main() {
         let robot = sdem_dynamics::model::load(root.join(file)).expect("loading the robot");
         let n = Oracle::new(&robot).expect("oracle").dof();
         let s = states(n, 0x5eed ^ n as u64);
-        let dir = scratch(tag);
         let outputs = dynamics_outputs(&robot, Method::Auto);
-        let generated = time_generated(&outputs, &kinds, &FUNCTIONS, &dir, &s);
+        let generated = time_generated_both(&outputs, &kinds, &FUNCTIONS, tag, &s);
         let rust = match tag {
             "puma560" => time_generated_rust!(puma560, &s),
             _ => time_generated_rust!(arm7, &s),
@@ -412,20 +439,17 @@ fn main() {
         for (((f, g), (_, r)), (_, o)) in generated.iter().zip(&rust).zip(&oracle) {
             row(tag, f, *g, Some(*r), *o);
         }
-        let _ = std::fs::remove_dir_all(&dir);
     }
     for n in [15, 30] {
         let robot = random_chain(7 + n as u64, n);
         let tag = format!("chain{n}");
         let s = states(n, 0x5eed ^ n as u64);
-        let dir = scratch(&tag);
         let outputs = dynamics_outputs(&robot, Method::Recursive);
-        let generated = time_generated(&outputs, &kinds, &FUNCTIONS, &dir, &s);
+        let generated = time_generated_both(&outputs, &kinds, &FUNCTIONS, &tag, &s);
         let oracle = time_oracle(&robot, &s);
         for ((f, g), (_, o)) in generated.iter().zip(&oracle) {
             row(&tag, f, *g, None, *o);
         }
-        let _ = std::fs::remove_dir_all(&dir);
     }
     for (tag, file) in [
         ("quadruped", "examples/quadruped.toml"),
@@ -436,14 +460,12 @@ fn main() {
             .and_then(|o| o.floating_dof())
             .expect("a floating base");
         let s = states(n, 0x5eed ^ n as u64);
-        let dir = scratch(tag);
         let outputs = RobotOutputs::floating_only(&robot).expect("floating outputs");
         let kinds: Vec<Kind> = FLOATING.iter().map(|&f| Kind::Floating(f)).collect();
-        let generated = time_generated(&outputs, &kinds, &FLOATING, &dir, &s);
+        let generated = time_generated_both(&outputs, &kinds, &FLOATING, tag, &s);
         let oracle = time_oracle_floating(&robot, &s);
         for ((f, g), (_, o)) in generated.iter().zip(&oracle) {
             row(tag, f, *g, None, *o);
         }
-        let _ = std::fs::remove_dir_all(&dir);
     }
 }

@@ -141,7 +141,7 @@ fn check_robot(robot: &Robot, seed: u64, states: usize, clang: bool) {
         let _ = std::fs::remove_dir_all(&dir);
         let options = Options {
             precision,
-            prefix: None,
+            ..Options::default()
         };
         let exe = compile(&dir, &unit, &options, compiler);
         let got = execute(&exe, &input);

@@ -19,7 +19,7 @@ use std::path::{Path, PathBuf};
 use sdem_dynamics::model::{self, Diagnostics};
 use sdem_dynamics::{DeriveOptions, FrameSelection, Model, Robot};
 
-use crate::backend::{c, rust, wgsl, write_files, Precision, Target};
+use crate::backend::{c, rust, wgsl, write_files, Precision, Target, Trig};
 use crate::base::BaseParameterSource;
 use crate::passes::{OptLevel, Pipeline};
 use crate::robot::{Kind, Method, Parameters, RobotOutputs};
@@ -101,6 +101,7 @@ pub struct Builder {
     out_dir: Option<PathBuf>,
     file_name: Option<String>,
     no_std: bool,
+    trig: Trig,
     model_impl: bool,
     workgroup_size: u32,
     cargo_metadata: bool,
@@ -120,6 +121,7 @@ impl std::fmt::Debug for Builder {
             .field("out_dir", &self.out_dir)
             .field("file_name", &self.file_name)
             .field("no_std", &self.no_std)
+            .field("trig", &self.trig)
             .field("model_impl", &self.model_impl)
             .field("workgroup_size", &self.workgroup_size)
             .field("cargo_metadata", &self.cargo_metadata)
@@ -149,6 +151,7 @@ impl Builder {
             out_dir: None,
             file_name: None,
             no_std: false,
+            trig: Trig::Inline,
             model_impl: false,
             workgroup_size: wgsl::DEFAULT_WORKGROUP_SIZE,
             cargo_metadata: true,
@@ -202,6 +205,14 @@ impl Builder {
     /// Rust only: use `libm` instead of `std` maths, for `#![no_std]` crates.
     pub fn no_std(&mut self, no_std: bool) -> &mut Self {
         self.no_std = no_std;
+        self
+    }
+
+    /// C and Rust: how `sin` and `cos` are computed (default [`Trig::Inline`]: every
+    /// angle of a function at once, by a batched helper within 1 ulp of the maths
+    /// library, in f64; [`Trig::Libm`]: the maths library); `sdem build --trig`.
+    pub fn trig(&mut self, trig: Trig) -> &mut Self {
+        self.trig = trig;
         self
     }
 
@@ -352,6 +363,7 @@ impl Builder {
                 &c::Options {
                     precision,
                     prefix: self.file_name.clone(),
+                    trig: self.trig,
                 },
             ),
             Target::Rust => rust::write(
@@ -361,6 +373,7 @@ impl Builder {
                     name: self.file_name.clone(),
                     no_std: self.no_std,
                     model_impl: self.model_impl,
+                    trig: self.trig,
                 },
             ),
             Target::Wgsl => wgsl::write(

@@ -6,7 +6,9 @@ mod common;
 use common::cc::{build, compilers, run, scratch};
 use common::{random_case, random_inputs, reference, Rng};
 use sdem_codegen::backend::c::{self, Options};
-use sdem_codegen::backend::{write_files, JointKind, Precision, Unit, UnitFunction, UnitJoint};
+use sdem_codegen::backend::{
+    write_files, JointKind, Precision, Trig, Unit, UnitFunction, UnitJoint,
+};
 use sdem_codegen::function::{Function, Input, Output, Source, VarMap};
 use sdem_codegen::passes::{OptLevel, Pipeline};
 use sdem_poly::{Poly, Var};
@@ -50,13 +52,18 @@ fn generated_c_matches_the_polynomials() {
         .iter()
         .flat_map(|s| (0..unit.functions.len()).map(move |k| (k, s.clone())))
         .collect();
-    for (precision, tol) in [(Precision::F64, 1e-9), (Precision::F32, 1e-4)] {
+    for (precision, trig, tol) in [
+        (Precision::F64, Trig::Inline, 1e-9),
+        (Precision::F64, Trig::Libm, 1e-9),
+        (Precision::F32, Trig::Inline, 1e-4),
+    ] {
         let options = Options {
             precision,
             prefix: None,
+            trig,
         };
         for compiler in compilers() {
-            let dir = scratch(&format!("rand-{precision:?}-{compiler}"));
+            let dir = scratch(&format!("rand-{precision:?}-{trig:?}-{compiler}"));
             let exe = build(&dir, &unit, &options, compiler);
             let got = run(&exe, &calls);
             assert_eq!(got.len(), calls.len());
@@ -66,7 +73,7 @@ fn generated_c_matches_the_polynomials() {
                 for (a, b) in out.iter().zip(&want) {
                     assert!(
                         (a - b).abs() <= tol * (1.0 + b.abs()),
-                        "function {k} ({precision:?}, {compiler}): {a} vs {b}"
+                        "function {k} ({precision:?}, {trig:?}, {compiler}): {a} vs {b}"
                     );
                 }
             }
@@ -128,6 +135,7 @@ fn hostile_names_are_harmless() {
         let options = Options {
             precision: Precision::F64,
             prefix,
+            ..Options::default()
         };
         let files = c::write(&unit, &options).unwrap();
         for f in &files {

@@ -250,6 +250,7 @@ fn rustfmt_accepts_every_variant() {
             name: None,
             no_std: *no_std,
             model_impl: *model_impl,
+            ..Options::default()
         };
         let path = dir.join(format!("v{k}.rs"));
         std::fs::write(&path, write(&unit, &options)).unwrap();

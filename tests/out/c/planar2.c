@@ -2,21 +2,77 @@
 #include "planar2.h"
 
 #include <math.h>
+#include <stdint.h>
+#include <string.h>
 
 const char *const planar2_JOINT_NAMES[planar2_DOF] = {
     "shoulder",
     "elbow",
 };
 
+/* sin and cos of the 8 angles x, into s and c: k = round(x * 2/pi), r = x - k*pi/2
+ * with pi/2 in three parts, Taylor polynomials on [-pi/4, pi/4], the quadrant k mod 4
+ * chosen by bit operations (a loop compilers vectorise); within 1 ulp of sin and cos for
+ * |x| <= 65536.0, and sin and cos of <math.h> for the others (and NaN, inf). */
+static void planar2_sincos(const double *restrict x, double *restrict s, double *restrict c)
+{
+    int i;
+    for (i = 0; i < 8; i++) {
+        const double v = x[i];
+        const double y = v * 0.6366197723675814 + 6755400514797568.0;
+        uint64_t b, bs, bc, os, oc;
+        double ps, pc;
+        memcpy(&b, &y, sizeof b);
+        const double k = (double)(int32_t)(b & 0x7fffffffu) - 1073741824.0;
+        const double t = v - k * 1.5707963267341256;
+        const double a = k * 6.077100506303966e-11;
+        const double h = t - a;
+        const double e = h - t;
+        const double l = ((t - (h - e)) + (-a - e)) - k * 2.0222662487959506e-21;
+        const double z = h * h;
+        const double z2 = z * z;
+        const double z4 = z2 * z2;
+        const double s0 = (-0.16666666666666666) + z * 0.008333333333333333;
+        const double s1 = (-0.0001984126984126984) + z * 2.7557319223985893e-6;
+        const double s2 = (-2.505210838544172e-8) + z * 1.6059043836821613e-10;
+        const double s3 = (-7.647163731819816e-13) + z * 2.8114572543455206e-15;
+        ps = (s0 + z2 * s1) + z4 * (s2 + z2 * s3);
+        ps = h + (l + h * z * ps);
+        const double c0 = 0.041666666666666664 + z * (-0.001388888888888889);
+        const double c1 = 2.48015873015873e-5 + z * (-2.755731922398589e-7);
+        const double c2 = 2.08767569878681e-9 + z * (-1.1470745597729725e-11);
+        pc = (c0 + z2 * c1) + z4 * (c2 + z2 * 4.779477332387385e-14);
+        const double hz = 0.5 * z;
+        const double w = 1.0 - hz;
+        pc = w + (((1.0 - w) - hz) + (z2 * pc - h * l));
+        memcpy(&bs, &ps, sizeof bs);
+        memcpy(&bc, &pc, sizeof bc);
+        const uint64_t odd = (uint64_t)0 - (b & 1u);
+        os = ((bs & ~odd) | (bc & odd)) ^ ((b & 2u) << 62);
+        oc = ((bc & ~odd) | (bs & odd)) ^ (((b + 1u) & 2u) << 62);
+        memcpy(&s[i], &os, sizeof os);
+        memcpy(&c[i], &oc, sizeof oc);
+    }
+    for (i = 0; i < 8; i++) {
+        if (!(fabs(x[i]) <= 65536.0)) {
+            s[i] = sin(x[i]);
+            c[i] = cos(x[i]);
+        }
+    }
+}
+
 void planar2_inverse_dynamics(const double *q, const double *qd, const double *qdd, double *tau)
 {
     const double t0 = q[0];
-    const double t1 = sin(t0);
     const double t2 = q[1];
-    const double t3 = sin(t2);
+    const double angle[8] = {t0, t2, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+    double sine[8], cosine[8];
+    planar2_sincos(angle, sine, cosine);
+    const double t1 = sine[0];
+    const double t3 = sine[1];
     const double t4 = t1 * t3;
-    const double t5 = cos(t0);
-    const double t6 = cos(t2);
+    const double t5 = cosine[0];
+    const double t6 = cosine[1];
     const double t7 = t5 * t6;
     const double t8 = t7 - t4;
     const double t10 = t8 * 0.22857142857142862;
@@ -58,7 +114,10 @@ void planar2_mass_matrix(const double *q, double *M)
 {
     M[3] = 0.052000000000000005;
     const double t1 = q[1];
-    const double t2 = cos(t1);
+    const double angle[8] = {t1, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+    double sine[8], cosine[8];
+    planar2_sincos(angle, sine, cosine);
+    const double t2 = cosine[0];
     const double t3 = 0.16000000000000003 * t2;
     const double t5 = t3 + 0.35700000000000004;
     M[0] = t5;
@@ -70,13 +129,16 @@ void planar2_mass_matrix(const double *q, double *M)
 
 void planar2_coriolis(const double *q, const double *qd, double *c)
 {
+    const double t6 = q[1];
+    const double angle[8] = {t6, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+    double sine[8], cosine[8];
+    planar2_sincos(angle, sine, cosine);
     const double t1 = qd[1];
     const double t2 = 0.5 * t1;
     const double t3 = qd[0];
     const double t4 = t2 + t3;
     const double t5 = t1 * t4;
-    const double t6 = q[1];
-    const double t7 = sin(t6);
+    const double t7 = sine[0];
     const double t8 = t5 * t7;
     const double t10 = t8 * (-0.16000000000000003);
     c[0] = t10;
@@ -89,12 +151,15 @@ void planar2_coriolis(const double *q, const double *qd, double *c)
 void planar2_gravity(const double *q, double *g)
 {
     const double t0 = q[1];
-    const double t1 = sin(t0);
     const double t2 = q[0];
-    const double t3 = sin(t2);
+    const double angle[8] = {t0, t2, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+    double sine[8], cosine[8];
+    planar2_sincos(angle, sine, cosine);
+    const double t1 = sine[0];
+    const double t3 = sine[1];
     const double t4 = t1 * t3;
-    const double t5 = cos(t0);
-    const double t6 = cos(t2);
+    const double t5 = cosine[0];
+    const double t6 = cosine[1];
     const double t7 = t5 * t6;
     const double t8 = t7 - t4;
     const double t10 = t8 * 1.5696000000000003;
@@ -107,12 +172,15 @@ void planar2_gravity(const double *q, double *g)
 void planar2_forward_dynamics(const double *q, const double *qd, const double *tau, double *qdd)
 {
     const double t0 = q[0];
-    const double t1 = sin(t0);
     const double t2 = q[1];
-    const double t3 = sin(t2);
+    const double angle[8] = {t0, t2, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+    double sine[8], cosine[8];
+    planar2_sincos(angle, sine, cosine);
+    const double t1 = sine[0];
+    const double t3 = sine[1];
     const double t4 = t1 * t3;
-    const double t5 = cos(t0);
-    const double t6 = cos(t2);
+    const double t5 = cosine[0];
+    const double t6 = cosine[1];
     const double t7 = t5 * t6;
     const double t8 = t7 - t4;
     const double t10 = t8 * 0.22857142857142862;
@@ -166,12 +234,15 @@ void planar2_fk_tip(const double *q, double *T)
     T[10] = 1.0;
     T[15] = 1.0;
     const double t0 = q[1];
-    const double t1 = sin(t0);
     const double t2 = q[0];
-    const double t3 = sin(t2);
+    const double angle[8] = {t0, t2, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+    double sine[8], cosine[8];
+    planar2_sincos(angle, sine, cosine);
+    const double t1 = sine[0];
+    const double t3 = sine[1];
     const double t4 = t1 * t3;
-    const double t5 = cos(t0);
-    const double t6 = cos(t2);
+    const double t5 = cosine[0];
+    const double t6 = cosine[1];
     const double t7 = t5 * t6;
     const double t8 = t7 - t4;
     T[0] = t8;
@@ -203,12 +274,15 @@ void planar2_jacobian_tip(const double *q, double *J)
     J[10] = 1.0;
     J[11] = 1.0;
     const double t0 = q[1];
-    const double t1 = cos(t0);
     const double t2 = q[0];
-    const double t3 = sin(t2);
+    const double angle[8] = {t0, t2, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+    double sine[8], cosine[8];
+    planar2_sincos(angle, sine, cosine);
+    const double t1 = cosine[0];
+    const double t3 = sine[1];
     const double t4 = t1 * t3;
-    const double t5 = sin(t0);
-    const double t6 = cos(t2);
+    const double t5 = sine[0];
+    const double t6 = cosine[1];
     const double t7 = t5 * t6;
     const double t8 = t4 + t7;
     const double t10 = t8 * (-0.4);

@@ -28,18 +28,22 @@ pub const JOINT_NAMES: [&str; DOF] = ["fn", "x\"); } /// ```\u{a}*/ fn evil() { 
 #[allow(clippy::unreadable_literal)]
 #[inline]
 pub fn inverse_dynamics(q: &[f64; DOF], qd: &[f64; DOF], qdd: &[f64; DOF], tau: &mut [f64; DOF]) {
+    let t5 = q[2];
+    let t13 = q[0];
+    let angle = [t5, t13, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+    let mut sine = [0.0; 8];
+    let mut cosine = [0.0; 8];
+    sdem_sincos(&angle, &mut sine, &mut cosine);
     let t0 = q[1];
     let t1 = t0 * t0;
     let t3 = t1 * 2.3333333333333335;
-    let t5 = q[2];
-    let t6 = f64::cos(t5);
+    let t6 = cosine[0];
     let t7 = 8.333333333333334 + t6;
     let t8 = t3 + t7;
     let t9 = qdd[0];
     let t10 = t8 * t9;
     let t12 = t10 * 0.0954929658551372;
-    let t13 = q[0];
-    let t14 = f64::cos(t13);
+    let t14 = cosine[1];
     let t15 = t12 + t14;
     let t16 = qd[0];
     let t17 = t0 * t16;
@@ -48,7 +52,7 @@ pub fn inverse_dynamics(q: &[f64; DOF], qd: &[f64; DOF], qdd: &[f64; DOF], tau: 
     let t21 = t19 * 0.44563384065730693;
     let t22 = t15 + t21;
     let t23 = qdd[1];
-    let t24 = f64::sin(t5);
+    let t24 = sine[0];
     let t25 = t23 * t24;
     let t27 = t25 * 0.03183098861837907;
     let t28 = t22 + t27;
@@ -103,16 +107,20 @@ pub fn inverse_dynamics(q: &[f64; DOF], qd: &[f64; DOF], qdd: &[f64; DOF], tau: 
 pub fn mass_matrix(q: &[f64; DOF], m: &mut [[f64; DOF]; DOF]) {
     m[1][1] = 1.25;
     m[2][2] = 0.31;
+    let t4 = q[2];
+    let angle = [t4, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+    let mut sine = [0.0; 8];
+    let mut cosine = [0.0; 8];
+    sdem_sincos(&angle, &mut sine, &mut cosine);
     let t0 = q[1];
     let t1 = t0 * t0;
     let t3 = t1 * 2.3333333333333335;
-    let t4 = q[2];
-    let t5 = f64::cos(t4);
+    let t5 = cosine[0];
     let t7 = t5 + 8.333333333333334;
     let t8 = t3 + t7;
     let t10 = t8 * 0.3;
     m[0][0] = t10;
-    let t12 = f64::sin(t4);
+    let t12 = sine[0];
     let t13 = 0.1 * t12;
     m[0][1] = t13;
     m[1][0] = t13;
@@ -134,6 +142,11 @@ pub fn mass_matrix(q: &[f64; DOF], m: &mut [[f64; DOF]; DOF]) {
 #[allow(clippy::unreadable_literal)]
 #[inline]
 pub fn coriolis(q: &[f64; DOF], qd: &[f64; DOF], c: &mut [f64; DOF]) {
+    let t8 = q[2];
+    let angle = [t8, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+    let mut sine = [0.0; 8];
+    let mut cosine = [0.0; 8];
+    sdem_sincos(&angle, &mut sine, &mut cosine);
     let t0 = qd[0];
     let t1 = q[1];
     let t2 = t0 * t1;
@@ -141,8 +154,7 @@ pub fn coriolis(q: &[f64; DOF], qd: &[f64; DOF], c: &mut [f64; DOF]) {
     let t4 = t2 * t3;
     let t6 = t4 * (-4.666666666666667);
     let t7 = qd[2];
-    let t8 = q[2];
-    let t9 = f64::sin(t8);
+    let t9 = sine[0];
     let t10 = t7 * t9;
     let t11 = t7 * t10;
     let t12 = t6 + t11;
@@ -167,11 +179,15 @@ pub fn coriolis(q: &[f64; DOF], qd: &[f64; DOF], c: &mut [f64; DOF]) {
 pub fn gravity(q: &[f64; DOF], g: &mut [f64; DOF]) {
     g[1] = -4.905;
     let t1 = q[0];
-    let t2 = f64::cos(t1);
+    let t5 = q[2];
+    let angle = [t1, t5, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+    let mut sine = [0.0; 8];
+    let mut cosine = [0.0; 8];
+    sdem_sincos(&angle, &mut sine, &mut cosine);
+    let t2 = cosine[0];
     let t3 = 3.141592653589793 * t2;
     g[0] = t3;
-    let t5 = q[2];
-    let t6 = f64::sin(t5);
+    let t6 = sine[1];
     let t7 = t2 * t6;
     let t9 = t7 * 0.2;
     g[2] = t9;
@@ -188,7 +204,12 @@ pub fn gravity(q: &[f64; DOF], g: &mut [f64; DOF]) {
 #[inline]
 pub fn forward_dynamics(q: &[f64; DOF], qd: &[f64; DOF], tau: &[f64; DOF], qdd: &mut [f64; DOF]) {
     let t1 = q[2];
-    let t2 = f64::cos(t1);
+    let t40 = q[0];
+    let angle = [t1, t40, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+    let mut sine = [0.0; 8];
+    let mut cosine = [0.0; 8];
+    sdem_sincos(&angle, &mut sine, &mut cosine);
+    let t2 = cosine[0];
     let t3 = 0.01 * t2;
     let t5 = t3 * 3.2258064516129035;
     let t6 = t3 * t5;
@@ -197,7 +218,7 @@ pub fn forward_dynamics(q: &[f64; DOF], qd: &[f64; DOF], tau: &[f64; DOF], qdd: 
     let t12 = t2 * 0.02;
     let t14 = t12 + 0.05;
     let t15 = t5 * t14;
-    let t17 = f64::sin(t1);
+    let t17 = sine[0];
     let t18 = 0.1 * t17;
     let t19 = t18 - t15;
     let t20 = t10 * t19;
@@ -216,8 +237,7 @@ pub fn forward_dynamics(q: &[f64; DOF], qd: &[f64; DOF], tau: &[f64; DOF], qdd: 
     let t36 = qd[0];
     let t37 = t36 * t36;
     let t39 = t37 * 0.7499999999999999;
-    let t40 = q[0];
-    let t41 = f64::cos(t40);
+    let t41 = cosine[1];
     let t42 = t39 + t41;
     let t43 = t17 * t42;
     let t45 = t43 * 0.2;
@@ -274,19 +294,23 @@ pub fn fk_type(q: &[f64; DOF], t: &mut [[f64; 4]; 4]) {
     t[3][2] = 0.0;
     t[3][3] = 1.0;
     let t0 = q[2];
-    let t1 = f64::cos(t0);
-    t[1][1] = t1;
     let t2 = q[0];
-    let t3 = f64::cos(t2);
+    let angle = [t0, t2, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+    let mut sine = [0.0; 8];
+    let mut cosine = [0.0; 8];
+    sdem_sincos(&angle, &mut sine, &mut cosine);
+    let t1 = cosine[0];
+    t[1][1] = t1;
+    let t3 = cosine[1];
     t[2][2] = t3;
     let t4 = t1 * t3;
     t[0][0] = t4;
-    let t5 = f64::sin(t0);
+    let t5 = sine[0];
     t[1][0] = t5;
     let t6 = t3 * t5;
     let t7 = -t6;
     t[0][1] = t7;
-    let t8 = f64::sin(t2);
+    let t8 = sine[1];
     t[0][2] = t8;
     let t9 = q[1];
     let t10 = t3 * t9;
@@ -314,19 +338,23 @@ pub fn fk_super(q: &[f64; DOF], t: &mut [[f64; 4]; 4]) {
     t[3][2] = 0.0;
     t[3][3] = 1.0;
     let t0 = q[2];
-    let t1 = f64::cos(t0);
-    t[1][1] = t1;
     let t2 = q[0];
-    let t3 = f64::cos(t2);
+    let angle = [t0, t2, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+    let mut sine = [0.0; 8];
+    let mut cosine = [0.0; 8];
+    sdem_sincos(&angle, &mut sine, &mut cosine);
+    let t1 = cosine[0];
+    t[1][1] = t1;
+    let t3 = cosine[1];
     t[2][2] = t3;
     let t4 = t1 * t3;
     t[0][0] = t4;
-    let t5 = f64::sin(t0);
+    let t5 = sine[0];
     t[1][0] = t5;
     let t6 = t3 * t5;
     let t7 = -t6;
     t[0][1] = t7;
-    let t8 = f64::sin(t2);
+    let t8 = sine[1];
     t[0][2] = t8;
     let t9 = q[1];
     let t10 = t3 * t9;
@@ -354,11 +382,15 @@ pub fn jacobian_type(q: &[f64; DOF], j: &mut [[f64; DOF]; 6]) {
     j[4][2] = 3.5;
     j[5][2] = 4.25;
     let t0 = q[0];
-    let t1 = f64::cos(t0);
+    let t3 = q[2];
+    let angle = [t0, t3, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+    let mut sine = [0.0; 8];
+    let mut cosine = [0.0; 8];
+    sdem_sincos(&angle, &mut sine, &mut cosine);
+    let t1 = cosine[0];
     j[0][0] = t1;
     let t2 = q[1];
-    let t3 = q[2];
-    let t4 = f64::sin(t3);
+    let t4 = sine[1];
     let t5 = t2 * t4;
     j[0][1] = t5;
     j[1][1] = t5;
@@ -387,11 +419,15 @@ pub fn jacobian_type(q: &[f64; DOF], j: &mut [[f64; DOF]; 6]) {
 #[inline]
 pub fn regressor(q: &[f64; DOF], qd: &[f64; DOF], qdd: &[f64; DOF], y: &mut [[f64; 4]; DOF]) {
     let _ = qdd;
+    let t2 = q[0];
+    let angle = [t2, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+    let mut sine = [0.0; 8];
+    let mut cosine = [0.0; 8];
+    sdem_sincos(&angle, &mut sine, &mut cosine);
     let t0 = q[1];
     y[0][0] = t0;
     let t1 = qd[0];
-    let t2 = q[0];
-    let t3 = f64::cos(t2);
+    let t3 = cosine[0];
     let t4 = t1 * t3;
     let t5 = t0 + t4;
     y[0][1] = t5;
@@ -425,4 +461,47 @@ pub fn regressor(q: &[f64; DOF], qd: &[f64; DOF], qdd: &[f64; DOF], y: &mut [[f6
     let t34 = t4 * 11.0;
     let t35 = t0 + t34;
     y[2][3] = t35;
+}
+
+/// `sin` and `cos` of the 8 angles `x`, into `s` and `c`: k = round(x * 2/pi),
+/// r = x - k*pi/2 with pi/2 in three parts, Taylor polynomials on [-pi/4, pi/4], the
+/// quadrant k mod 4 chosen by bit operations (a loop compilers vectorise); within 1 ulp
+/// of `sin` and `cos` for |x| <= 65536.0, which compute the others (and NaN, inf).
+fn sdem_sincos(x: &[f64; 8], s: &mut [f64; 8], c: &mut [f64; 8]) {
+    for ((&v, s), c) in x.iter().zip(s.iter_mut()).zip(c.iter_mut()) {
+        let y = v * core::f64::consts::FRAC_2_PI + 6755400514797568.0;
+        let b = y.to_bits();
+        let k = f64::from((b & 0x7fff_ffff) as i32) - 1073741824.0;
+        let t = v - k * 1.5707963267341256;
+        let a = k * 6.077100506303966e-11;
+        let h = t - a;
+        let e = h - t;
+        let l = ((t - (h - e)) + (-a - e)) - k * 2.0222662487959506e-21;
+        let z = h * h;
+        let z2 = z * z;
+        let z4 = z2 * z2;
+        let s0 = -0.16666666666666666 + z * 0.008333333333333333;
+        let s1 = -0.0001984126984126984 + z * 2.7557319223985893e-6;
+        let s2 = -2.505210838544172e-8 + z * 1.6059043836821613e-10;
+        let s3 = -7.647163731819816e-13 + z * 2.8114572543455206e-15;
+        let ps = (s0 + z2 * s1) + z4 * (s2 + z2 * s3);
+        let ps = h + (l + h * z * ps);
+        let c0 = 0.041666666666666664 + z * -0.001388888888888889;
+        let c1 = 2.48015873015873e-5 + z * -2.755731922398589e-7;
+        let c2 = 2.08767569878681e-9 + z * -1.1470745597729725e-11;
+        let pc = (c0 + z2 * c1) + z4 * (c2 + z2 * 4.779477332387385e-14);
+        let hz = 0.5 * z;
+        let w = 1.0 - hz;
+        let pc = w + (((1.0 - w) - hz) + (z2 * pc - h * l));
+        let (bs, bc) = (ps.to_bits(), pc.to_bits());
+        let odd = 0u64.wrapping_sub(b & 1);
+        *s = f64::from_bits(((bs & !odd) | (bc & odd)) ^ ((b & 2) << 62));
+        *c = f64::from_bits(((bc & !odd) | (bs & odd)) ^ ((b.wrapping_add(1) & 2) << 62));
+    }
+    for ((&v, s), c) in x.iter().zip(s.iter_mut()).zip(c.iter_mut()) {
+        if !(-65536.0..=65536.0).contains(&v) {
+            *s = f64::sin(v);
+            *c = f64::cos(v);
+        }
+    }
 }

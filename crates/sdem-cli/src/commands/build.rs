@@ -14,7 +14,7 @@ use std::time::{Duration, Instant};
 
 use super::progress::ProgressLine;
 use sdem_codegen::backend::namer::Namer;
-use sdem_codegen::backend::{c, rust, wgsl, write_files, File, Precision, Target};
+use sdem_codegen::backend::{c, rust, wgsl, write_files, File, Precision, Target, Trig};
 use sdem_codegen::builder::derive_options_for;
 use sdem_codegen::floating;
 use sdem_codegen::ir::{text, OpCounts};
@@ -89,6 +89,11 @@ pub struct Args {
     /// `#![no_std]` crates (which then depend on `libm`).
     #[arg(long)]
     pub no_std: bool,
+    /// C and Rust, f64: how sin and cos are computed: inline (every angle of a
+    /// function at once, by a batched helper within 1 ulp of the maths library)
+    /// or libm (a maths-library call each)
+    #[arg(long, default_value = "inline", value_name = "inline|libm")]
+    pub trig: Trig,
 }
 
 /// Runs the command.
@@ -170,11 +175,13 @@ fn build(args: &Args) -> Result<(), String> {
     let options = c::Options {
         precision,
         prefix: args.name.clone(),
+        trig: args.trig,
     };
     let rust_options = rust::Options {
         precision,
         name: args.name.clone(),
         no_std: args.no_std,
+        trig: args.trig,
         ..rust::Options::default()
     };
     let (mut files, prefix) = match args.target {

@@ -120,6 +120,7 @@ fn verify(args: &Args) -> Result<bool, String> {
         let options = c::Options {
             precision: args.precision,
             prefix: args.name.clone(),
+            ..c::Options::default()
         };
         let compiler = std::env::var("CC").unwrap_or_else(|_| "cc".into());
         let values = evaluate_generated_c(dir, &unit, &options, &compiler, &states)?;

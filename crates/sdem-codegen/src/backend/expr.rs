@@ -22,6 +22,21 @@ pub(crate) trait ExprSyntax {
     fn sign(&self, x: &str) -> String;
 }
 
+/// Expression `h` as an operand: its literal if it is a constant, else its name.
+pub(crate) fn operand(
+    syntax: &impl ExprSyntax,
+    p: &Program,
+    h: Handle<Expr>,
+    names: &[Option<String>],
+) -> Result<String> {
+    match p.exprs[h] {
+        Expr::Const(c) => syntax.operand_literal(c),
+        _ => names[h.index()]
+            .clone()
+            .ok_or_else(|| Error::Function("operand without a name".into())),
+    }
+}
+
 /// The right-hand side of `e`: operands are constants or the names already given to
 /// earlier nodes (`names`), inputs are elements of the parameter arrays (`params`).
 pub(crate) fn rhs(
@@ -31,14 +46,7 @@ pub(crate) fn rhs(
     names: &[Option<String>],
     params: &[String],
 ) -> Result<String> {
-    let op = |h: Handle<Expr>| -> Result<String> {
-        match p.exprs[h] {
-            Expr::Const(c) => syntax.operand_literal(c),
-            _ => names[h.index()]
-                .clone()
-                .ok_or_else(|| Error::Function("operand without a name".into())),
-        }
-    };
+    let op = |h: Handle<Expr>| operand(syntax, p, h, names);
     Ok(match *e {
         Expr::Const(c) => syntax.literal(c)?,
         Expr::Input { array, index } => format!("{}[{index}]", params[array as usize]),

@@ -9,7 +9,10 @@ pub mod c;
 mod expr;
 pub mod namer;
 pub mod rust;
+pub mod trig;
 pub mod wgsl;
+
+pub use trig::Trig;
 
 use std::path::Path;
 

@@ -19,7 +19,7 @@ pub mod writer;
 
 pub use writer::write;
 
-use super::Precision;
+use super::{Precision, Trig};
 
 /// Options of the C backend.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
@@ -28,4 +28,6 @@ pub struct Options {
     pub precision: Precision,
     /// The symbol prefix; default: the robot's name. Mangled either way.
     pub prefix: Option<String>,
+    /// How `sin` and `cos` are computed (default: batched inline, for `double`).
+    pub trig: Trig,
 }

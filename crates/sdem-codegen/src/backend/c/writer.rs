@@ -6,7 +6,8 @@ use super::keywords::is_reserved;
 use super::Options;
 use crate::backend::expr::{self, ExprSyntax};
 use crate::backend::namer::Namer;
-use crate::backend::{File, JointKind, Precision, Unit};
+use crate::backend::trig::{self, Plan, LANES};
+use crate::backend::{File, JointKind, Precision, Trig, Unit};
 use crate::ir::{verify::verify, Expr, Program};
 use crate::{Error, Result};
 
@@ -66,11 +67,15 @@ pub fn write(unit: &Unit, options: &Options) -> Result<Vec<File>> {
     for f in &unit.functions {
         verify(&f.program)?;
     }
-    let (sym, global) = symbols_and_scope(unit, options);
+    let (sym, mut global) = symbols_and_scope(unit, options);
     let prefix = sym.prefix.clone();
+    let batched = options.trig == Trig::Inline && options.precision == Precision::F64;
+    // The helper yields to every public name.
+    let sincos = batched.then(|| global.call(&format!("{prefix}_sincos")));
     let w = Writer {
         unit,
         precision: options.precision,
+        sincos,
         prefix: sym.prefix,
         guard: sym.guard,
         dof: sym.dof,
@@ -126,6 +131,8 @@ fn comment_text(s: &str) -> String {
 struct Writer<'a> {
     unit: &'a Unit,
     precision: Precision,
+    /// The batched sine-cosine helper's name, with [`Trig::Inline`] in `double`.
+    sincos: Option<String>,
     prefix: String,
     guard: String,
     dof: String,
@@ -287,12 +294,26 @@ impl Writer<'_> {
         let _ = writeln!(s, "#include \"{}.h\"", self.prefix);
         let _ = writeln!(s);
         let _ = writeln!(s, "#include <math.h>");
+        let helper = self.sincos.as_ref().filter(|_| {
+            self.unit
+                .functions
+                .iter()
+                .any(|f| Plan::of(&f.program, &f.program.live()).is_some())
+        });
+        if helper.is_some() {
+            let _ = writeln!(s, "#include <stdint.h>");
+            let _ = writeln!(s, "#include <string.h>");
+        }
         let _ = writeln!(s);
         let _ = writeln!(s, "const char *const {}[{}] = {{", self.names, self.dof);
         for j in &self.unit.joints {
             let _ = writeln!(s, "    {},", c_string(&j.name));
         }
         let _ = writeln!(s, "}};");
+        if let Some(name) = helper {
+            let _ = writeln!(s);
+            s.push_str(&trig::c_helper(name));
+        }
         for (k, f) in self.unit.functions.iter().enumerate() {
             let _ = writeln!(s);
             self.function(&mut s, k, &f.program)?;
@@ -355,21 +376,84 @@ impl Writer<'_> {
             }
         }
         let mut names: Vec<Option<String>> = vec![None; p.exprs.len()];
-        for (h, e) in p.exprs.iter() {
-            let i = h.index();
-            if !live[i] || matches!(e, Expr::Const(_)) {
-                continue;
+        let plan = self.sincos.as_ref().and_then(|_| Plan::of(p, &live));
+        // With a plan: the angles and what they need first, then the helper, then the rest.
+        let mut batch = None;
+        let passes: &[bool] = if plan.is_some() {
+            &[true, false]
+        } else {
+            &[false]
+        };
+        for &early in passes {
+            for (h, e) in p.exprs.iter() {
+                let i = h.index();
+                let first = plan.as_ref().is_some_and(|pl| pl.early[i]);
+                if !live[i] || matches!(e, Expr::Const(_)) || (plan.is_some() && first != early) {
+                    continue;
+                }
+                let name = scope.call(&format!("t{i}"));
+                let rhs = match (&batch, plan.as_ref().and_then(|pl| pl.lane_of(e))) {
+                    (Some((sine, cosine)), Some(lane)) => match e {
+                        Expr::Sin(_) => format!("{sine}[{lane}]"),
+                        _ => format!("{cosine}[{lane}]"),
+                    },
+                    _ => expr::rhs(self, p, e, &names, &params)?,
+                };
+                let _ = writeln!(s, "    const {ty} {name} = {rhs};");
+                for &(j, idx) in &stores[i] {
+                    let _ = writeln!(s, "    {}[{idx}] = {name};", out_param(j));
+                }
+                names[i] = Some(name);
             }
-            let name = scope.call(&format!("t{i}"));
-            let rhs = expr::rhs(self, p, e, &names, &params)?;
-            let _ = writeln!(s, "    const {ty} {name} = {rhs};");
-            for &(j, idx) in &stores[i] {
-                let _ = writeln!(s, "    {}[{idx}] = {name};", out_param(j));
+            if let (true, Some(pl), Some(helper)) = (early, &plan, &self.sincos) {
+                batch = Some(self.batch(s, p, pl, helper, &names, &mut scope)?);
             }
-            names[i] = Some(name);
         }
         let _ = writeln!(s, "}}");
         Ok(())
+    }
+}
+
+impl Writer<'_> {
+    /// The angle array of `plan` and the helper calls; returns the names of the
+    /// sine and cosine arrays.
+    fn batch(
+        &self,
+        s: &mut String,
+        p: &Program,
+        plan: &Plan,
+        helper: &str,
+        names: &[Option<String>],
+        scope: &mut Namer,
+    ) -> Result<(String, String)> {
+        let (angle, sine, cosine) = (
+            scope.call("angle"),
+            scope.call("sine"),
+            scope.call("cosine"),
+        );
+        let n = plan.len();
+        let mut items = Vec::with_capacity(n);
+        for &a in &plan.angles {
+            items.push(expr::operand(self, p, a, names)?);
+        }
+        items.resize(n, "0.0".into());
+        let _ = writeln!(
+            s,
+            "    const double {angle}[{n}] = {{{}}};",
+            items.join(", ")
+        );
+        let _ = writeln!(s, "    double {sine}[{n}], {cosine}[{n}];");
+        for b in (0..n).step_by(LANES) {
+            if b == 0 {
+                let _ = writeln!(s, "    {helper}({angle}, {sine}, {cosine});");
+            } else {
+                let _ = writeln!(
+                    s,
+                    "    {helper}({angle} + {b}, {sine} + {b}, {cosine} + {b});"
+                );
+            }
+        }
+        Ok((sine, cosine))
     }
 }
 

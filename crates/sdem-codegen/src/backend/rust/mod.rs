@@ -28,7 +28,7 @@ pub mod writer;
 
 pub use writer::write;
 
-use super::Precision;
+use super::{Precision, Trig};
 
 /// Options of the Rust backend.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
@@ -47,4 +47,6 @@ pub struct Options {
     /// `potential_energy` and the `loop_` functions among them, the impl has the
     /// potential energy and the loop closures (otherwise an error, and none).
     pub model_impl: bool,
+    /// How `sin` and `cos` are computed (default: batched inline, for `f64`).
+    pub trig: Trig,
 }

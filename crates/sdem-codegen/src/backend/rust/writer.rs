@@ -10,7 +10,8 @@ use super::keywords::is_reserved;
 use super::Options;
 use crate::backend::expr::{self, ExprSyntax};
 use crate::backend::namer::Namer;
-use crate::backend::{File, JointKind, Precision, Unit};
+use crate::backend::trig::{self, Plan, LANES};
+use crate::backend::{File, JointKind, Precision, Trig, Unit};
 use crate::ir::{verify::verify, Expr, Program};
 use crate::{Error, Result};
 
@@ -73,12 +74,16 @@ pub fn write(unit: &Unit, options: &Options) -> Result<Vec<File>> {
     for f in &unit.functions {
         verify(&f.program)?;
     }
-    let (sym, global) = symbols_and_scope(unit, options);
+    let (sym, mut global) = symbols_and_scope(unit, options);
+    let batched = options.trig == Trig::Inline && options.precision == Precision::F64;
+    // The helper yields to every public name.
+    let sincos = batched.then(|| global.call("sdem_sincos"));
     let w = Writer {
         unit,
         options,
         fn_names: sym.functions,
         global,
+        sincos,
     };
     Ok(vec![File {
         name: format!("{}.rs", sym.name),
@@ -158,6 +163,8 @@ struct Writer<'a> {
     options: &'a Options,
     fn_names: Vec<String>,
     global: Namer,
+    /// The batched sine-cosine helper's name, with [`Trig::Inline`] in `f64`.
+    sincos: Option<String>,
 }
 
 impl Writer<'_> {
@@ -329,6 +336,21 @@ impl Writer<'_> {
         for (k, f) in self.unit.functions.iter().enumerate() {
             let _ = writeln!(s);
             self.function(&mut s, k, &f.program)?;
+        }
+        let helper = self.sincos.as_ref().filter(|_| {
+            self.unit
+                .functions
+                .iter()
+                .any(|f| Plan::of(&f.program, &f.program.live()).is_some())
+        });
+        if let Some(name) = helper {
+            let _ = writeln!(s);
+            let math = if self.options.no_std {
+                "libm::"
+            } else {
+                "f64::"
+            };
+            s.push_str(&trig::rust_helper(name, math));
         }
         if self.options.model_impl {
             self.model_impl(&mut s)?;
@@ -569,18 +591,43 @@ impl Writer<'_> {
             }
         }
         let mut names: Vec<Option<String>> = vec![None; p.exprs.len()];
-        for (h, e) in p.exprs.iter() {
-            let i = h.index();
-            if !live[i] || matches!(e, Expr::Const(_)) {
-                continue;
+        let plan = self.sincos.as_ref().and_then(|_| Plan::of(p, &live));
+        // With a plan: the angles and what they need first, then the helper, then the rest.
+        let mut batch: Option<Vec<(String, String)>> = None;
+        let passes: &[bool] = if plan.is_some() {
+            &[true, false]
+        } else {
+            &[false]
+        };
+        for &early in passes {
+            for (h, e) in p.exprs.iter() {
+                let i = h.index();
+                let first = plan.as_ref().is_some_and(|pl| pl.early[i]);
+                if !live[i] || matches!(e, Expr::Const(_)) || (plan.is_some() && first != early) {
+                    continue;
+                }
+                let name = scope.call(&format!("t{i}"));
+                let rhs = match (&batch, plan.as_ref().and_then(|pl| pl.lane_of(e))) {
+                    (Some(blocks), Some(lane)) => {
+                        let (sine, cosine) = &blocks[lane / LANES];
+                        let array = if matches!(e, Expr::Sin(_)) {
+                            sine
+                        } else {
+                            cosine
+                        };
+                        format!("{array}[{}]", lane % LANES)
+                    }
+                    _ => expr::rhs(self, p, e, &names, &params)?,
+                };
+                body.push(format!("let {name} = {rhs};"));
+                for &(j, idx) in &stores[i] {
+                    body.push(format!("{} = {name};", target(j, idx)));
+                }
+                names[i] = Some(name);
             }
-            let name = scope.call(&format!("t{i}"));
-            let rhs = expr::rhs(self, p, e, &names, &params)?;
-            body.push(format!("let {name} = {rhs};"));
-            for &(j, idx) in &stores[i] {
-                body.push(format!("{} = {name};", target(j, idx)));
+            if let (true, Some(pl), Some(helper)) = (early, &plan, &self.sincos) {
+                batch = Some(self.batch(&mut body, p, pl, helper, &names, &mut scope)?);
             }
-            names[i] = Some(name);
         }
         self.doc(s, k, &params);
         let mut allow = Vec::new();
@@ -611,6 +658,46 @@ impl Writer<'_> {
         }
         let _ = writeln!(s, "}}");
         Ok(())
+    }
+}
+
+impl Writer<'_> {
+    /// The angle arrays of `plan` (one of [`LANES`] per block) and the helper
+    /// calls, as body lines; returns the names of each block's sine and cosine arrays.
+    fn batch(
+        &self,
+        body: &mut Vec<String>,
+        p: &Program,
+        plan: &Plan,
+        helper: &str,
+        names: &[Option<String>],
+        scope: &mut Namer,
+    ) -> Result<Vec<(String, String)>> {
+        let mut items = Vec::with_capacity(plan.len());
+        for &a in &plan.angles {
+            items.push(expr::operand(self, p, a, names)?);
+        }
+        items.resize(plan.len(), "0.0".into());
+        let mut blocks = Vec::new();
+        for chunk in items.chunks(LANES) {
+            let (angle, sine, cosine) = (
+                scope.call("angle"),
+                scope.call("sine"),
+                scope.call("cosine"),
+            );
+            let mut text = String::new();
+            array_literal(&mut text, &format!("    let {angle} = "), chunk, ";");
+            // The head carries the body's indentation; the writer adds it back.
+            for (n, line) in text.lines().enumerate() {
+                let line = if n == 0 { &line[4..] } else { line };
+                body.push(line.to_string());
+            }
+            body.push(format!("let mut {sine} = [0.0; {LANES}];"));
+            body.push(format!("let mut {cosine} = [0.0; {LANES}];"));
+            body.push(format!("{helper}(&{angle}, &mut {sine}, &mut {cosine});"));
+            blocks.push((sine, cosine));
+        }
+        Ok(blocks)
     }
 }
 
