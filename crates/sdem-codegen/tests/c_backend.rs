@@ -1,9 +1,10 @@
 //! Generated C compiles with strict flags (cc, and clang if present) and computes
-//! what the polynomials say; names from the input cannot inject anything.
+//! what the polynomials say (with batched or libm sine and cosine, with products
+//! and sums separate or fused); names from the input cannot inject anything.
 
 mod common;
 
-use common::cc::{build, compilers, run, scratch};
+use common::cc::{build, build_with, compilers, run, scratch};
 use common::{random_case, random_inputs, reference, Rng};
 use sdem_codegen::backend::c::{self, Options};
 use sdem_codegen::backend::{
@@ -52,10 +53,12 @@ fn generated_c_matches_the_polynomials() {
         .iter()
         .flat_map(|s| (0..unit.functions.len()).map(move |k| (k, s.clone())))
         .collect();
-    for (precision, trig, tol) in [
-        (Precision::F64, Trig::Inline, 1e-9),
-        (Precision::F64, Trig::Libm, 1e-9),
-        (Precision::F32, Trig::Inline, 1e-4),
+    let fma: &[&str] = &["-DFP_FAST_FMA"];
+    for (precision, trig, flags, tol) in [
+        (Precision::F64, Trig::Inline, &[][..], 1e-9),
+        (Precision::F64, Trig::Inline, fma, 1e-9),
+        (Precision::F64, Trig::Libm, &[][..], 1e-9),
+        (Precision::F32, Trig::Inline, &[][..], 1e-4),
     ] {
         let options = Options {
             precision,
@@ -64,7 +67,7 @@ fn generated_c_matches_the_polynomials() {
         };
         for compiler in compilers() {
             let dir = scratch(&format!("rand-{precision:?}-{trig:?}-{compiler}"));
-            let exe = build(&dir, &unit, &options, compiler);
+            let exe = build_with(&dir, &unit, &options, compiler, flags);
             let got = run(&exe, &calls);
             assert_eq!(got.len(), calls.len());
             for ((k, input), out) in calls.iter().zip(&got) {
@@ -73,7 +76,7 @@ fn generated_c_matches_the_polynomials() {
                 for (a, b) in out.iter().zip(&want) {
                     assert!(
                         (a - b).abs() <= tol * (1.0 + b.abs()),
-                        "function {k} ({precision:?}, {trig:?}, {compiler}): {a} vs {b}"
+                        "function {k} ({precision:?}, {trig:?}, {compiler} {flags:?}): {a} vs {b}"
                     );
                 }
             }

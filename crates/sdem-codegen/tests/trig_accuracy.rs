@@ -7,14 +7,15 @@
 //!   nearest every multiple of π/4 up to LIMIT (where the reduction cancels or
 //!   the quadrant changes) and the edge cases (±0, subnormals, ±LIMIT and their
 //!   neighbours); beyond LIMIT, and for NaN and ±∞, it is libm exactly;
-//! - the generated C helper, compiled by `cc` (and clang), is within 1 ulp of
+//! - the generated C helper, compiled by `cc` (and clang), with products and sums
+//!   separate and with them fused (`-DFP_FAST_FMA`: `fma` calls), is within 1 ulp of
 //!   libm at a subset of those points, in a function whose angles are inputs,
 //!   computed values (`2 q0 + 0.3`) and values that are themselves trig
 //!   (`sin(cos q1)`, which stays a libm call), compared with the IR evaluator.
 
 mod common;
 
-use common::cc::{build, compilers, run, scratch};
+use common::cc::{build_with, compilers, run, scratch};
 use common::Rng;
 use sdem_codegen::backend::c::Options;
 use sdem_codegen::backend::trig::{sincos, LIMIT};
@@ -112,7 +113,7 @@ fn the_reference_is_within_one_ulp_of_libm() {
         if e > worst.0 {
             worst = (e, x);
         }
-        if !(x.abs() <= LIMIT) {
+        if x.is_nan() || x.abs() > LIMIT {
             assert_eq!(s.to_bits(), x.sin().to_bits(), "sin({x:e}) from libm");
             assert_eq!(c.to_bits(), x.cos().to_bits(), "cos({x:e}) from libm");
         }
@@ -192,9 +193,12 @@ fn generated_c_is_within_one_ulp_of_libm() {
     assert!(text.contains("trig_sincos(angle + 8, sine + 8, cosine + 8);"));
     assert!(text.contains("= sin(t"), "sin(cos x1) stays a libm call");
     let mut evaluator = Evaluator::new(program).unwrap();
-    for compiler in compilers() {
-        let dir = scratch(&format!("trig-{compiler}"));
-        let exe = build(&dir, &unit, &options, compiler);
+    for (compiler, flags) in compilers()
+        .into_iter()
+        .flat_map(|c| [(c, &[][..]), (c, &["-DFP_FAST_FMA"][..])])
+    {
+        let dir = scratch(&format!("trig-{compiler}{}", flags.concat()));
+        let exe = build_with(&dir, &unit, &options, compiler, flags);
         // In runs of 100 calls, so the input fits a pipe's buffer while the output is read.
         let got: Vec<Vec<f64>> = calls.chunks(100).flat_map(|c| run(&exe, c)).collect();
         assert_eq!(got.len(), calls.len());

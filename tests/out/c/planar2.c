@@ -10,6 +10,14 @@ const char *const planar2_JOINT_NAMES[planar2_DOF] = {
     "elbow",
 };
 
+/* a*b + c: one fused multiply-add where <math.h> says the target has a fast one
+ * (unless SDEM_NO_FMA is defined), else a product and a sum. */
+#if defined(FP_FAST_FMA) && !defined(SDEM_NO_FMA)
+#define planar2_FMA(a, b, c) fma(a, b, c)
+#else
+#define planar2_FMA(a, b, c) ((a) * (b) + (c))
+#endif
+
 /* sin and cos of the 8 angles x, into s and c: k = round(x * 2/pi), r = x - k*pi/2
  * with pi/2 in three parts, Taylor polynomials on [-pi/4, pi/4], the quadrant k mod 4
  * chosen by bit operations (a loop compilers vectorise); within 1 ulp of sin and cos for
@@ -19,32 +27,32 @@ static void planar2_sincos(const double *restrict x, double *restrict s, double 
     int i;
     for (i = 0; i < 8; i++) {
         const double v = x[i];
-        const double y = v * 0.6366197723675814 + 6755400514797568.0;
+        const double y = planar2_FMA(v, 0.6366197723675814, 6755400514797568.0);
         uint64_t b, bs, bc, os, oc;
         double ps, pc;
         memcpy(&b, &y, sizeof b);
         const double k = (double)(int32_t)(b & 0x7fffffffu) - 1073741824.0;
-        const double t = v - k * 1.5707963267341256;
+        const double t = planar2_FMA(-k, 1.5707963267341256, v);
         const double a = k * 6.077100506303966e-11;
         const double h = t - a;
         const double e = h - t;
-        const double l = ((t - (h - e)) + (-a - e)) - k * 2.0222662487959506e-21;
+        const double l = planar2_FMA(-k, 2.0222662487959506e-21, (t - (h - e)) + (-a - e));
         const double z = h * h;
         const double z2 = z * z;
         const double z4 = z2 * z2;
-        const double s0 = (-0.16666666666666666) + z * 0.008333333333333333;
-        const double s1 = (-0.0001984126984126984) + z * 2.7557319223985893e-6;
-        const double s2 = (-2.505210838544172e-8) + z * 1.6059043836821613e-10;
-        const double s3 = (-7.647163731819816e-13) + z * 2.8114572543455206e-15;
-        ps = (s0 + z2 * s1) + z4 * (s2 + z2 * s3);
-        ps = h + (l + h * z * ps);
-        const double c0 = 0.041666666666666664 + z * (-0.001388888888888889);
-        const double c1 = 2.48015873015873e-5 + z * (-2.755731922398589e-7);
-        const double c2 = 2.08767569878681e-9 + z * (-1.1470745597729725e-11);
-        pc = (c0 + z2 * c1) + z4 * (c2 + z2 * 4.779477332387385e-14);
+        const double s0 = planar2_FMA(z, 0.008333333333333333, (-0.16666666666666666));
+        const double s1 = planar2_FMA(z, 2.7557319223985893e-6, (-0.0001984126984126984));
+        const double s2 = planar2_FMA(z, 1.6059043836821613e-10, (-2.505210838544172e-8));
+        const double s3 = planar2_FMA(z, 2.8114572543455206e-15, (-7.647163731819816e-13));
+        ps = planar2_FMA(z4, planar2_FMA(z2, s3, s2), planar2_FMA(z2, s1, s0));
+        ps = h + planar2_FMA(h * z, ps, l);
+        const double c0 = planar2_FMA(z, (-0.001388888888888889), 0.041666666666666664);
+        const double c1 = planar2_FMA(z, (-2.755731922398589e-7), 2.48015873015873e-5);
+        const double c2 = planar2_FMA(z, (-1.1470745597729725e-11), 2.08767569878681e-9);
+        pc = planar2_FMA(z4, planar2_FMA(z2, 4.779477332387385e-14, c2), planar2_FMA(z2, c1, c0));
         const double hz = 0.5 * z;
         const double w = 1.0 - hz;
-        pc = w + (((1.0 - w) - hz) + (z2 * pc - h * l));
+        pc = w + (((1.0 - w) - hz) + planar2_FMA(z2, pc, -(h * l)));
         memcpy(&bs, &ps, sizeof bs);
         memcpy(&bc, &pc, sizeof bc);
         const uint64_t odd = (uint64_t)0 - (b & 1u);
@@ -73,39 +81,28 @@ void planar2_inverse_dynamics(const double *q, const double *qd, const double *q
     const double t4 = t1 * t3;
     const double t5 = cosine[0];
     const double t6 = cosine[1];
-    const double t7 = t5 * t6;
-    const double t8 = t7 - t4;
-    const double t10 = t8 * 0.22857142857142862;
-    const double t11 = t5 + t10;
-    const double t13 = t6 * 0.023299839813601286;
-    const double t15 = t13 + 0.051987767584097865;
+    const double t8 = planar2_FMA(t5, t6, -t4);
+    const double t11 = planar2_FMA(t8, 0.22857142857142862, t5);
+    const double t15 = planar2_FMA(t6, 0.023299839813601286, 0.051987767584097865);
     const double t16 = qdd[0];
-    const double t17 = t15 * t16;
-    const double t18 = t11 + t17;
+    const double t18 = planar2_FMA(t15, t16, t11);
     const double t19 = qd[1];
     const double t20 = t3 * t19;
-    const double t22 = t19 * 0.5;
     const double t23 = qd[0];
-    const double t24 = t22 + t23;
+    const double t24 = planar2_FMA(t19, 0.5, t23);
     const double t25 = t20 * t24;
-    const double t27 = t25 * (-0.023299839813601286);
-    const double t28 = t18 + t27;
-    const double t30 = t6 * 0.011649919906800643;
-    const double t32 = t30 + 0.007572447939420417;
+    const double t28 = planar2_FMA(t25, (-0.023299839813601286), t18);
+    const double t32 = planar2_FMA(t6, 0.011649919906800643, 0.007572447939420417);
     const double t33 = qdd[1];
-    const double t34 = t32 * t33;
-    const double t35 = t28 + t34;
+    const double t35 = planar2_FMA(t32, t33, t28);
     const double t37 = t35 * 6.867;
     tau[0] = t37;
-    const double t39 = t8 * 19.62;
     const double t40 = t3 * t23;
     const double t41 = t23 * t40;
-    const double t42 = t39 + t41;
+    const double t42 = planar2_FMA(t8, 19.62, t41);
     const double t44 = t6 + 0.6499999999999999;
-    const double t45 = t16 * t44;
-    const double t46 = t42 + t45;
-    const double t47 = t33 * 0.6499999999999999;
-    const double t48 = t46 + t47;
+    const double t46 = planar2_FMA(t16, t44, t42);
+    const double t48 = planar2_FMA(t33, 0.6499999999999999, t46);
     const double t50 = t48 * 0.08000000000000002;
     tau[1] = t50;
 }
@@ -118,11 +115,9 @@ void planar2_mass_matrix(const double *q, double *M)
     double sine[8], cosine[8];
     planar2_sincos(angle, sine, cosine);
     const double t2 = cosine[0];
-    const double t3 = 0.16000000000000003 * t2;
-    const double t5 = t3 + 0.35700000000000004;
+    const double t5 = planar2_FMA(0.16000000000000003, t2, 0.35700000000000004);
     M[0] = t5;
-    const double t7 = t2 * 0.08000000000000002;
-    const double t9 = t7 + 0.052000000000000005;
+    const double t9 = planar2_FMA(t2, 0.08000000000000002, 0.052000000000000005);
     M[1] = t9;
     M[2] = t9;
 }
@@ -134,9 +129,8 @@ void planar2_coriolis(const double *q, const double *qd, double *c)
     double sine[8], cosine[8];
     planar2_sincos(angle, sine, cosine);
     const double t1 = qd[1];
-    const double t2 = 0.5 * t1;
     const double t3 = qd[0];
-    const double t4 = t2 + t3;
+    const double t4 = planar2_FMA(0.5, t1, t3);
     const double t5 = t1 * t4;
     const double t7 = sine[0];
     const double t8 = t5 * t7;
@@ -160,12 +154,10 @@ void planar2_gravity(const double *q, double *g)
     const double t4 = t1 * t3;
     const double t5 = cosine[0];
     const double t6 = cosine[1];
-    const double t7 = t5 * t6;
-    const double t8 = t7 - t4;
+    const double t8 = planar2_FMA(t5, t6, -t4);
     const double t10 = t8 * 1.5696000000000003;
     g[1] = t10;
-    const double t12 = t6 * 6.867;
-    const double t13 = t10 + t12;
+    const double t13 = planar2_FMA(t6, 6.867, t10);
     g[0] = t13;
 }
 
@@ -181,43 +173,31 @@ void planar2_forward_dynamics(const double *q, const double *qd, const double *t
     const double t4 = t1 * t3;
     const double t5 = cosine[0];
     const double t6 = cosine[1];
-    const double t7 = t5 * t6;
-    const double t8 = t7 - t4;
-    const double t10 = t8 * 0.22857142857142862;
-    const double t11 = t5 + t10;
+    const double t8 = planar2_FMA(t5, t6, -t4);
+    const double t11 = planar2_FMA(t8, 0.22857142857142862, t5);
     const double t12 = qd[1];
     const double t13 = t3 * t12;
-    const double t15 = t12 * 0.5;
     const double t16 = qd[0];
-    const double t17 = t15 + t16;
+    const double t17 = planar2_FMA(t12, 0.5, t16);
     const double t18 = t13 * t17;
-    const double t20 = t18 * (-0.023299839813601286);
-    const double t21 = t11 + t20;
-    const double t23 = t21 * 6.867;
+    const double t21 = planar2_FMA(t18, (-0.023299839813601286), t11);
     const double t24 = tau[0];
-    const double t25 = t24 - t23;
-    const double t27 = t8 * 19.62;
+    const double t25 = planar2_FMA(-t21, 6.867, t24);
     const double t28 = t3 * t16;
     const double t29 = t16 * t28;
-    const double t30 = t27 + t29;
-    const double t32 = t30 * 0.08000000000000002;
+    const double t30 = planar2_FMA(t8, 19.62, t29);
     const double t33 = tau[1];
-    const double t34 = t33 - t32;
-    const double t35 = t6 * 0.08000000000000002;
-    const double t37 = t35 + 0.052000000000000005;
+    const double t34 = planar2_FMA(-t30, 0.08000000000000002, t33);
+    const double t37 = planar2_FMA(t6, 0.08000000000000002, 0.052000000000000005);
     const double t39 = t37 * 19.23076923076923;
-    const double t40 = t34 * t39;
-    const double t41 = t25 - t40;
-    const double t42 = t37 * t39;
-    const double t44 = t6 * 0.16000000000000003;
-    const double t46 = t44 + 0.35700000000000004;
-    const double t47 = t46 - t42;
+    const double t41 = planar2_FMA(-t34, t39, t25);
+    const double t46 = planar2_FMA(t6, 0.16000000000000003, 0.35700000000000004);
+    const double t47 = planar2_FMA(-t37, t39, t46);
     const double t49 = 1.0 / t47;
     const double t50 = t41 * t49;
     qdd[0] = t50;
     const double t51 = t39 * t50;
-    const double t52 = t34 * 19.23076923076923;
-    const double t53 = t52 - t51;
+    const double t53 = planar2_FMA(t34, 19.23076923076923, -t51);
     qdd[1] = t53;
 }
 
@@ -243,22 +223,18 @@ void planar2_fk_tip(const double *q, double *T)
     const double t4 = t1 * t3;
     const double t5 = cosine[0];
     const double t6 = cosine[1];
-    const double t7 = t5 * t6;
-    const double t8 = t7 - t4;
+    const double t8 = planar2_FMA(t5, t6, -t4);
     T[0] = t8;
     T[5] = t8;
-    const double t9 = t1 * t6;
     const double t10 = t3 * t5;
-    const double t11 = t9 + t10;
+    const double t11 = planar2_FMA(t1, t6, t10);
     T[4] = t11;
     const double t12 = -t11;
     T[1] = t12;
-    const double t15 = t8 * 0.8;
-    const double t16 = t6 + t15;
+    const double t16 = planar2_FMA(t8, 0.8, t6);
     const double t18 = t16 * 0.5;
     T[3] = t18;
-    const double t19 = t11 * 0.8;
-    const double t20 = t3 + t19;
+    const double t20 = planar2_FMA(t11, 0.8, t3);
     const double t21 = 0.5 * t20;
     T[7] = t21;
 }
@@ -280,22 +256,18 @@ void planar2_jacobian_tip(const double *q, double *J)
     planar2_sincos(angle, sine, cosine);
     const double t1 = cosine[0];
     const double t3 = sine[1];
-    const double t4 = t1 * t3;
     const double t5 = sine[0];
     const double t6 = cosine[1];
     const double t7 = t5 * t6;
-    const double t8 = t4 + t7;
+    const double t8 = planar2_FMA(t1, t3, t7);
     const double t10 = t8 * (-0.4);
     J[1] = t10;
-    const double t12 = t3 * (-0.5);
-    const double t13 = t10 + t12;
+    const double t13 = planar2_FMA(t3, (-0.5), t10);
     J[0] = t13;
     const double t14 = t3 * t5;
-    const double t15 = t1 * t6;
-    const double t16 = t15 - t14;
+    const double t16 = planar2_FMA(t1, t6, -t14);
     const double t18 = t16 * 0.4;
     J[3] = t18;
-    const double t20 = t6 * 0.5;
-    const double t21 = t18 + t20;
+    const double t21 = planar2_FMA(t6, 0.5, t18);
     J[2] = t21;
 }

@@ -145,9 +145,36 @@ pub fn sincos(x: f64) -> (f64, f64) {
 
 /// The polynomial steps shared by the C and Rust helpers, as `name = value` pairs in
 /// order (Estrin's scheme: a shorter dependency chain than Horner's), each constant
-/// through `lit`; the reference [`sincos`] does the same operations.
-fn polynomial_steps(lit: &impl Fn(f64) -> String) -> Vec<(&'static str, String)> {
-    let pair = |c: &[f64], i: usize| format!("{} + z * {}", lit(c[i]), lit(c[i + 1]));
+/// through `lit`; the reference [`sincos`] does the same operations. With `fma`
+/// (the name of a multiply-add `fma(a, b, c) = a·b + c`), products and sums go
+/// through it.
+fn polynomial_steps(
+    lit: &impl Fn(f64) -> String,
+    fma: Option<&str>,
+) -> Vec<(&'static str, String)> {
+    let madd = |a: &str, b: &str, c: &str| match fma {
+        Some(m) => format!("{m}({a}, {b}, {c})"),
+        None => format!("{c} + {a} * {b}"),
+    };
+    let pair = |c: &[f64], i: usize| madd("z", &lit(c[i + 1]), &lit(c[i]));
+    let (ps, pc, tail) = match fma {
+        Some(m) => (
+            format!("{m}(z4, {m}(z2, s3, s2), {m}(z2, s1, s0))"),
+            format!("{m}(z4, {m}(z2, {}, c2), {m}(z2, c1, c0))", lit(COS[6])),
+            (
+                format!("h + {m}(h * z, ps, l)"),
+                format!("w + (((1.0 - w) - hz) + {m}(z2, pc, -(h * l)))"),
+            ),
+        ),
+        None => (
+            "(s0 + z2 * s1) + z4 * (s2 + z2 * s3)".to_string(),
+            format!("(c0 + z2 * c1) + z4 * (c2 + z2 * {})", lit(COS[6])),
+            (
+                "h + (l + h * z * ps)".to_string(),
+                "w + (((1.0 - w) - hz) + (z2 * pc - h * l))".to_string(),
+            ),
+        ),
+    };
     vec![
         ("z2", "z * z".into()),
         ("z4", "z2 * z2".into()),
@@ -155,18 +182,15 @@ fn polynomial_steps(lit: &impl Fn(f64) -> String) -> Vec<(&'static str, String)>
         ("s1", pair(&SIN, 2)),
         ("s2", pair(&SIN, 4)),
         ("s3", pair(&SIN, 6)),
-        ("ps", "(s0 + z2 * s1) + z4 * (s2 + z2 * s3)".into()),
-        ("ps", "h + (l + h * z * ps)".into()),
+        ("ps", ps),
+        ("ps", tail.0),
         ("c0", pair(&COS, 0)),
         ("c1", pair(&COS, 2)),
         ("c2", pair(&COS, 4)),
-        (
-            "pc",
-            format!("(c0 + z2 * c1) + z4 * (c2 + z2 * {})", lit(COS[6])),
-        ),
+        ("pc", pc),
         ("hz", "0.5 * z".into()),
         ("w", "1.0 - hz".into()),
-        ("pc", "w + (((1.0 - w) - hz) + (z2 * pc - h * l))".into()),
+        ("pc", tail.1),
     ]
 }
 
@@ -239,7 +263,8 @@ impl Plan {
 
 /// The C helper `static void NAME(const double *x, double *s, double *c)` for
 /// [`LANES`] angles (needs `<math.h>`, `<stdint.h>` and `<string.h>`).
-pub(crate) fn c_helper(name: &str) -> String {
+/// Products and sums go through the multiply-add macro `fma` (`fma` or `a*b + c`).
+pub(crate) fn c_helper(name: &str, fma: &str) -> String {
     let lit = |c: f64| {
         let t = format!("{c:?}");
         if t.starts_with('-') {
@@ -262,19 +287,19 @@ pub(crate) fn c_helper(name: &str) -> String {
     s.push_str(&format!("    for (i = 0; i < {LANES}; i++) {{\n"));
     let mut body = vec![
         "const double v = x[i];".to_string(),
-        format!("const double y = v * {TWO_OVER_PI:?} + {ROUND:?};"),
+        format!("const double y = {fma}(v, {TWO_OVER_PI:?}, {ROUND:?});"),
         "uint64_t b, bs, bc, os, oc;".into(),
         "double ps, pc;".into(),
         "memcpy(&b, &y, sizeof b);".into(),
         format!("const double k = (double)(int32_t)(b & 0x7fffffffu) - {OFFSET:?};"),
-        format!("const double t = v - k * {PIO2_1:?};"),
+        format!("const double t = {fma}(-k, {PIO2_1:?}, v);"),
         format!("const double a = k * {PIO2_2:?};"),
         "const double h = t - a;".into(),
         "const double e = h - t;".into(),
-        format!("const double l = ((t - (h - e)) + (-a - e)) - k * {PIO2_3:?};"),
+        format!("const double l = {fma}(-k, {PIO2_3:?}, (t - (h - e)) + (-a - e));"),
         "const double z = h * h;".into(),
     ];
-    for (name, value) in polynomial_steps(&lit) {
+    for (name, value) in polynomial_steps(&lit, Some(fma)) {
         if name == "ps" || name == "pc" {
             body.push(format!("{name} = {value};"));
         } else {
@@ -333,7 +358,7 @@ pub(crate) fn rust_helper(name: &str, math: &str) -> String {
         "let z = h * h;".into(),
     ];
     body.extend(
-        polynomial_steps(&lit)
+        polynomial_steps(&lit, None)
             .into_iter()
             .map(|(name, value)| format!("let {name} = {value};")),
     );

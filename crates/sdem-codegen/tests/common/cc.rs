@@ -76,10 +76,22 @@ pub fn harness(unit: &Unit, options: &Options) -> String {
 
 /// Writes the unit and a harness into `dir`, compiles with `compiler` and strict flags.
 pub fn build(dir: &Path, unit: &Unit, options: &Options, compiler: &str) -> PathBuf {
+    build_with(dir, unit, options, compiler, &[])
+}
+
+/// [`build`] with `extra` compiler flags (such as `-DFP_FAST_FMA`, which makes the
+/// generated multiply-adds `fma` calls on any machine).
+pub fn build_with(
+    dir: &Path,
+    unit: &Unit,
+    options: &Options,
+    compiler: &str,
+    extra: &[&str],
+) -> PathBuf {
     let files = c::write(unit, options).unwrap();
     write_files(dir, &files).unwrap();
     std::fs::write(dir.join("harness.c"), harness(unit, options)).unwrap();
-    let exe = dir.join(format!("run-{compiler}"));
+    let exe = dir.join(format!("run-{compiler}{}", extra.concat()));
     let sym = c::writer::symbols(unit, options);
     let out = Command::new(compiler)
         .args([
@@ -89,8 +101,9 @@ pub fn build(dir: &Path, unit: &Unit, options: &Options, compiler: &str) -> Path
             "-Werror",
             "-pedantic",
             "-O2",
-            "-o",
         ])
+        .args(extra)
+        .arg("-o")
         .arg(&exe)
         .arg(dir.join("harness.c"))
         .arg(dir.join(format!("{}.c", sym.prefix)))

@@ -8,7 +8,7 @@ use crate::backend::expr::{self, ExprSyntax};
 use crate::backend::namer::Namer;
 use crate::backend::trig::{self, Plan, LANES};
 use crate::backend::{File, JointKind, Precision, Trig, Unit};
-use crate::ir::{verify::verify, Expr, Program};
+use crate::ir::{verify::verify, Expr, Handle, Program};
 use crate::{Error, Result};
 
 /// The first line of every generated file.
@@ -72,10 +72,12 @@ pub fn write(unit: &Unit, options: &Options) -> Result<Vec<File>> {
     let batched = options.trig == Trig::Inline && options.precision == Precision::F64;
     // The helper yields to every public name.
     let sincos = batched.then(|| global.call(&format!("{prefix}_sincos")));
+    let fma_macro = global.call(&format!("{prefix}_FMA"));
     let w = Writer {
         unit,
         precision: options.precision,
         sincos,
+        fma_macro,
         prefix: sym.prefix,
         guard: sym.guard,
         dof: sym.dof,
@@ -133,6 +135,8 @@ struct Writer<'a> {
     precision: Precision,
     /// The batched sine-cosine helper's name, with [`Trig::Inline`] in `double`.
     sincos: Option<String>,
+    /// The multiply-add macro's name.
+    fma_macro: String,
     prefix: String,
     guard: String,
     dof: String,
@@ -310,9 +314,25 @@ impl Writer<'_> {
             let _ = writeln!(s, "    {},", c_string(&j.name));
         }
         let _ = writeln!(s, "}};");
+        let _ = writeln!(s);
+        let (fma, fast) = match self.precision {
+            Precision::F64 => ("fma", "FP_FAST_FMA"),
+            Precision::F32 => ("fmaf", "FP_FAST_FMAF"),
+        };
+        let m = &self.fma_macro;
+        let _ = writeln!(
+            s,
+            "/* a*b + c: one fused multiply-add where <math.h> says the target has a fast one\n\
+             \x20* (unless SDEM_NO_FMA is defined), else a product and a sum. */"
+        );
+        let _ = writeln!(s, "#if defined({fast}) && !defined(SDEM_NO_FMA)");
+        let _ = writeln!(s, "#define {m}(a, b, c) {fma}(a, b, c)");
+        let _ = writeln!(s, "#else");
+        let _ = writeln!(s, "#define {m}(a, b, c) ((a) * (b) + (c))");
+        let _ = writeln!(s, "#endif");
         if let Some(name) = helper {
             let _ = writeln!(s);
-            s.push_str(&trig::c_helper(name));
+            s.push_str(&trig::c_helper(name, m));
         }
         for (k, f) in self.unit.functions.iter().enumerate() {
             let _ = writeln!(s);
@@ -376,6 +396,7 @@ impl Writer<'_> {
             }
         }
         let mut names: Vec<Option<String>> = vec![None; p.exprs.len()];
+        let fusion = Fusion::of(p, &live);
         let plan = self.sincos.as_ref().and_then(|_| Plan::of(p, &live));
         // With a plan: the angles and what they need first, then the helper, then the rest.
         let mut batch = None;
@@ -391,13 +412,19 @@ impl Writer<'_> {
                 if !live[i] || matches!(e, Expr::Const(_)) || (plan.is_some() && first != early) {
                     continue;
                 }
+                if fusion.absorbed[i] {
+                    continue;
+                }
                 let name = scope.call(&format!("t{i}"));
                 let rhs = match (&batch, plan.as_ref().and_then(|pl| pl.lane_of(e))) {
                     (Some((sine, cosine)), Some(lane)) => match e {
                         Expr::Sin(_) => format!("{sine}[{lane}]"),
                         _ => format!("{cosine}[{lane}]"),
                     },
-                    _ => expr::rhs(self, p, e, &names, &params)?,
+                    _ => match fusion.fma[i] {
+                        Some(f) => self.fma(p, f, &names)?,
+                        None => expr::rhs(self, p, e, &names, &params)?,
+                    },
                 };
                 let _ = writeln!(s, "    const {ty} {name} = {rhs};");
                 for &(j, idx) in &stores[i] {
@@ -414,7 +441,89 @@ impl Writer<'_> {
     }
 }
 
+/// `x·y + z` with the product taken from a `Mul` that has no other use.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Fma {
+    x: Handle<Expr>,
+    y: Handle<Expr>,
+    z: Handle<Expr>,
+    /// `−x·y + z` (a product subtracted).
+    negate_product: bool,
+    /// `x·y − z` (a sum subtracted).
+    negate_addend: bool,
+}
+
+/// Which sums and differences absorb a product into one multiply-add.
+struct Fusion {
+    /// For each expression, its multiply-add form.
+    fma: Vec<Option<Fma>>,
+    /// For each expression, whether it is a product absorbed by its only user.
+    absorbed: Vec<bool>,
+}
+
+impl Fusion {
+    /// Every live `a·b ± c` and `c − a·b` whose product is used nowhere else
+    /// (not by another expression, not as an output).
+    fn of(p: &Program, live: &[bool]) -> Fusion {
+        let uses = p.use_counts();
+        let n = p.exprs.len();
+        let mut fusion = Fusion {
+            fma: vec![None; n],
+            absorbed: vec![false; n],
+        };
+        let product = |h: Handle<Expr>, absorbed: &[bool]| match p.exprs[h] {
+            Expr::Mul(x, y) if uses[h.index()] == 1 && !absorbed[h.index()] => Some((x, y)),
+            _ => None,
+        };
+        for (h, e) in p.exprs.iter() {
+            if !live[h.index()] {
+                continue;
+            }
+            let fma = match *e {
+                Expr::Add(a, b) | Expr::Sub(a, b) => {
+                    let sub = matches!(e, Expr::Sub(..));
+                    if let Some((x, y)) = product(a, &fusion.absorbed) {
+                        Some((a, x, y, b, false, sub))
+                    } else {
+                        product(b, &fusion.absorbed).map(|(x, y)| (b, x, y, a, sub, false))
+                    }
+                }
+                _ => None,
+            };
+            if let Some((m, x, y, z, negate_product, negate_addend)) = fma {
+                fusion.absorbed[m.index()] = true;
+                fusion.fma[h.index()] = Some(Fma {
+                    x,
+                    y,
+                    z,
+                    negate_product,
+                    negate_addend,
+                });
+            }
+        }
+        fusion
+    }
+}
+
 impl Writer<'_> {
+    /// `PREFIX_FMA(x, y, z)` for `f`, negations written into the operands.
+    fn fma(&self, p: &Program, f: Fma, names: &[Option<String>]) -> Result<String> {
+        let signed = |h: Handle<Expr>, negate: bool| -> Result<String> {
+            match (p.exprs[h], negate) {
+                (Expr::Const(c), true) => ExprSyntax::operand_literal(self, -c),
+                (_, true) => Ok(format!("-{}", expr::operand(self, p, h, names)?)),
+                (_, false) => expr::operand(self, p, h, names),
+            }
+        };
+        Ok(format!(
+            "{}({}, {}, {})",
+            self.fma_macro,
+            signed(f.x, f.negate_product)?,
+            expr::operand(self, p, f.y, names)?,
+            signed(f.z, f.negate_addend)?
+        ))
+    }
+
     /// The angle array of `plan` and the helper calls; returns the names of the
     /// sine and cosine arrays.
     fn batch(
