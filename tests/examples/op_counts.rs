@@ -35,8 +35,8 @@ fn main() {
          everything (Horner factoring, CSE, trig sharing, and the recursive lowerings where \
          cheaper: Newton–Euler for inverse dynamics, Coriolis, gravity and the \
          forward-dynamics bias, composite rigid body for the mass matrix). `route` says which \
-         derivation each function took (`sdem build --method le|ne|auto`; `auto` keeps the \
-         cheaper).\n"
+         derivation each function took (`sdem build --method le|ne|aba|auto`; `auto` keeps \
+         the cheapest).\n"
     );
     println!(
         "Goal of the code-generation issue: 6R inverse dynamics with general inertial \
