@@ -217,7 +217,8 @@ impl Builder {
     }
 
     /// Which derivation the dynamics functions come from (default [`Method::Auto`]:
-    /// the cheaper of Lagrange–Euler and the recursions); `sdem build --method`.
+    /// the cheapest of Lagrange–Euler, the recursions and, for forward dynamics,
+    /// the articulated-body algorithm); `sdem build --method`.
     pub fn method(&mut self, method: Method) -> &mut Self {
         self.method = method;
         self

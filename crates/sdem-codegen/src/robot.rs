@@ -143,7 +143,7 @@ pub enum Method {
     /// wherever they exist (trees without couplings), at every `-O` level.
     Recursive,
     /// `aba`: as `ne`, and `forward_dynamics` by the articulated-body algorithm
-    /// (trees without couplings; others fall back as `ne` does).
+    /// (trees without couplings or loop closures; others fall back as `ne` does).
     Articulated,
     /// `auto` (the default): at `-O2`, every route where it exists (for
     /// `forward_dynamics` the articulated-body algorithm too), and the one with
