@@ -1,10 +1,12 @@
 //! Generated C, generated Rust and the numeric oracle, in one run: inverse
 //! dynamics, mass matrix and forward dynamics of examples/puma560.toml and
 //! examples/arm7.urdf; then the same three (generated C and the oracle) for
-//! random serial chains of 15 and 30 joints (`--method ne`: their polynomials
-//! are out of reach), and the floating-base functions of examples/quadruped.toml
+//! random serial chains of 15 and 30 joints (`--method aba`: their polynomials
+//! are out of reach; forward dynamics by the articulated-body algorithm), and the floating-base functions of examples/quadruped.toml
 //! and examples/humanoid.toml (`floating_inverse_dynamics` against the oracle's
-//! free-body RNEA, `floating_mass_matrix` against its CRBA).
+//! free-body RNEA, `floating_mass_matrix` against its CRBA,
+//! `floating_forward_dynamics` against its CRBA + bias + Cholesky solve, the
+//! base wrench read from the same ring as the base accelerations).
 //!
 //! The C code is generated at -O2 (twice: with the default batched inline
 //! `sin`/`cos`, and with `--trig libm`) into a temporary directory together with a
@@ -45,7 +47,11 @@ const REPEATS: usize = 5;
 const FUNCTIONS: [&str; 3] = ["inverse_dynamics", "mass_matrix", "forward_dynamics"];
 
 /// The floating-base functions timed.
-const FLOATING: [&str; 2] = ["floating_inverse_dynamics", "floating_mass_matrix"];
+const FLOATING: [&str; 3] = [
+    "floating_inverse_dynamics",
+    "floating_mass_matrix",
+    "floating_forward_dynamics",
+];
 
 /// A ring of random states: `n` joint coordinates each, and a base state
 /// (pose with a unit quaternion, velocity, acceleration) for floating robots.
@@ -94,6 +100,9 @@ fn c_call(prefix: &str, f: &str) -> String {
         "forward_dynamics" => format!("{prefix}_{f}(Q + k, QD + k, TAU + k, out)"),
         "floating_inverse_dynamics" => format!(
             "{prefix}_{f}(POSE + 7 * s, BV + 6 * s, BA + 6 * s, Q + k, QD + k, QDD + k, out, out + 6)"
+        ),
+        "floating_forward_dynamics" => format!(
+            "{prefix}_{f}(POSE + 7 * s, BV + 6 * s, BA + 6 * s, Q + k, QD + k, TAU + k, out, out + 6)"
         ),
         _ => unreachable!("no timing call for {f}"),
     }
@@ -156,10 +165,10 @@ fn scratch(tag: &str) -> PathBuf {
 }
 
 /// The outputs of a fixed-base robot's dynamics, derived by `method`
-/// (`Method::Recursive` derives no polynomials for them).
+/// (`Method::Recursive` and `Method::Articulated` derive no polynomials for them).
 fn dynamics_outputs(robot: &Robot, method: Method) -> RobotOutputs {
     let options = match method {
-        Method::Recursive => derive_options_for(&[], Method::Recursive, robot),
+        Method::Recursive | Method::Articulated => derive_options_for(&[], method, robot),
         _ => DeriveOptions::dynamics(),
     };
     let options = DeriveOptions {
@@ -372,7 +381,36 @@ fn time_oracle_floating(robot: &Robot, s: &States) -> Vec<(String, f64)> {
             .expect("floating crba");
         m[(0, 0)]
     });
-    vec![(FLOATING[0].into(), id), (FLOATING[1].into(), mm)]
+    let mut b = vec![0.0; 6 + n];
+    let fd = time_rust(|k| {
+        let q = &s.q[at(k, n)];
+        o.floating_mass_matrix_into(q, &mut m)
+            .expect("floating crba");
+        o.floating_bias_into(
+            &s.pose[at(k, 7)],
+            &s.base_vel[at(k, 6)],
+            q,
+            &s.qd[at(k, n)],
+            &mut b,
+        )
+        .expect("floating bias");
+        // [base_wrench; tau] − bias, the wrench read from the BA ring as in the C call
+        for (i, x) in b.iter_mut().enumerate() {
+            let f = if i < 6 {
+                s.base_acc[6 * k + i]
+            } else {
+                s.tau[n * k + i - 6]
+            };
+            *x = f - *x;
+        }
+        cholesky_solve(&mut m, &mut b);
+        b[0]
+    });
+    vec![
+        (FLOATING[0].into(), id),
+        (FLOATING[1].into(), mm),
+        (FLOATING[2].into(), fd),
+    ]
 }
 
 /// One table row: C with inline and with libm trig, Rust (if timed), the oracle.
@@ -444,7 +482,7 @@ fn main() {
         let robot = random_chain(7 + n as u64, n);
         let tag = format!("chain{n}");
         let s = states(n, 0x5eed ^ n as u64);
-        let outputs = dynamics_outputs(&robot, Method::Recursive);
+        let outputs = dynamics_outputs(&robot, Method::Articulated);
         let generated = time_generated_both(&outputs, &kinds, &FUNCTIONS, &tag, &s);
         let oracle = time_oracle(&robot, &s);
         for ((f, g), (_, o)) in generated.iter().zip(&oracle) {
