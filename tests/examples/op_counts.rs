@@ -187,11 +187,13 @@ fn derivatives_section(root: &Path) {
     println!(
         "`inverse_dynamics_derivatives` and `forward_dynamics_derivatives` at -O2: `le` \
          differentiates the Lagrange–Euler polynomials in the ring, `ne` the Newton–Euler \
-         program in forward mode on the DAG; `auto` keeps the cheaper (the `ne` column \
-         here for both robots).\n"
+         program on the DAG, by forward mode (a tangent per element of q and q̇) or by \
+         reverse mode (an adjoint sweep per joint), whichever has fewer operations (`ne \
+         mode`; `forward_dynamics_derivatives` reuses the inverse derivatives); `auto` \
+         keeps the cheaper route (the `ne` columns here for both robots).\n"
     );
-    println!("| robot | function | le mul | le add | ne mul | ne add |");
-    println!("| --- | --- | ---: | ---: | ---: | ---: |");
+    println!("| robot | function | le mul | le add | ne mul | ne add | ne mode |");
+    println!("| --- | --- | ---: | ---: | ---: | ---: | --- |");
     let kinds = [
         Kind::InverseDynamicsDerivatives,
         Kind::ForwardDynamicsDerivatives,
@@ -211,18 +213,25 @@ fn derivatives_section(root: &Path) {
                 .expect("compiling");
             reports
                 .into_iter()
-                .map(|r| r.result.ops)
+                .map(|r| {
+                    (
+                        r.result.ops,
+                        r.passes.iter().any(|p| p.info.name == "adjoint" && p.kept),
+                    )
+                })
                 .collect::<Vec<_>>()
         };
         let (le, ne) = (counts(Method::LagrangeEuler), counts(Method::Recursive));
+        // The forward derivatives take the inverse ones' mode.
+        let mode = if ne[0].1 { "reverse" } else { "forward" };
         for (k, kind) in kinds.iter().enumerate() {
             println!(
-                "| {title} | {} | {} | {} | {} | {} |",
+                "| {title} | {} | {} | {} | {} | {} | {mode} |",
                 outputs.function_name(kind),
-                le[k].mul,
-                le[k].add,
-                ne[k].mul,
-                ne[k].add
+                le[k].0.mul,
+                le[k].0.add,
+                ne[k].0.mul,
+                ne[k].0.add
             );
         }
     }

@@ -345,3 +345,47 @@ fn friction_is_in_both_derivative_functions_by_both_routes() {
         }
     }
 }
+
+/// The recursive route builds the Jacobians both by forward mode (a tangent per
+/// element of q and q̇) and by reverse mode (an adjoint sweep per joint) and keeps
+/// the cheaper, recording the choice as the pass `adjoint`: reverse for the 7-joint
+/// arm, forward for the PUMA 560 (the values of both modes agree:
+/// `sdem_codegen::adjoint`'s tests; the kept program is checked against
+/// differences above).
+#[test]
+fn the_recursive_route_keeps_the_cheaper_of_forward_and_reverse_mode() {
+    for (file, reverse) in [("arm7.urdf", true), ("puma560.toml", false)] {
+        let robot = example(file);
+        let names = ["inverse_dynamics_derivatives".to_string()];
+        let options = sdem_codegen::builder::derive_options_for(&names, Method::Recursive, &robot);
+        let model = Model::derive(&robot, &options).unwrap();
+        let out = RobotOutputs::from_model(&model)
+            .unwrap()
+            .with_robot(&robot)
+            .with_method(Method::Recursive);
+        let (unit, reports) = out
+            .compile(
+                &[Kind::InverseDynamicsDerivatives],
+                &Pipeline::new(OptLevel::O2),
+            )
+            .unwrap();
+        let choice = reports[0]
+            .passes
+            .iter()
+            .find(|p| p.info.name == "adjoint")
+            .expect("the choice is reported");
+        assert_eq!(choice.kept, reverse, "{file}");
+        assert_eq!(
+            choice.after.ops.cost(),
+            choice.before.ops.cost().min(choice.after.ops.cost())
+        );
+        assert_eq!(
+            unit.functions[0].program.op_counts().cost(),
+            choice.after.ops.cost(),
+            "{file}"
+        );
+        if reverse {
+            assert!(choice.after.ops.cost() < choice.before.ops.cost(), "{file}");
+        }
+    }
+}

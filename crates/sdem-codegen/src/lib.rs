@@ -16,8 +16,9 @@
 //! [`robot`] the standard robot API built from a derived model, [`rnea`] and
 //! [`crba`] second lowerings of τ, c, g (a customised Newton–Euler recursion over
 //! the tree) and of the mass matrix (composite rigid body), kept when cheaper or
-//! chosen with [`robot::Method`], [`derivatives`] and [`tangent`] the derivatives
-//! of the dynamics (in the ring, and forward mode on the DAG), and [`backend`]
+//! chosen with [`robot::Method`], [`derivatives`], [`tangent`] and [`adjoint`] the
+//! derivatives of the dynamics (in the ring, and forward or reverse mode on the
+//! DAG), and [`backend`]
 //! the code writers.
 //!
 //! # From `build.rs`
@@ -76,6 +77,7 @@
 #![deny(missing_docs)]
 
 pub mod aba;
+pub mod adjoint;
 pub mod backend;
 pub mod base;
 pub mod builder;

@@ -942,21 +942,7 @@ impl RobotOutputs {
                 crate::rnea::INFO,
             ),
             Kind::MassMatrix => (crate::crba::mass_matrix(tree), crate::crba::INFO),
-            Kind::InverseDynamicsDerivatives => (
-                crate::rnea::recursion(tree, Terms::InverseDynamics)
-                    .map(|tau| self.with_modelled_friction(tau))
-                    .transpose()?
-                    .map(|tau| {
-                        crate::tangent::jacobians(
-                            &tau,
-                            "inverse_dynamics_derivatives",
-                            "tau",
-                            &[("q", "dtau_dq"), ("qd", "dtau_dqd")],
-                        )
-                    })
-                    .transpose()?,
-                crate::tangent::INFO,
-            ),
+            Kind::InverseDynamicsDerivatives => return self.derivatives_recursive(tree, pipeline),
             Kind::ForwardDynamics => (
                 self.forward_dynamics_recursive(pipeline)?,
                 crate::rnea::INFO,
@@ -974,6 +960,51 @@ impl RobotOutputs {
             }
             None => Ok(None),
         }
+    }
+}
+
+impl RobotOutputs {
+    /// `inverse_dynamics_derivatives` from the Newton–Euler program (friction
+    /// included): its Jacobians along `q` and `q̇` by forward mode
+    /// ([`crate::tangent`], one sweep per element of `q` and `q̇`) and by reverse
+    /// mode ([`crate::adjoint`], one sweep per joint), both optimised; the one with
+    /// the lower [`crate::OpCounts::cost`] is kept, and the report records the
+    /// choice as the pass `adjoint`. `None` with couplings.
+    fn derivatives_recursive(
+        &self,
+        tree: &Robot,
+        pipeline: &Pipeline,
+    ) -> Result<Option<(Program, Report, crate::passes::PassInfo)>> {
+        let Some(tau) = crate::rnea::recursion(tree, Terms::InverseDynamics) else {
+            return Ok(None);
+        };
+        let tau = self.with_modelled_friction(tau)?;
+        let name = self.function_name(&Kind::InverseDynamicsDerivatives);
+        let wrt = [("q", "dtau_dq"), ("qd", "dtau_dqd")];
+        let (forward, mut report) =
+            pipeline.run_program(crate::tangent::jacobians(&tau, &name, "tau", &wrt)?)?;
+        let (reverse, reverse_report) =
+            pipeline.run_program(crate::adjoint::jacobians(&tau, &name, "tau", &wrt)?)?;
+        let kept = reverse_report.result.ops.cost() < report.result.ops.cost();
+        report.passes.push(PassStat {
+            info: crate::adjoint::INFO,
+            before: report.result,
+            after: if kept {
+                reverse_report.result
+            } else {
+                report.result
+            },
+            time: reverse_report.time,
+            kept,
+        });
+        report.time += reverse_report.time;
+        let program = if kept {
+            report.result = reverse_report.result;
+            reverse
+        } else {
+            forward
+        };
+        Ok(Some((program, report, crate::tangent::INFO)))
     }
 }
 

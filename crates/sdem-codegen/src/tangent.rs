@@ -22,7 +22,8 @@
 //!
 //! [`jacobians`] applies this to a program's output for every element of some
 //! input arrays (the recursive route of `inverse_dynamics_derivatives`:
-//! [`crate::rnea`]'s τ differentiated along q and q̇); [`copy`] imports a
+//! [`crate::rnea`]'s τ differentiated along q and q̇, kept where it has fewer
+//! operations than reverse mode, [`crate::adjoint`]); [`copy`] imports a
 //! program with its inputs replaced by expressions of another.
 
 use crate::ir::{Builder, Expr, Handle, OutputArray, Program};
@@ -35,7 +36,7 @@ type H = Handle<Expr>;
 /// pass statistics.
 pub const INFO: crate::passes::PassInfo = crate::passes::PassInfo {
     name: "tangent",
-    purpose: "dtau/dq, dtau/dqd by forward mode on the Newton-Euler DAG, when cheaper",
+    purpose: "dtau/dq, dtau/dqd on the Newton-Euler DAG (forward or reverse mode), when cheaper",
     level: crate::passes::OptLevel::O2,
 };
 
