@@ -389,3 +389,44 @@ fn the_recursive_route_keeps_the_cheaper_of_forward_and_reverse_mode() {
         }
     }
 }
+
+/// `jacobian_dot_FRAME` at -O2 is the cheaper of the Lagrange–Euler polynomials
+/// differentiated in the ring and one tangent along q̇ on the optimised Jacobian's
+/// DAG (the pass `jdot-dag`): the DAG form for the 7-joint arm, and both agree
+/// (the form -O1 keeps, the ring's, is the reference here; both against
+/// differences of the oracle: `crates/sdem-cli/tests/derivatives.rs`).
+#[test]
+fn jacobian_dot_keeps_the_cheaper_of_the_ring_and_the_dag() {
+    let robot = example("arm7.urdf");
+    let options = DeriveOptions {
+        loops: false,
+        ..DeriveOptions::default()
+    };
+    let model = Model::derive(&robot, &options).unwrap();
+    let out = RobotOutputs::from_model(&model).unwrap();
+    let kind = Kind::JacobianDot(0);
+    let (o2, reports) = out
+        .compile(std::slice::from_ref(&kind), &Pipeline::new(OptLevel::O2))
+        .unwrap();
+    let choice = reports[0]
+        .passes
+        .iter()
+        .find(|p| p.info.name == "jdot-dag")
+        .expect("the choice is reported");
+    assert!(choice.kept, "{choice:?}");
+    assert!(choice.after.ops.cost() < choice.before.ops.cost());
+    let (o1, _) = out.compile(&[kind], &Pipeline::new(OptLevel::O1)).unwrap();
+    let (a, b) = (&o2.functions[0].program, &o1.functions[0].program);
+    assert_eq!(a.op_counts().cost(), choice.after.ops.cost());
+    let (mut ea, mut eb) = (Evaluator::new(a).unwrap(), Evaluator::new(b).unwrap());
+    let mut rng = SplitMix64::new(81);
+    for _ in 0..50 {
+        let q = rng.vector(7, -3.1, 3.1);
+        let qd = rng.vector(7, -2.0, 2.0);
+        let (u, v) = (
+            ea.eval_to_vecs(&[&q, &qd]).unwrap(),
+            eb.eval_to_vecs(&[&q, &qd]).unwrap(),
+        );
+        assert_close(&u[0], &v[0], 1e-12, "Jdot dag vs ring");
+    }
+}

@@ -813,6 +813,12 @@ impl RobotOutputs {
                 }
                 _ => (program, report),
             };
+            let (program, report) = match kind {
+                Kind::JacobianDot(frame) if pipeline.level >= OptLevel::O2 => {
+                    self.cheaper_jacobian_dot(*frame, program, report, pipeline)?
+                }
+                _ => (program, report),
+            };
             functions.push(UnitFunction { program, summary });
             reports.push(report);
         }
@@ -1005,6 +1011,45 @@ impl RobotOutputs {
             forward
         };
         Ok(Some((program, report, crate::tangent::INFO)))
+    }
+}
+
+impl RobotOutputs {
+    /// `jacobian_dot_FRAME` as the time derivative of the optimised `jacobian_FRAME`
+    /// program (one tangent along `q̇` on its DAG, [`crate::tangent::time_derivative`]),
+    /// kept in place of `program` (the Lagrange–Euler polynomials differentiated in
+    /// the ring, with its `report`) when it has the lower [`crate::OpCounts::cost`];
+    /// the report records the choice as the pass `jdot-dag`.
+    fn cheaper_jacobian_dot(
+        &self,
+        frame: usize,
+        program: Program,
+        mut report: Report,
+        pipeline: &Pipeline,
+    ) -> Result<(Program, Report)> {
+        let (f, _) = self.function(&Kind::Jacobian(frame))?;
+        let (jacobian, jacobian_report) = self.lagrange_euler(&f, pipeline)?;
+        let dag = crate::tangent::time_derivative(&jacobian, &program.name, "J", "Jdot")?;
+        let (dag, dag_report) = pipeline.run_program(dag)?;
+        let kept = dag_report.result.ops.cost() < report.result.ops.cost();
+        report.passes.push(PassStat {
+            info: crate::tangent::JDOT_INFO,
+            before: report.result,
+            after: if kept {
+                dag_report.result
+            } else {
+                report.result
+            },
+            time: jacobian_report.time + dag_report.time,
+            kept,
+        });
+        report.time += jacobian_report.time + dag_report.time;
+        Ok(if kept {
+            report.result = dag_report.result;
+            (dag, report)
+        } else {
+            (program, report)
+        })
     }
 }
 

@@ -40,6 +40,14 @@ pub const INFO: crate::passes::PassInfo = crate::passes::PassInfo {
     level: crate::passes::OptLevel::O2,
 };
 
+/// The table entry of `jacobian_dot_FRAME` as the time derivative of the optimised
+/// Jacobian program ([`time_derivative`]) in the pass statistics.
+pub const JDOT_INFO: crate::passes::PassInfo = crate::passes::PassInfo {
+    name: "jdot-dag",
+    purpose: "Jdot by one tangent along qd on the optimised Jacobian's DAG, when cheaper",
+    level: crate::passes::OptLevel::O2,
+};
+
 /// Copies the live expressions of `program` into `b`, reading input element
 /// `(array, index)` as `input(b, array, index)`, folding as it goes; returns the
 /// new handle of every expression of `program` (`None` for dead ones).
@@ -86,6 +94,21 @@ pub fn tangent(
     array: u32,
     index: u32,
 ) -> Vec<Option<H>> {
+    along(b, program, map, |b, a, i| {
+        (a == array && i == index).then(|| b.constant(1.0))
+    })
+}
+
+/// The tangent of every expression of `program` along the direction that gives
+/// input element `(array, index)` the tangent `seed(b, array, index)` (`None`:
+/// zero), built in `b` where `map` (from [`copy`]) holds the expressions' values.
+/// With the seed `q̇` on `q`, this is the time derivative of a function of `q`.
+pub fn along(
+    b: &mut Builder,
+    program: &Program,
+    map: &[Option<H>],
+    mut seed: impl FnMut(&mut Builder, u32, u32) -> Option<H>,
+) -> Vec<Option<H>> {
     let mut t: Vec<Option<H>> = vec![None; program.exprs.len()];
     for (h, e) in program.exprs.iter() {
         let Some(value) = map[h.index()] else {
@@ -95,9 +118,7 @@ pub fn tangent(
         let d = |x: H| t[x.index()];
         t[h.index()] = match *e {
             Expr::Const(_) => None,
-            Expr::Input { array: a, index: i } => {
-                (a == array && i == index).then(|| b.constant(1.0))
-            }
+            Expr::Input { array, index } => seed(b, array, index),
             // sign is piecewise constant: its derivative is zero wherever it exists.
             Expr::Sign(_) => None,
             Expr::Neg(x) => d(x).map(|dx| simplify(b, Expr::Neg(dx))),
@@ -215,6 +236,52 @@ pub fn jacobians(
     Ok(p)
 }
 
+/// The time derivative of output `output` of `program`, a function of input
+/// array `q` (and possibly others, held constant): a program named `name` with
+/// `program`'s inputs followed by `qd` (as long as `q`) and the single output
+/// `dname` = `Σ_k ∂output/∂q_k · qd_k`, by one tangent along `qd`.
+pub fn time_derivative(
+    program: &Program,
+    name: &str,
+    output: &str,
+    dname: &str,
+) -> Result<Program> {
+    let missing = |what: &str| Error::Function(format!("{}: no {what}", program.name));
+    let q = program
+        .inputs
+        .iter()
+        .position(|i| i.name == "q")
+        .ok_or_else(|| missing("input q"))?;
+    let mut inputs = program.inputs.clone();
+    inputs.push(crate::ir::InputArray {
+        name: "qd".into(),
+        len: program.inputs[q].len,
+    });
+    let qd = inputs.len() - 1;
+    let mut b = Builder::new(name, inputs);
+    let map = copy(&mut b, program, |b, a, i| b.input(a as usize, i as usize));
+    let out = program
+        .output(output)
+        .ok_or_else(|| missing(&format!("output {output:?}")))?;
+    let t = along(&mut b, program, &map, |b, a, i| {
+        (a as usize == q).then(|| b.input(qd, i as usize))
+    });
+    let zero = b.constant(0.0);
+    b.output(OutputArray {
+        name: dname.into(),
+        shape: out.shape.clone(),
+        values: out
+            .values
+            .iter()
+            .map(|v| t[v.index()].unwrap_or(zero))
+            .collect(),
+        symmetric: false,
+    });
+    let p = crate::passes::dce::run(&b.finish());
+    crate::ir::verify::verify(&p)?;
+    Ok(p)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -279,6 +346,47 @@ mod tests {
                 assert!((out[2][i] - dy[i]).abs() < 1e-12, "d/dy {i}: {:?}", out[2]);
             }
         }
+    }
+
+    #[test]
+    fn the_time_derivative_is_the_tangent_along_qd() {
+        // J(q, k) = [sin(q0)·q1·k, q0·q1 / cos(q1)]: k an input held constant.
+        let mut b = Builder::new(
+            "j",
+            vec![
+                InputArray {
+                    name: "q".into(),
+                    len: 2,
+                },
+                InputArray {
+                    name: "k".into(),
+                    len: 1,
+                },
+            ],
+        );
+        let (q0, q1, k) = (b.input(0, 0), b.input(0, 1), b.input(1, 0));
+        let s = b.add(Expr::Sin(q0));
+        let sq = b.product(s, q1);
+        let j0 = b.product(sq, k);
+        let c = b.add(Expr::Cos(q1));
+        let p = b.product(q0, q1);
+        let j1 = b.add(Expr::Div(p, c));
+        b.output(OutputArray {
+            name: "J".into(),
+            shape: vec![2],
+            values: vec![j0, j1],
+            symmetric: false,
+        });
+        let d = time_derivative(&b.finish(), "jd", "J", "Jdot").unwrap();
+        let names: Vec<&str> = d.inputs.iter().map(|i| i.name.as_str()).collect();
+        assert_eq!(names, ["q", "k", "qd"]);
+        let mut ev = Evaluator::new(&d).unwrap();
+        let (x, y, kk, u, v) = (0.7f64, -0.4f64, 1.5f64, 2.0f64, -3.0f64);
+        let out = ev.eval_to_vecs(&[&[x, y], &[kk], &[u, v]]).unwrap();
+        let want0 = kk * (x.cos() * y * u + x.sin() * v);
+        let want1 = (y * u + x * v) / y.cos() + x * y * y.sin() / (y.cos() * y.cos()) * v;
+        assert!((out[0][0] - want0).abs() < 1e-12, "{:?}", out[0]);
+        assert!((out[0][1] - want1).abs() < 1e-12, "{:?}", out[0]);
     }
 
     #[test]
