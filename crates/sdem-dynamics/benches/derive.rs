@@ -331,10 +331,7 @@ fn one(name: &str) {
     let mut best: Option<Model> = None;
     for _ in 0..runs {
         let m = Model::derive(&robot, &options).expect("derive");
-        if best
-            .as_ref()
-            .is_none_or(|b| m.report.total_time() < b.report.total_time())
-        {
+        if best.as_ref().is_none_or(|b| m.report.wall < b.report.wall) {
             best = Some(m);
         }
     }
@@ -352,7 +349,7 @@ fn one(name: &str) {
         m.dof(),
         cells.join(" | "),
         m.report.total_terms(),
-        m.report.total_time().as_secs_f64() * 1e3,
+        m.report.wall.as_secs_f64() * 1e3,
         peak_mib()
     );
 }

@@ -70,6 +70,9 @@ pub struct GroupReport {
 pub struct DeriveReport {
     /// One entry per derived group.
     pub groups: Vec<GroupReport>,
+    /// Wall time of the whole derivation. The regressor runs beside the other
+    /// groups, so this is less than [`DeriveReport::total_time`] when it is derived.
+    pub wall: Duration,
 }
 
 impl DeriveReport {
@@ -83,7 +86,8 @@ impl DeriveReport {
         self.groups.iter().map(|g| g.terms).sum()
     }
 
-    /// Total time over all groups.
+    /// The sum of the groups' times (more than [`DeriveReport::wall`] where
+    /// groups ran at the same time).
     pub fn total_time(&self) -> Duration {
         self.groups.iter().map(|g| g.time).sum()
     }
@@ -127,7 +131,7 @@ impl fmt::Display for DeriveReport {
             "total",
             self.groups.iter().map(|g| g.outputs).sum::<usize>(),
             self.total_terms(),
-            self.total_time().as_secs_f64() * 1e3
+            self.wall.as_secs_f64() * 1e3
         )
     }
 }

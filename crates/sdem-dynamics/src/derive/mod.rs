@@ -249,11 +249,17 @@ impl Model {
     }
 
     /// Derives the selected outputs, reporting progress to `progress`.
+    ///
+    /// Independent pieces (the regressor's columns, the Coriolis vector's rows)
+    /// are derived on all cores, and the regressor beside the other groups; its
+    /// progress is reported after theirs. The result does not depend on the
+    /// number of threads.
     pub fn derive_with_progress(
         robot: &Robot,
         options: &DeriveOptions,
         progress: &mut dyn FnMut(&Progress),
     ) -> Result<Model> {
+        let started = Instant::now();
         validate(robot)?;
         let symbols = Symbols::new(robot)?;
         let frames_wanted = resolve_frames(robot, &options.frames)?;
@@ -292,224 +298,242 @@ impl Model {
             kin_terms,
             start.elapsed(),
         );
-        // Composite inertias are charged to the mass matrix (or to gravity without it),
-        // world poses to the frames (or to the loops without them).
-        let start = Instant::now();
-        let comps = (needs_d || needs_g).then(|| mass::composites(robot, &kin));
-        let mut comp_time = Some(start.elapsed());
-        let start = Instant::now();
-        let needs_poses = !frames_wanted.is_empty() || (options.loops && !robot.loops.is_empty());
-        let poses = needs_poses.then(|| kin.body_poses(robot));
-        let mut pose_time = Some(start.elapsed());
-
-        let mut d_full = None;
-        if let (true, Some(comps)) = (needs_d, comps.as_ref()) {
-            let start = Instant::now();
-            let d = mass::mass_matrix(robot, &kin, comps, |a, b| {
-                tick(OutputGroup::MassMatrix, a, b)
-            });
-            let time = start.elapsed() + comp_time.take().unwrap_or_default();
-            report.push(
-                OutputGroup::MassMatrix,
-                d.rows() * d.cols(),
-                d.term_count(),
-                time,
-            );
-            d_full = Some(d);
-        }
-
-        let mut h_full = None;
-        let mut christoffel = None;
-        if let (true, Some(d)) = (needs_h, d_full.as_ref()) {
-            let start = Instant::now();
-            let mut tick_h = |a, b| tick(OutputGroup::Coriolis, a, b);
-            let tensor = match options.coriolis_method {
-                CoriolisMethod::Christoffel => coriolis::christoffel(&symbols, d, &mut tick_h),
-                CoriolisMethod::Direct => coriolis::direct(
-                    robot,
-                    &kin,
-                    comps.as_ref().expect("composites"),
-                    &mut tick_h,
-                ),
-            };
-            let h = coriolis::velocity_vector(&symbols, &tensor);
-            let terms = h.iter().map(Poly::len).sum::<usize>();
-            report.push(OutputGroup::Coriolis, h.len(), terms, start.elapsed());
-            if options.christoffel_tensor {
-                christoffel = Some(reducer.tensor(&tensor));
-            }
-            h_full = Some(h);
-        }
-
-        let mut g_full = None;
-        if let (true, Some(comps)) = (needs_g, comps.as_ref()) {
-            let start = Instant::now();
-            tick(OutputGroup::Gravity, 0, 1);
-            let g = gravity::gravity(robot, &kin, comps);
-            tick(OutputGroup::Gravity, 1, 1);
-            let terms = g.iter().map(Poly::len).sum::<usize>();
-            let time = start.elapsed() + comp_time.take().unwrap_or_default();
-            report.push(OutputGroup::Gravity, g.len(), terms, time);
-            g_full = Some(g);
-        }
-
-        let mut inverse_dynamics = None;
-        if let (true, Some(d), Some(h), Some(g)) = (
-            options.inverse_dynamics,
-            d_full.as_ref(),
-            h_full.as_ref(),
-            g_full.as_ref(),
-        ) {
-            let start = Instant::now();
-            let n = robot.joints.len();
-            let tau_full: Vec<Poly> = (0..n)
-                .map(|i| {
-                    let mut parts = vec![h[i].clone(), g[i].clone()];
-                    for k in 0..n {
-                        if !d.get(i, k).is_zero() {
-                            parts.push(d.get(i, k) * &Poly::var(symbols.qdd(k)));
-                        }
-                    }
-                    sum_tree(parts)
+        // The regressor needs only the kinematics: it runs beside the other groups.
+        let (tick_regressor, regressor_ticks) = std::sync::mpsc::channel();
+        std::thread::scope(|scope| {
+            let regressor_job = options.regressor.then(|| {
+                let (kin, symbols, reducer) = (&kin, &symbols, &reducer);
+                scope.spawn(move || {
+                    let start = Instant::now();
+                    let y = regressor::regressor(robot, symbols, kin, |a, b| {
+                        let _ = tick_regressor.send((a, b));
+                    });
+                    (reducer.matrix_rows(&y), start.elapsed())
                 })
-                .collect();
-            tick(OutputGroup::InverseDynamics, 1, 1);
-            let tau = reducer.vector(&tau_full);
-            let terms = tau.iter().map(Poly::len).sum::<usize>();
-            report.push(
-                OutputGroup::InverseDynamics,
-                tau.len(),
-                terms,
-                start.elapsed(),
-            );
-            inverse_dynamics = Some(tau);
-        }
-        let mass_matrix = if options.mass_matrix {
-            d_full.as_ref().map(|d| reducer.matrix_both(d))
-        } else {
-            None
-        };
-        let coriolis = if options.coriolis {
-            h_full.as_ref().map(|h| reducer.vector(h))
-        } else {
-            None
-        };
-        let gravity = if options.gravity {
-            g_full.as_ref().map(|g| reducer.vector(g))
-        } else {
-            None
-        };
-        let potential_energy = match (options.gravity, comps.as_ref()) {
-            (true, Some(comps)) => Some(reducer.poly(&gravity::potential_energy(robot, comps))),
-            _ => None,
-        };
-
-        let mut frames_out = Vec::new();
-        if let (false, Some(poses)) = (frames_wanted.is_empty(), poses.as_ref()) {
-            let start = Instant::now();
-            let world = options
-                .jacobians
-                .then(|| frames::world_twists(robot, &kin, poses));
-            let n = robot.joints.len();
-            for (idx, (name, body, local)) in frames_wanted.iter().enumerate() {
-                let pose = frames::frame_pose(poses, *body, local);
-                let jacobian_world = world.as_ref().map(|w| {
-                    let j = frames::jacobian_world(n, &kin, w, *body, &pose);
-                    reducer.matrix_cols(&j.map(|p| chop(p.clone())))
-                });
-                let jacobian_body = options
-                    .jacobians
-                    .then(|| reducer.matrix_cols(&frames::jacobian_body(n, &kin, *body, local)));
-                frames_out.push(FrameKinematics {
-                    name: name.clone(),
-                    body: *body,
-                    pose: pose.to_matrix().map(|p| reducer.poly(p)),
-                    jacobian_world,
-                    jacobian_body,
-                });
-                tick(OutputGroup::Frames, idx + 1, frames_wanted.len());
-            }
-            let (mut outputs, mut terms) = (0, 0);
-            for f in &frames_out {
-                for m in [
-                    Some(&f.pose),
-                    f.jacobian_world.as_ref(),
-                    f.jacobian_body.as_ref(),
-                ]
-                .into_iter()
-                .flatten()
-                {
-                    outputs += m.rows() * m.cols();
-                    terms += m.term_count();
-                }
-            }
-            let time = start.elapsed() + pose_time.take().unwrap_or_default();
-            report.push(OutputGroup::Frames, outputs, terms, time);
-        }
-
-        let mut regressor_out = None;
-        if options.regressor {
-            let start = Instant::now();
-            let y = regressor::regressor(robot, &symbols, &kin, |a, b| {
-                tick(OutputGroup::Regressor, a, b)
             });
-            let y = reducer.matrix_rows(&y);
-            report.push(
-                OutputGroup::Regressor,
-                y.rows() * y.cols(),
-                y.term_count(),
-                start.elapsed(),
-            );
-            regressor_out = Some(y);
-        }
-
-        let mut loops_out = Vec::new();
-        if let (true, Some(poses)) = (options.loops && !robot.loops.is_empty(), poses.as_ref()) {
+            // Composite inertias are charged to the mass matrix (or to gravity without it),
+            // world poses to the frames (or to the loops without them).
             let start = Instant::now();
-            for (idx, lc) in robot.loops.iter().enumerate() {
-                let (fa, fb) = (&robot.frames[lc.frame_a], &robot.frames[lc.frame_b]);
-                let ta = frames::frame_pose(poses, fa.body, &fa.transform);
-                let tb = frames::frame_pose(poses, fb.body, &fb.transform);
-                let phi = loops::residual(lc.kind, &ta, &tb);
-                let phi_q = loops::jacobian(&symbols, &phi);
-                let gamma = loops::gamma(&symbols, &phi_q);
-                loops_out.push(LoopEquations {
-                    name: lc.name.clone(),
-                    kind: lc.kind,
-                    residual: reducer.vector_plain(&phi),
-                    jacobian: reducer.matrix_cols(&phi_q),
-                    gamma: reducer.vector_plain(&gamma),
-                });
-                tick(OutputGroup::Loops, idx + 1, robot.loops.len());
-            }
-            let (mut outputs, mut terms) = (0, 0);
-            for l in &loops_out {
-                outputs += l.residual.len() + l.gamma.len() + l.jacobian.rows() * l.jacobian.cols();
-                terms += l
-                    .residual
-                    .iter()
-                    .chain(&l.gamma)
-                    .map(Poly::len)
-                    .sum::<usize>()
-                    + l.jacobian.term_count();
-            }
-            let time = start.elapsed() + pose_time.take().unwrap_or_default();
-            report.push(OutputGroup::Loops, outputs, terms, time);
-        }
+            let comps = (needs_d || needs_g).then(|| mass::composites(robot, &kin));
+            let mut comp_time = Some(start.elapsed());
+            let start = Instant::now();
+            let needs_poses =
+                !frames_wanted.is_empty() || (options.loops && !robot.loops.is_empty());
+            let poses = needs_poses.then(|| kin.body_poses(robot));
+            let mut pose_time = Some(start.elapsed());
 
-        Ok(Model {
-            name: robot.name.clone(),
-            symbols,
-            mass_matrix,
-            coriolis,
-            christoffel,
-            gravity,
-            potential_energy,
-            inverse_dynamics,
-            frames: frames_out,
-            regressor: regressor_out,
-            loops: loops_out,
-            report,
+            let mut d_full = None;
+            if let (true, Some(comps)) = (needs_d, comps.as_ref()) {
+                let start = Instant::now();
+                let d = mass::mass_matrix(robot, &kin, comps, |a, b| {
+                    tick(OutputGroup::MassMatrix, a, b)
+                });
+                let time = start.elapsed() + comp_time.take().unwrap_or_default();
+                report.push(
+                    OutputGroup::MassMatrix,
+                    d.rows() * d.cols(),
+                    d.term_count(),
+                    time,
+                );
+                d_full = Some(d);
+            }
+
+            let mut h_full = None;
+            let mut christoffel = None;
+            if let (true, Some(d)) = (needs_h, d_full.as_ref()) {
+                let start = Instant::now();
+                let mut tick_h = |a, b| tick(OutputGroup::Coriolis, a, b);
+                let tensor = match options.coriolis_method {
+                    CoriolisMethod::Christoffel => coriolis::christoffel(&symbols, d, &mut tick_h),
+                    CoriolisMethod::Direct => coriolis::direct(
+                        robot,
+                        &kin,
+                        comps.as_ref().expect("composites"),
+                        &mut tick_h,
+                    ),
+                };
+                let h = coriolis::velocity_vector(&symbols, &tensor);
+                let terms = h.iter().map(Poly::len).sum::<usize>();
+                report.push(OutputGroup::Coriolis, h.len(), terms, start.elapsed());
+                if options.christoffel_tensor {
+                    christoffel = Some(reducer.tensor(&tensor));
+                }
+                h_full = Some(h);
+            }
+
+            let mut g_full = None;
+            if let (true, Some(comps)) = (needs_g, comps.as_ref()) {
+                let start = Instant::now();
+                tick(OutputGroup::Gravity, 0, 1);
+                let g = gravity::gravity(robot, &kin, comps);
+                tick(OutputGroup::Gravity, 1, 1);
+                let terms = g.iter().map(Poly::len).sum::<usize>();
+                let time = start.elapsed() + comp_time.take().unwrap_or_default();
+                report.push(OutputGroup::Gravity, g.len(), terms, time);
+                g_full = Some(g);
+            }
+
+            let mut inverse_dynamics = None;
+            if let (true, Some(d), Some(h), Some(g)) = (
+                options.inverse_dynamics,
+                d_full.as_ref(),
+                h_full.as_ref(),
+                g_full.as_ref(),
+            ) {
+                let start = Instant::now();
+                let n = robot.joints.len();
+                let tau_full: Vec<Poly> = (0..n)
+                    .map(|i| {
+                        let mut parts = vec![h[i].clone(), g[i].clone()];
+                        for k in 0..n {
+                            if !d.get(i, k).is_zero() {
+                                parts.push(d.get(i, k) * &Poly::var(symbols.qdd(k)));
+                            }
+                        }
+                        sum_tree(parts)
+                    })
+                    .collect();
+                tick(OutputGroup::InverseDynamics, 1, 1);
+                let tau = reducer.vector(&tau_full);
+                let terms = tau.iter().map(Poly::len).sum::<usize>();
+                report.push(
+                    OutputGroup::InverseDynamics,
+                    tau.len(),
+                    terms,
+                    start.elapsed(),
+                );
+                inverse_dynamics = Some(tau);
+            }
+            let mass_matrix = if options.mass_matrix {
+                d_full.as_ref().map(|d| reducer.matrix_both(d))
+            } else {
+                None
+            };
+            let coriolis = if options.coriolis {
+                h_full.as_ref().map(|h| reducer.vector(h))
+            } else {
+                None
+            };
+            let gravity = if options.gravity {
+                g_full.as_ref().map(|g| reducer.vector(g))
+            } else {
+                None
+            };
+            let potential_energy = match (options.gravity, comps.as_ref()) {
+                (true, Some(comps)) => Some(reducer.poly(&gravity::potential_energy(robot, comps))),
+                _ => None,
+            };
+
+            let mut frames_out = Vec::new();
+            if let (false, Some(poses)) = (frames_wanted.is_empty(), poses.as_ref()) {
+                let start = Instant::now();
+                let world = options
+                    .jacobians
+                    .then(|| frames::world_twists(robot, &kin, poses));
+                let n = robot.joints.len();
+                for (idx, (name, body, local)) in frames_wanted.iter().enumerate() {
+                    let pose = frames::frame_pose(poses, *body, local);
+                    let jacobian_world = world.as_ref().map(|w| {
+                        let j = frames::jacobian_world(n, &kin, w, *body, &pose);
+                        reducer.matrix_cols(&j.map(|p| chop(p.clone())))
+                    });
+                    let jacobian_body = options.jacobians.then(|| {
+                        reducer.matrix_cols(&frames::jacobian_body(n, &kin, *body, local))
+                    });
+                    frames_out.push(FrameKinematics {
+                        name: name.clone(),
+                        body: *body,
+                        pose: pose.to_matrix().map(|p| reducer.poly(p)),
+                        jacobian_world,
+                        jacobian_body,
+                    });
+                    tick(OutputGroup::Frames, idx + 1, frames_wanted.len());
+                }
+                let (mut outputs, mut terms) = (0, 0);
+                for f in &frames_out {
+                    for m in [
+                        Some(&f.pose),
+                        f.jacobian_world.as_ref(),
+                        f.jacobian_body.as_ref(),
+                    ]
+                    .into_iter()
+                    .flatten()
+                    {
+                        outputs += m.rows() * m.cols();
+                        terms += m.term_count();
+                    }
+                }
+                let time = start.elapsed() + pose_time.take().unwrap_or_default();
+                report.push(OutputGroup::Frames, outputs, terms, time);
+            }
+
+            let mut loops_out = Vec::new();
+            if let (true, Some(poses)) = (options.loops && !robot.loops.is_empty(), poses.as_ref())
+            {
+                let start = Instant::now();
+                for (idx, lc) in robot.loops.iter().enumerate() {
+                    let (fa, fb) = (&robot.frames[lc.frame_a], &robot.frames[lc.frame_b]);
+                    let ta = frames::frame_pose(poses, fa.body, &fa.transform);
+                    let tb = frames::frame_pose(poses, fb.body, &fb.transform);
+                    let phi = loops::residual(lc.kind, &ta, &tb);
+                    let phi_q = loops::jacobian(&symbols, &phi);
+                    let gamma = loops::gamma(&symbols, &phi_q);
+                    loops_out.push(LoopEquations {
+                        name: lc.name.clone(),
+                        kind: lc.kind,
+                        residual: reducer.vector_plain(&phi),
+                        jacobian: reducer.matrix_cols(&phi_q),
+                        gamma: reducer.vector_plain(&gamma),
+                    });
+                    tick(OutputGroup::Loops, idx + 1, robot.loops.len());
+                }
+                let (mut outputs, mut terms) = (0, 0);
+                for l in &loops_out {
+                    outputs +=
+                        l.residual.len() + l.gamma.len() + l.jacobian.rows() * l.jacobian.cols();
+                    terms += l
+                        .residual
+                        .iter()
+                        .chain(&l.gamma)
+                        .map(Poly::len)
+                        .sum::<usize>()
+                        + l.jacobian.term_count();
+                }
+                let time = start.elapsed() + pose_time.take().unwrap_or_default();
+                report.push(OutputGroup::Loops, outputs, terms, time);
+            }
+
+            let mut regressor_out = None;
+            if let Some(job) = regressor_job {
+                // Its progress, held back while the groups above ran, then live.
+                for (done, total) in regressor_ticks {
+                    tick(OutputGroup::Regressor, done, total);
+                }
+                let (y, time) = job.join().expect("the regressor thread");
+                report.push(
+                    OutputGroup::Regressor,
+                    y.rows() * y.cols(),
+                    y.term_count(),
+                    time,
+                );
+                regressor_out = Some(y);
+            }
+            report.wall = started.elapsed();
+
+            Ok(Model {
+                name: robot.name.clone(),
+                symbols: symbols.clone(),
+                mass_matrix,
+                coriolis,
+                christoffel,
+                gravity,
+                potential_energy,
+                inverse_dynamics,
+                frames: frames_out,
+                regressor: regressor_out,
+                loops: loops_out,
+                report,
+            })
         })
     }
 
