@@ -423,8 +423,11 @@ fn goals(arm7_full: Option<Duration>, rows: &[Row], puma: Option<OpCounts>) -> S
         let _ = writeln!(
             s,
             "- The 7-joint arm's full symbolic model (`Model::derive` with every output: M, h, g, τ, \
-             every frame's pose and Jacobians, the regressor, the potential energy): {} ms (goal: under 20 ms).",
-            ms(t)
+             every frame's pose and Jacobians, the regressor, the potential energy): {} ms on {} \
+             threads (the regressor's columns and the Coriolis rows run in parallel, the regressor \
+             beside the other groups; goal: under 20 ms).",
+            ms(t),
+            std::thread::available_parallelism().map_or(1, |n| n.get())
         );
     }
     if let Some(r) = rows.iter().find(|r| r.robot == "walker60") {
