@@ -6,7 +6,9 @@
 //! and examples/humanoid.toml (`floating_inverse_dynamics` against the oracle's
 //! free-body RNEA, `floating_mass_matrix` against its CRBA,
 //! `floating_forward_dynamics` against its CRBA + bias + Cholesky solve, the
-//! base wrench read from the same ring as the base accelerations).
+//! base wrench read from the same ring as the base accelerations). For the
+//! PUMA 560 and the 7-joint arm also `inverse_dynamics_derivatives` against the
+//! oracle's central differences (4n RNEA calls).
 //!
 //! The C code is generated at -O2 (twice: with the default batched inline
 //! `sin`/`cos`, and with `--trig libm`) into a temporary directory together with a
@@ -93,9 +95,13 @@ fn states(n: usize, seed: u64) -> States {
 }
 
 /// The C call of function `f` on state `k` of the ring, writing `out`.
-fn c_call(prefix: &str, f: &str) -> String {
+fn c_call(prefix: &str, f: &str, n: usize) -> String {
     match f {
         "inverse_dynamics" => format!("{prefix}_{f}(Q + k, QD + k, QDD + k, out)"),
+        "inverse_dynamics_derivatives" => format!(
+            "{prefix}_{f}(Q + k, QD + k, QDD + k, out, out + {n}, out + {})",
+            n + n * n
+        ),
         "mass_matrix" | "floating_mass_matrix" => format!("{prefix}_{f}(Q + k, out)"),
         "forward_dynamics" => format!("{prefix}_{f}(Q + k, QD + k, TAU + k, out)"),
         "floating_inverse_dynamics" => format!(
@@ -147,7 +153,7 @@ fn timing_program(prefix: &str, functions: &[&str], s: &States) -> String {
         dim * dim + dim
     );
     for f in functions {
-        let call = c_call(prefix, f);
+        let call = c_call(prefix, f, n);
         let _ = writeln!(
             p,
             "best = 1e300; for (r = 0; r <= {REPEATS}; r++) {{ t0 = now(); for (i = 0; i < {CALLS}; i++) {{ long s = i % {STATES}, k = s * {n}; {call}; sink += out[0]; }} t = (now() - t0) / {CALLS}; if (r > 0 && t < best) best = t; }} printf(\"{f} %.2f\\n\", best);"
@@ -356,6 +362,42 @@ fn time_oracle(robot: &Robot, s: &States) -> Vec<(String, f64)> {
     ]
 }
 
+/// The oracle's τ-derivatives by central differences (4n RNEA calls, step 1e-6),
+/// as `inverse_dynamics_derivatives` returns them.
+fn time_oracle_derivatives(robot: &Robot, s: &States) -> f64 {
+    const STEP: f64 = 1e-6;
+    let mut o = Oracle::new(robot).expect("oracle");
+    let n = o.dof();
+    let (mut q, mut qd) = (vec![0.0; n], vec![0.0; n]);
+    let (mut plus, mut minus) = (vec![0.0; n], vec![0.0; n]);
+    let mut jac = vec![0.0; 2 * n * n];
+    time_rust(|k| {
+        let r = k * n..(k + 1) * n;
+        let qdd = &s.qdd[r.clone()];
+        q.copy_from_slice(&s.q[r.clone()]);
+        qd.copy_from_slice(&s.qd[r]);
+        for block in 0..2 {
+            for j in 0..n {
+                let x = if block == 0 { &mut q } else { &mut qd };
+                let x0 = x[j];
+                x[j] = x0 + STEP;
+                o.inverse_dynamics_into(&q, &qd, qdd, &mut plus)
+                    .expect("rnea");
+                let x = if block == 0 { &mut q } else { &mut qd };
+                x[j] = x0 - STEP;
+                o.inverse_dynamics_into(&q, &qd, qdd, &mut minus)
+                    .expect("rnea");
+                let x = if block == 0 { &mut q } else { &mut qd };
+                x[j] = x0;
+                for i in 0..n {
+                    jac[block * n * n + i * n + j] = (plus[i] - minus[i]) / (2.0 * STEP);
+                }
+            }
+        }
+        jac[0]
+    })
+}
+
 /// The oracle's floating-base functions over the ring: the rows of [`FLOATING`].
 fn time_oracle_floating(robot: &Robot, s: &States) -> Vec<(String, f64)> {
     let mut o = Oracle::new(robot).expect("oracle");
@@ -468,7 +510,11 @@ fn main() {
         let n = Oracle::new(&robot).expect("oracle").dof();
         let s = states(n, 0x5eed ^ n as u64);
         let outputs = dynamics_outputs(&robot, Method::Auto);
-        let generated = time_generated_both(&outputs, &kinds, &FUNCTIONS, tag, &s);
+        let mut with_derivatives = kinds.to_vec();
+        with_derivatives.push(Kind::InverseDynamicsDerivatives);
+        let mut functions = FUNCTIONS.to_vec();
+        functions.push("inverse_dynamics_derivatives");
+        let generated = time_generated_both(&outputs, &with_derivatives, &functions, tag, &s);
         let rust = match tag {
             "puma560" => time_generated_rust!(puma560, &s),
             _ => time_generated_rust!(arm7, &s),
@@ -477,6 +523,8 @@ fn main() {
         for (((f, g), (_, r)), (_, o)) in generated.iter().zip(&rust).zip(&oracle) {
             row(tag, f, *g, Some(*r), *o);
         }
+        let (f, g) = &generated[FUNCTIONS.len()];
+        row(tag, f, *g, None, time_oracle_derivatives(&robot, &s));
     }
     for n in [15, 30] {
         let robot = random_chain(7 + n as u64, n);
