@@ -316,55 +316,94 @@ fn derivative_functions_match_differences_of_the_oracle() {
     }
 }
 
+/// `sdem eval` of a floating function of the quadruped at four random states:
+/// the robot, the states (base pose, base velocity, six base columns, then three
+/// per-joint blocks), the CSV file and the output's header and rows.
+struct QuadrupedEval {
+    robot: sdem_dynamics::Robot,
+    states: Vec<Vec<f64>>,
+    csv: std::path::PathBuf,
+    header: String,
+    rows: Vec<Vec<f64>>,
+}
+
+impl QuadrupedEval {
+    fn run(function: &str, base: [&str; 6], blocks: [&str; 3], seed: u64) -> QuadrupedEval {
+        let path = example("quadruped.toml");
+        let robot = sdem_dynamics::model::load(&path).unwrap();
+        let joints: Vec<&str> = robot.joints[6..].iter().map(|j| j.name.as_str()).collect();
+        let mut cols: Vec<String> = [
+            "base_x", "base_y", "base_z", "base_qw", "base_qx", "base_qy", "base_qz", "base_vx",
+            "base_vy", "base_vz", "base_wx", "base_wy", "base_wz",
+        ]
+        .iter()
+        .chain(&base)
+        .map(|s| s.to_string())
+        .collect();
+        for p in blocks {
+            cols.extend(joints.iter().map(|j| format!("{p}_{j}")));
+        }
+        let mut rng = SplitMix64::new(seed);
+        let mut text = cols.join(",") + "\n";
+        let mut states = Vec::new();
+        for _ in 0..4 {
+            // The quaternion is not normalised: the function normalises it.
+            let s = rng.vector(cols.len(), -2.0, 2.0);
+            let cells: Vec<String> = s.iter().map(|x| x.to_string()).collect();
+            text += &(cells.join(",") + "\n");
+            states.push(s);
+        }
+        let csv = scratch(&format!("quadruped_{function}.csv"), &text);
+        let out = sdem(&[
+            "eval",
+            path.to_str().unwrap(),
+            "--function",
+            function,
+            "--states",
+            csv.to_str().unwrap(),
+        ]);
+        let stdout = String::from_utf8_lossy(&out.stdout).to_string();
+        assert!(
+            out.status.success(),
+            "{stdout}{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let mut lines = stdout.lines();
+        let header = lines.next().unwrap().to_string();
+        let rows: Vec<Vec<f64>> = lines
+            .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+            .collect();
+        assert_eq!(rows.len(), states.len(), "one output row per state");
+        QuadrupedEval {
+            robot,
+            states,
+            csv,
+            header,
+            rows,
+        }
+    }
+}
+
 #[test]
 fn floating_inverse_dynamics_of_the_quadruped_matches_the_oracle() {
-    let path = example("quadruped.toml");
-    let robot = sdem_dynamics::model::load(&path).unwrap();
-    let joints: Vec<&str> = robot.joints[6..].iter().map(|j| j.name.as_str()).collect();
-    let mut cols: Vec<String> = [
-        "base_x", "base_y", "base_z", "base_qw", "base_qx", "base_qy", "base_qz", "base_vx",
-        "base_vy", "base_vz", "base_wx", "base_wy", "base_wz", "base_dvx", "base_dvy", "base_dvz",
-        "base_dwx", "base_dwy", "base_dwz",
-    ]
-    .iter()
-    .map(|s| s.to_string())
-    .collect();
-    for p in ["q", "qd", "qdd"] {
-        cols.extend(joints.iter().map(|j| format!("{p}_{j}")));
-    }
-    let mut rng = SplitMix64::new(8);
-    let mut text = cols.join(",") + "\n";
-    let mut states = Vec::new();
-    for _ in 0..4 {
-        // The quaternion is not normalised: the function normalises it.
-        let s = rng.vector(cols.len(), -2.0, 2.0);
-        let cells: Vec<String> = s.iter().map(|x| x.to_string()).collect();
-        text += &(cells.join(",") + "\n");
-        states.push(s);
-    }
-    let csv = scratch("quadruped_states.csv", &text);
-    let out = sdem(&[
-        "eval",
-        path.to_str().unwrap(),
-        "--function",
+    let run = QuadrupedEval::run(
         "floating-inverse-dynamics",
-        "--states",
-        csv.to_str().unwrap(),
-    ]);
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(
-        out.status.success(),
-        "{stdout}{}",
-        String::from_utf8_lossy(&out.stderr)
+        [
+            "base_dvx", "base_dvy", "base_dvz", "base_dwx", "base_dwy", "base_dwz",
+        ],
+        ["q", "qd", "qdd"],
+        8,
     );
-    let mut lines = stdout.lines();
-    let header = lines.next().unwrap();
+    let (robot, states, csv) = (&run.robot, &run.states, &run.csv);
     assert!(
-        header.starts_with("base_fx,base_fy,base_fz,base_nx,base_ny,base_nz,tau_fl_hip_abduction"),
-        "{header}"
+        run.header
+            .starts_with("base_fx,base_fy,base_fz,base_nx,base_ny,base_nz,tau_fl_hip_abduction"),
+        "{}",
+        run.header
     );
-    let mut oracle = Oracle::new(&robot).unwrap();
-    for s in &states {
+    let mut lines = run.rows.iter();
+    let mut oracle = Oracle::new(robot).unwrap();
+    for s in states {
         let want = oracle
             .floating_inverse_dynamics(
                 &s[0..7],
@@ -375,12 +414,7 @@ fn floating_inverse_dynamics_of_the_quadruped_matches_the_oracle() {
                 &s[43..55],
             )
             .unwrap();
-        let row: Vec<f64> = lines
-            .next()
-            .unwrap()
-            .split(',')
-            .map(|x| x.parse().unwrap())
-            .collect();
+        let row = lines.next().unwrap();
         assert_eq!(row.len(), 18);
         for (g, w) in row.iter().zip(want.iter()) {
             assert!((g - w).abs() <= 1e-9 * (1.0 + w.abs()), "{row:?} vs {want}");
@@ -405,58 +439,22 @@ fn floating_inverse_dynamics_of_the_quadruped_matches_the_oracle() {
 /// back to the base wrench and τ.
 #[test]
 fn floating_forward_dynamics_of_the_quadruped_inverts_the_oracle() {
-    let path = example("quadruped.toml");
-    let robot = sdem_dynamics::model::load(&path).unwrap();
-    let joints: Vec<&str> = robot.joints[6..].iter().map(|j| j.name.as_str()).collect();
-    let mut cols: Vec<String> = [
-        "base_x", "base_y", "base_z", "base_qw", "base_qx", "base_qy", "base_qz", "base_vx",
-        "base_vy", "base_vz", "base_wx", "base_wy", "base_wz", "base_fx", "base_fy", "base_fz",
-        "base_nx", "base_ny", "base_nz",
-    ]
-    .iter()
-    .map(|s| s.to_string())
-    .collect();
-    for p in ["q", "qd", "tau"] {
-        cols.extend(joints.iter().map(|j| format!("{p}_{j}")));
-    }
-    let mut rng = SplitMix64::new(9);
-    let mut text = cols.join(",") + "\n";
-    let mut states = Vec::new();
-    for _ in 0..4 {
-        let s = rng.vector(cols.len(), -2.0, 2.0);
-        let cells: Vec<String> = s.iter().map(|x| x.to_string()).collect();
-        text += &(cells.join(",") + "\n");
-        states.push(s);
-    }
-    let csv = scratch("quadruped_fd_states.csv", &text);
-    let out = sdem(&[
-        "eval",
-        path.to_str().unwrap(),
-        "--function",
+    let run = QuadrupedEval::run(
         "floating-forward-dynamics",
-        "--states",
-        csv.to_str().unwrap(),
-    ]);
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(
-        out.status.success(),
-        "{stdout}{}",
-        String::from_utf8_lossy(&out.stderr)
+        [
+            "base_fx", "base_fy", "base_fz", "base_nx", "base_ny", "base_nz",
+        ],
+        ["q", "qd", "tau"],
+        9,
     );
-    let mut lines = stdout.lines();
-    let header = lines.next().unwrap();
     assert!(
-        header.starts_with("base_dvx,base_dvy,base_dvz,base_dwx,base_dwy,base_dwz,qdd_fl_hip"),
-        "{header}"
+        run.header
+            .starts_with("base_dvx,base_dvy,base_dvz,base_dwx,base_dwy,base_dwz,qdd_fl_hip"),
+        "{}",
+        run.header
     );
-    let mut oracle = Oracle::new(&robot).unwrap();
-    for s in &states {
-        let row: Vec<f64> = lines
-            .next()
-            .unwrap()
-            .split(',')
-            .map(|x| x.parse().unwrap())
-            .collect();
+    let mut oracle = Oracle::new(&run.robot).unwrap();
+    for (s, row) in run.states.iter().zip(&run.rows) {
         assert_eq!(row.len(), 18);
         let back = oracle
             .floating_inverse_dynamics(
