@@ -781,28 +781,12 @@ impl RobotOutputs {
                     rec_report.route = Route::Recursive;
                     (rec, rec_report)
                 }
-                Some((rec, rec_report, info)) => {
-                    let (program, mut report) = self.lagrange_euler(&f, pipeline)?;
-                    let kept = rec_report.result.ops.cost() < report.result.ops.cost();
-                    report.passes.push(PassStat {
-                        info,
-                        before: report.result,
-                        after: if kept {
-                            rec_report.result
-                        } else {
-                            report.result
-                        },
-                        time: rec_report.time,
-                        kept,
-                    });
-                    if kept {
-                        report.result = rec_report.result;
-                        report.route = Route::Recursive;
-                        (rec, report)
-                    } else {
-                        (program, report)
-                    }
-                }
+                Some((rec, rec_report, info)) => keep_cheaper(
+                    self.lagrange_euler(&f, pipeline)?,
+                    (rec, rec_report),
+                    info,
+                    Some(Route::Recursive),
+                ),
                 None => self.lagrange_euler(&f, pipeline)?,
             };
             let (program, report) = match self.method {
@@ -851,31 +835,18 @@ impl RobotOutputs {
     fn cheaper_articulated(
         &self,
         program: Program,
-        mut report: Report,
+        report: Report,
         pipeline: &Pipeline,
     ) -> Result<(Program, Report)> {
-        let Some((aba, aba_report)) = self.articulated(pipeline)? else {
-            return Ok((program, report));
-        };
-        let kept = aba_report.result.ops.cost() < report.result.ops.cost();
-        report.passes.push(PassStat {
-            info: crate::aba::INFO,
-            before: report.result,
-            after: if kept {
-                aba_report.result
-            } else {
-                report.result
-            },
-            time: aba_report.time,
-            kept,
-        });
-        if kept {
-            report.result = aba_report.result;
-            report.route = Route::Articulated;
-            Ok((aba, report))
-        } else {
-            Ok((program, report))
-        }
+        Ok(match self.articulated(pipeline)? {
+            Some(aba) => keep_cheaper(
+                (program, report),
+                aba,
+                crate::aba::INFO,
+                Some(Route::Articulated),
+            ),
+            None => (program, report),
+        })
     }
 
     /// A floating-base function, by the recursions ([`crate::floating`]).
@@ -987,29 +958,9 @@ impl RobotOutputs {
         let tau = self.with_modelled_friction(tau)?;
         let name = self.function_name(&Kind::InverseDynamicsDerivatives);
         let wrt = [("q", "dtau_dq"), ("qd", "dtau_dqd")];
-        let (forward, mut report) =
-            pipeline.run_program(crate::tangent::jacobians(&tau, &name, "tau", &wrt)?)?;
-        let (reverse, reverse_report) =
-            pipeline.run_program(crate::adjoint::jacobians(&tau, &name, "tau", &wrt)?)?;
-        let kept = reverse_report.result.ops.cost() < report.result.ops.cost();
-        report.passes.push(PassStat {
-            info: crate::adjoint::INFO,
-            before: report.result,
-            after: if kept {
-                reverse_report.result
-            } else {
-                report.result
-            },
-            time: reverse_report.time,
-            kept,
-        });
-        report.time += reverse_report.time;
-        let program = if kept {
-            report.result = reverse_report.result;
-            reverse
-        } else {
-            forward
-        };
+        let forward = pipeline.run_program(crate::tangent::jacobians(&tau, &name, "tau", &wrt)?)?;
+        let reverse = pipeline.run_program(crate::adjoint::jacobians(&tau, &name, "tau", &wrt)?)?;
+        let (program, report) = keep_cheaper(forward, reverse, crate::adjoint::INFO, None);
         Ok(Some((program, report, crate::tangent::INFO)))
     }
 }
@@ -1024,33 +975,55 @@ impl RobotOutputs {
         &self,
         frame: usize,
         program: Program,
-        mut report: Report,
+        report: Report,
         pipeline: &Pipeline,
     ) -> Result<(Program, Report)> {
         let (f, _) = self.function(&Kind::Jacobian(frame))?;
         let (jacobian, jacobian_report) = self.lagrange_euler(&f, pipeline)?;
         let dag = crate::tangent::time_derivative(&jacobian, &program.name, "J", "Jdot")?;
-        let (dag, dag_report) = pipeline.run_program(dag)?;
-        let kept = dag_report.result.ops.cost() < report.result.ops.cost();
-        report.passes.push(PassStat {
-            info: crate::tangent::JDOT_INFO,
-            before: report.result,
-            after: if kept {
-                dag_report.result
-            } else {
-                report.result
-            },
-            time: jacobian_report.time + dag_report.time,
-            kept,
-        });
-        report.time += jacobian_report.time + dag_report.time;
-        Ok(if kept {
-            report.result = dag_report.result;
-            (dag, report)
-        } else {
-            (program, report)
-        })
+        let (dag, mut dag_report) = pipeline.run_program(dag)?;
+        dag_report.time += jacobian_report.time;
+        Ok(keep_cheaper(
+            (program, report),
+            (dag, dag_report),
+            crate::tangent::JDOT_INFO,
+            None,
+        ))
     }
+}
+
+/// The cheaper (by [`crate::OpCounts::cost`]) of two optimised programs for one
+/// function: `current` with its report, or `candidate` (another route or form).
+/// The comparison is recorded in the kept report as the pass `info`, the
+/// candidate's time is added to it, and `route` (the candidate's) replaces the
+/// report's route when the candidate is kept.
+fn keep_cheaper(
+    (program, mut report): (Program, Report),
+    (candidate, candidate_report): (Program, Report),
+    info: crate::passes::PassInfo,
+    route: Option<Route>,
+) -> (Program, Report) {
+    let kept = candidate_report.result.ops.cost() < report.result.ops.cost();
+    report.passes.push(PassStat {
+        info,
+        before: report.result,
+        after: if kept {
+            candidate_report.result
+        } else {
+            report.result
+        },
+        time: candidate_report.time,
+        kept,
+    });
+    report.time += candidate_report.time;
+    if !kept {
+        return (program, report);
+    }
+    report.result = candidate_report.result;
+    if let Some(route) = route {
+        report.route = route;
+    }
+    (candidate, report)
 }
 
 /// Whether `kind` is one of the functions the recursions over the tree can make.
