@@ -25,6 +25,21 @@ pub fn examples_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples")
 }
 
+/// Every robot description (`*.toml`, `*.urdf`) in `examples/` and `tests/in/good/`,
+/// sorted, the humanoid included.
+pub fn description_paths() -> Vec<PathBuf> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let mut paths: Vec<PathBuf> = ["examples", "tests/in/good"]
+        .iter()
+        .filter_map(|d| std::fs::read_dir(root.join(d)).ok())
+        .flatten()
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "toml" || x == "urdf"))
+        .collect();
+    paths.sort();
+    paths
+}
+
 /// Every robot description in `examples/` (`*.toml`, `*.urdf`) whose
 /// Lagrange–Euler model is in reach, sorted: floating-base robots over
 /// `sdem_codegen::floating::LAGRANGE_EULER_MAX_COORDINATES` coordinates (the

@@ -7,7 +7,7 @@
 //! cheapest of the three forward-dynamics routes and reports it, and ABA wins
 //! for a 30-joint chain.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use nalgebra::DVector;
 use sdem_cli::verify::{evaluate_generated_c, random_states};
@@ -23,19 +23,6 @@ use sdem_num::fixtures::{random_chain, random_tree, SplitMix64};
 use sdem_num::Oracle;
 
 const TOL: f64 = 1e-9;
-
-fn example_paths() -> Vec<PathBuf> {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-    let mut paths: Vec<PathBuf> = ["examples", "tests/in/good"]
-        .iter()
-        .filter_map(|d| std::fs::read_dir(root.join(d)).ok())
-        .flatten()
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|x| x == "toml" || x == "urdf"))
-        .collect();
-    paths.sort();
-    paths
-}
 
 fn load(path: &Path) -> Robot {
     sdem_dynamics::model::load(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
@@ -113,7 +100,7 @@ fn friction_of(robot: &Robot) -> sdem_codegen::friction::FrictionOutputs {
 
 /// The example robots ABA applies to (no couplings, no loops).
 fn aba_examples() -> Vec<Robot> {
-    example_paths()
+    sdem_tests::description_paths()
         .iter()
         .map(|p| load(p))
         .filter(|r| r.couplings.is_empty() && r.loops.is_empty())
@@ -149,7 +136,7 @@ fn aba_matches_the_reference_on_random_trees() {
 fn aba_leaves_couplings_and_loops_out() {
     let none = sdem_codegen::friction::FrictionOutputs::default();
     let mut skipped = 0;
-    for path in example_paths() {
+    for path in sdem_tests::description_paths() {
         let robot = load(&path);
         if !robot.couplings.is_empty() || !robot.loops.is_empty() {
             assert!(

@@ -4,8 +4,6 @@
 //! floating-base trees: 1e-9 relative at random states. Also: `--method le` and
 //! `ne` agree, `auto` keeps the cheaper, and the size budget stops large forms.
 
-use std::path::{Path, PathBuf};
-
 use sdem_codegen::builder::derive_options_for;
 use sdem_codegen::ir::eval::Evaluator;
 use sdem_codegen::passes::{OptLevel, Pipeline, Route};
@@ -77,23 +75,10 @@ fn check(robot: &Robot, seed: u64, states: usize) {
     }
 }
 
-fn example_paths() -> Vec<PathBuf> {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-    let mut paths: Vec<PathBuf> = ["examples", "tests/in/good"]
-        .iter()
-        .filter_map(|d| std::fs::read_dir(root.join(d)).ok())
-        .flatten()
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|x| x == "toml" || x == "urdf"))
-        .collect();
-    paths.sort();
-    paths
-}
-
 #[test]
 fn recursive_route_matches_oracle_on_examples() {
     let mut checked = 0;
-    for (k, path) in example_paths().iter().enumerate() {
+    for (k, path) in sdem_tests::description_paths().iter().enumerate() {
         let robot = sdem_dynamics::model::load(path).unwrap();
         if !robot.couplings.is_empty() {
             assert!(crba::mass_matrix(&robot).is_none());
@@ -143,7 +128,7 @@ const DYNAMICS: [Kind; 5] = [
 #[test]
 fn methods_agree_and_auto_keeps_the_cheaper() {
     let mut checked = 0;
-    for (k, path) in example_paths().iter().enumerate() {
+    for (k, path) in sdem_tests::description_paths().iter().enumerate() {
         let robot = sdem_dynamics::model::load(path).unwrap();
         if !robot.couplings.is_empty() || robot.dof() > 7 {
             continue;
@@ -263,7 +248,7 @@ fn recursive_only(robot: &Robot) -> Vec<Program> {
 /// still match the oracle, forward dynamics included.
 #[test]
 fn the_recursive_route_needs_no_lagrange_euler_derivation() {
-    let mut robots: Vec<Robot> = example_paths()
+    let mut robots: Vec<Robot> = sdem_tests::description_paths()
         .iter()
         .map(|p| sdem_dynamics::model::load(p).unwrap())
         .filter(RobotOutputs::recursion_applies)
