@@ -195,8 +195,24 @@ def sdem_eval(sdem, urdf, function, states_csv, timeout):
     return json.loads(out), secs
 
 
+def matching_order(theirs, ours):
+    """Indices that put our coordinate values in sdem's joint order (same names required)."""
+    if sorted(theirs) != sorted(ours):
+        missing = sorted(set(ours) - set(theirs))
+        extra = sorted(set(theirs) - set(ours))
+        raise RuntimeError(f"sdem's coordinates differ from the file's: missing {missing}, "
+                           f"unexpected {extra}")
+    index = {n: i for i, n in enumerate(ours)}
+    return np.array([index[n] for n in theirs], dtype=int)
+
+
 def first_line(text):
-    for line in text.splitlines():
+    """The error line of a message (the first `×`/`error` line), else its first line."""
+    lines = [l.strip() for l in text.splitlines() if l.strip()]
+    for line in lines:
+        if line.startswith("×") or line.lower().startswith("error"):
+            return line[:200]
+    for line in lines:
         line = line.strip()
         if line:
             return line[:200]
@@ -227,7 +243,9 @@ def compare_robot(sdem, urdf, args, rng):
     row["dof"] = len(coords)
 
     rc, out, err, _ = run([sdem, "check", urdf], args.timeout)
-    row["warnings"] = sum(1 for l in (out + err).splitlines() if l.lstrip().startswith("warning"))
+    row["warnings"] = sum(
+        1 for l in (out + err).splitlines() if l.lstrip().startswith(("warning", "⚠"))
+    )
     if rc != 0:
         row["note"] = "check: " + first_line(err)
         return row
@@ -253,20 +271,21 @@ def compare_robot(sdem, urdf, args, rng):
         worst = 0.0
         per_function = {}
         try:
-            for key, function in (("tau", "inverse-dynamics"), ("M", "mass-matrix"),
-                                  ("g", "gravity"), ("fk", f"fk:{frame}")):
+            order = None
+            for key, function in (("g", "gravity"), ("tau", "inverse-dynamics"),
+                                  ("M", "mass-matrix"), ("fk", f"fk:{frame}")):
                 result, _ = sdem_eval(sdem, urdf, function, csv_path, args.timeout)
-                if key != "fk" and result["joints"] != coords:
-                    raise RuntimeError(
-                        f"sdem's coordinates {result['joints']} are not Pinocchio's {coords}")
-                for (q, qd, qdd), values in zip(states, result["values"]):
-                    theirs = ref.evaluate(coords, q, qd, qdd, frame)[key]
-                    err = relative_error(values, theirs)
-                    per_function[key] = max(per_function.get(key, 0.0), err)
-                    worst = max(worst, err)
+                if order is None:
+                    order = matching_order(result["joints"], coords)
                 if len(result["values"]) != len(states):
                     raise RuntimeError(f"{function}: {len(result['values'])} rows for "
                                        f"{len(states)} states")
+                for (q, qd, qdd), values in zip(states, result["values"]):
+                    theirs = ref.evaluate(result["joints"], q[order], qd[order], qdd[order],
+                                          frame)[key]
+                    err = relative_error(values, theirs)
+                    per_function[key] = max(per_function.get(key, 0.0), err)
+                    worst = max(worst, err)
         except (RuntimeError, ValueError, KeyError) as e:
             row["note"] = first_line(str(e))
             return row
