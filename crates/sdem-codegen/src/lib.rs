@@ -2,7 +2,7 @@
 //!
 //! ```text
 //! SopFunction   polynomials in cos/sin/value symbols      sop, passes::{merge, structure, trig}
-//!   │ lowering  literal, or Horner-factored               lower, passes::factor
+//!   │ lowering  literal, or Horner-factored               lower, lower::factor
 //!   ▼
 //! Program       hash-consed expression DAG               ir, passes::{fold, cse, dce, schedule}
 //!   │ backend
@@ -76,25 +76,22 @@
 //! integrators run on generated code (the including crate depends on sdem-num).
 #![deny(missing_docs)]
 
-pub mod aba;
-pub mod adjoint;
 pub mod backend;
 pub mod base;
 pub mod builder;
-mod chain;
-pub mod crba;
-pub mod derivatives;
-pub mod floating;
+pub mod diff;
 pub mod friction;
 pub mod function;
 pub mod ir;
 pub mod lower;
 pub mod params;
 pub mod passes;
-pub mod rnea;
 pub mod robot;
 pub mod sop;
-pub mod tangent;
+
+pub use diff::{adjoint, derivatives, tangent};
+use lower::chain;
+pub use lower::{aba, crba, floating, rnea};
 
 pub use builder::{compile, BuildError, Builder};
 pub use ir::{Expr, Handle, OpCounts, Program};

@@ -4,9 +4,15 @@
 //! an angle sum `cos(a + b) = cos a cos b − sin a sin b` once per sum). Each
 //! output polynomial is then lowered either *literally* (`-O0`: every term is
 //! `coefficient · x · y · …`, terms added left to right) or by multivariate
-//! Horner factoring (the `factor` pass, [`crate::passes::factor`]). An optional
+//! Horner factoring (the `factor` pass, [`factor`]). An optional
 //! [`crate::sop::Solve`] is lowered last ([`solve`]).
 
+pub mod aba;
+pub(crate) mod chain;
+pub mod crba;
+pub mod factor;
+pub mod floating;
+pub mod rnea;
 pub mod solve;
 
 use crate::ir::{Builder, Expr, Handle, OutputArray, Program};
@@ -22,7 +28,7 @@ pub enum Strategy {
     /// symbol first).
     Horner,
     /// Horner factoring with another choice of symbol order.
-    HornerOrdered(crate::passes::factor::Order),
+    HornerOrdered(factor::Order),
 }
 
 /// Lowers `f` with the given strategy. The result verifies.
@@ -39,7 +45,7 @@ pub fn lower(f: &SopFunction, strategy: Strategy) -> Result<Program> {
             .map(|p| match strategy {
                 Strategy::Literal => l.literal(p),
                 Strategy::Horner | Strategy::HornerOrdered(_) => {
-                    crate::passes::factor::horner(&mut l, &p.terms)
+                    factor::horner(&mut l, &p.terms)
                 }
             })
             .collect();
@@ -72,7 +78,7 @@ pub struct Lowerer<'f> {
     /// The program being built.
     pub b: Builder,
     /// The Horner symbol order.
-    pub order: crate::passes::factor::Order,
+    pub order: factor::Order,
     syms: Vec<Option<Handle<Expr>>>,
     angles: Vec<Option<(Handle<Expr>, Handle<Expr>)>>,
 }
@@ -83,7 +89,7 @@ impl<'f> Lowerer<'f> {
         Lowerer {
             f,
             b: Builder::new(f.name.clone(), f.inputs.clone()),
-            order: crate::passes::factor::Order::Frequency,
+            order: factor::Order::Frequency,
             syms: vec![None; f.symbols.syms.len()],
             angles: vec![None; f.symbols.angles.len()],
         }

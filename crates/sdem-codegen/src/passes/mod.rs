@@ -12,7 +12,6 @@
 
 pub mod cse;
 pub mod dce;
-pub mod factor;
 pub mod fold;
 pub mod merge;
 pub mod schedule;
@@ -24,7 +23,7 @@ use std::fmt;
 use std::time::{Duration, Instant};
 
 use crate::ir::{verify::verify, OpCounts, Program};
-use crate::lower::{lower, Strategy};
+use crate::lower::{factor, lower, Strategy};
 use crate::sop::SopFunction;
 use crate::Result;
 

@@ -13,7 +13,7 @@
 //! lower symbol id. Equal sub-polynomials produce equal expressions, which
 //! hash-consing merges across all outputs.
 
-use super::{OptLevel, PassInfo};
+use crate::passes::{OptLevel, PassInfo};
 use crate::ir::{Expr, Handle};
 use crate::lower::Lowerer;
 use crate::sop::{Mono, SymId, Term};
@@ -122,11 +122,11 @@ fn scale_worth_extracting(terms: &[Term]) -> Option<f64> {
 }
 
 fn mul(l: &mut Lowerer, a: Handle<Expr>, b: Handle<Expr>) -> Handle<Expr> {
-    super::fold::simplify(&mut l.b, Expr::Mul(a, b))
+    crate::passes::fold::simplify(&mut l.b, Expr::Mul(a, b))
 }
 
 fn add(l: &mut Lowerer, a: Handle<Expr>, b: Handle<Expr>) -> Handle<Expr> {
-    super::fold::simplify(&mut l.b, Expr::Add(a, b))
+    crate::passes::fold::simplify(&mut l.b, Expr::Add(a, b))
 }
 
 /// `k · x` with the cheapest form for `k = ±1`.
