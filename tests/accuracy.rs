@@ -134,9 +134,9 @@ pub fn is_dynamics(kind: &Kind) -> bool {
 /// and finished for `f32`: the two units and the f32 reports.
 pub fn dynamics_units(path: &Path, method: Method) -> (Robot, Unit, Unit, Vec<Report>) {
     let robot = sdem_dynamics::model::load(path).expect("the robot loads");
-    let outputs = match sdem_codegen::floating::default_selection(&robot) {
-        Some(_) => RobotOutputs::floating_only(&robot).expect("floating outputs"),
-        None => {
+    let outputs = match sdem_codegen::api::Budget::default().lagrange_euler_fits(&robot) {
+        false => RobotOutputs::floating_only(&robot).expect("floating outputs"),
+        true => {
             let options = DeriveOptions {
                 loops: false,
                 ..DeriveOptions::dynamics()

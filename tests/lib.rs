@@ -42,7 +42,7 @@ pub fn description_paths() -> Vec<PathBuf> {
 
 /// Every robot description in `examples/` (`*.toml`, `*.urdf`) whose
 /// Lagrange–Euler model is in reach, sorted: floating-base robots over
-/// `sdem_codegen::floating::LAGRANGE_EULER_MAX_COORDINATES` coordinates (the
+/// the Lagrange-Euler budget (`sdem_codegen::api::Budget`; the
 /// humanoid) are left out; their floating functions are tested in
 /// `tests/floating_base.rs`.
 pub fn example_files() -> Vec<PathBuf> {
@@ -57,7 +57,7 @@ pub fn example_files() -> Vec<PathBuf> {
         })
         .filter(|p| {
             !sdem_dynamics::model::load(p)
-                .is_ok_and(|r| sdem_codegen::floating::default_selection(&r).is_some())
+                .is_ok_and(|r| !sdem_codegen::api::Budget::default().lagrange_euler_fits(&r))
         })
         .collect();
     files.sort();

@@ -174,7 +174,9 @@ fn scratch(tag: &str) -> PathBuf {
 /// (`Method::Recursive` and `Method::Articulated` derive no polynomials for them).
 fn dynamics_outputs(robot: &Robot, method: Method) -> RobotOutputs {
     let options = match method {
-        Method::Recursive | Method::Articulated => derive_options_for(&[], method, robot),
+        Method::Recursive | Method::Articulated => {
+            derive_options_for(&[], method, robot).expect("known functions")
+        }
         _ => DeriveOptions::dynamics(),
     };
     let options = DeriveOptions {

@@ -108,7 +108,9 @@ struct Run {
 /// Derives and compiles `kinds` of `robot` by `method` as `sdem build` does.
 fn build(robot: &Robot, kinds: &[Kind], method: Method) -> OpCounts {
     let options = match method {
-        Method::Recursive => derive_options_for(&[], Method::Recursive, robot),
+        Method::Recursive => {
+            derive_options_for(&[], Method::Recursive, robot).expect("known functions")
+        }
         _ => DeriveOptions {
             loops: false,
             ..DeriveOptions::dynamics()

@@ -152,6 +152,7 @@ fn forward_dynamics_section(root: &Path) {
         } else {
             let only = ["forward_dynamics".to_string()];
             sdem_codegen::builder::derive_options_for(&only, Method::Recursive, &robot)
+                .expect("known functions")
         };
         let model = Model::derive(&robot, &options).expect("deriving");
         let outputs = RobotOutputs::from_model(&model)
@@ -258,7 +259,7 @@ fn floating_section(root: &Path) {
         let kinds = outputs.select(&names).expect("floating functions");
         let (_, reports) = outputs.compile(&kinds, &pipeline).expect("compiling");
         rows.extend(reports);
-        if floating::default_selection(&robot).is_none() {
+        if sdem_codegen::api::Budget::default().lagrange_euler_fits(&robot) {
             let model = Model::derive(&robot, &DeriveOptions::dynamics()).expect("deriving");
             let outputs = RobotOutputs::from_model(&model)
                 .expect("outputs")

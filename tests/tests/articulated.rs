@@ -69,7 +69,7 @@ fn check_in_process(robot: &Robot, seed: u64, count: usize) {
     let friction = friction_of(robot);
     let program = optimised(aba::forward_dynamics(robot, &friction).expect("ABA applies"));
     let mut ev = Evaluator::new(&program).unwrap();
-    let mut oracle = Oracle::new(robot).unwrap();
+    let mut oracle = Oracle::new(robot).unwrap().with_friction(true);
     let n = robot.dof();
     let mut rng = SplitMix64::new(seed);
     for st in 0..count {
@@ -165,6 +165,7 @@ fn compiled_unit(robot: &Robot, method: Method, with_le: bool) -> (Unit, Route) 
         }
     } else {
         derive_options_for(&["forward_dynamics".into()], Method::Recursive, robot)
+            .expect("known functions")
     };
     let model = Model::derive(robot, &options).unwrap();
     let outputs = RobotOutputs::from_model(&model)

@@ -103,7 +103,7 @@ fn check_robot(robot: &Robot, seed: u64, states: usize, clang: bool) {
     let (unit, _) = outputs
         .compile(&kinds, &Pipeline::new(OptLevel::O2))
         .unwrap();
-    let mut oracle = Oracle::new(robot).unwrap();
+    let mut oracle = Oracle::new(robot).unwrap().with_friction(true);
     let n = oracle.dof();
     let states = random_states(n, states, seed);
     let mut input = String::new();

@@ -234,7 +234,8 @@ fn derivatives_without_lagrange_euler_polynomials() {
         "inverse_dynamics_derivatives".to_string(),
         "forward_dynamics_derivatives".to_string(),
     ];
-    let options = sdem_codegen::builder::derive_options_for(&names, Method::Recursive, &robot);
+    let options = sdem_codegen::builder::derive_options_for(&names, Method::Recursive, &robot)
+        .expect("known functions");
     assert!(!options.mass_matrix && !options.inverse_dynamics);
     let model = Model::derive(&robot, &options).unwrap();
     let bare = RobotOutputs::from_model(&model).unwrap().with_robot(&robot);
@@ -282,7 +283,7 @@ fn friction_is_in_both_derivative_functions_by_both_routes() {
         Kind::InverseDynamicsDerivatives,
         Kind::ForwardDynamicsDerivatives,
     ];
-    let mut oracle = Oracle::new(&robot).unwrap();
+    let mut oracle = Oracle::new(&robot).unwrap().with_friction(true);
     let n = robot.dof();
     for (method, route, seed) in [
         (Method::LagrangeEuler, Route::LagrangeEuler, 41),
@@ -357,7 +358,8 @@ fn the_recursive_route_keeps_the_cheaper_of_forward_and_reverse_mode() {
     for (file, reverse) in [("arm7.urdf", true), ("puma560.toml", false)] {
         let robot = example(file);
         let names = ["inverse_dynamics_derivatives".to_string()];
-        let options = sdem_codegen::builder::derive_options_for(&names, Method::Recursive, &robot);
+        let options = sdem_codegen::builder::derive_options_for(&names, Method::Recursive, &robot)
+            .expect("known functions");
         let model = Model::derive(&robot, &options).unwrap();
         let out = RobotOutputs::from_model(&model)
             .unwrap()

@@ -88,7 +88,7 @@ fn quadruped_matches_the_reference() {
 fn humanoid_matches_the_reference() {
     let robot = example("humanoid.toml");
     assert_eq!(robot.joints.len(), 39);
-    assert!(floating::default_selection(&robot).is_some());
+    assert!(!sdem_codegen::api::Budget::default().lagrange_euler_fits(&robot));
     check_in_process(&robot, 2, 40);
 }
 
@@ -173,7 +173,7 @@ fn floating_functions_are_default_for_floating_bases_only() {
         "{fixed:?}"
     );
     assert!(RobotOutputs::floating_only(&example("scara.toml")).is_err());
-    assert!(floating::default_selection(&example("quadruped.toml")).is_none());
+    assert!(sdem_codegen::api::Budget::default().lagrange_euler_fits(&example("quadruped.toml")));
 }
 
 #[test]

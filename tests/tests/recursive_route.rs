@@ -225,7 +225,7 @@ fn the_size_budget_stops_large_lagrange_euler_forms() {
 /// Compiles the dynamics functions of `robot` as `sdem build --method ne` does:
 /// no Lagrange–Euler polynomials derived, the recursions alone.
 fn recursive_only(robot: &Robot) -> Vec<Program> {
-    let options = derive_options_for(&[], Method::Recursive, robot);
+    let options = derive_options_for(&[], Method::Recursive, robot).expect("known functions");
     let model = Model::derive(robot, &options).unwrap();
     assert!(model.mass_matrix.is_none() && model.gravity.is_none());
     let outputs = RobotOutputs::from_model(&model)
@@ -253,7 +253,7 @@ fn the_recursive_route_needs_no_lagrange_euler_derivation() {
         .map(|p| sdem_dynamics::model::load(p).unwrap())
         .filter(RobotOutputs::recursion_applies)
         // The humanoid: its regressor (still Lagrange-Euler) is out of reach.
-        .filter(|r| sdem_codegen::floating::default_selection(r).is_none())
+        .filter(|r| sdem_codegen::api::Budget::default().lagrange_euler_fits(r))
         .collect();
     robots.push(random_tree(5, 40));
     for (k, robot) in robots.iter().enumerate() {

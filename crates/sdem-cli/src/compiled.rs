@@ -1,6 +1,6 @@
 //! A [`DynamicsModel`] that runs the code generator's optimised programs in
 //! process: the robot is derived symbolically, lowered and optimised exactly as
-//! for `sdem build`, and each function is executed by the IR
+//! for `sdem build` (by [`sdem_codegen::generate`]), and each function is executed by the IR
 //! [`Evaluator`] instead of being written out. Simulations then run on the
 //! same arithmetic the generated code performs, without a compiler.
 //!
@@ -19,10 +19,10 @@
 //! assert!((d[0] - pendulum.mass_matrix()).abs() < 1e-12);
 //! ```
 
+use sdem_codegen::api::{generate, Options};
 use sdem_codegen::ir::eval::Evaluator;
-use sdem_codegen::robot::{Kind, RobotOutputs};
-use sdem_codegen::{OptLevel, Pipeline};
-use sdem_dynamics::{DeriveOptions, Model, Robot};
+use sdem_codegen::OptLevel;
+use sdem_dynamics::Robot;
 use sdem_num::{DynamicsModel, SolverError, SolverResult};
 
 /// The robot's dynamics as optimised programs, evaluated in process.
@@ -52,53 +52,72 @@ struct LoopPrograms {
 
 impl CompiledModel {
     /// Derives `robot` (mass matrix, Coriolis and gravity terms, potential energy and
-    /// loop closures), optimises each function at `level` and prepares evaluators.
+    /// loop closures), optimises each function at `level` and prepares evaluators:
+    /// [`CompiledModel::with_options`] with the defaults (rigid-body dynamics).
     pub fn new(robot: &Robot, level: OptLevel) -> SolverResult<CompiledModel> {
-        let options = DeriveOptions {
-            loops: true,
-            ..DeriveOptions::dynamics()
-        };
-        let model = Model::derive(robot, &options).map_err(model_error)?;
-        let outputs = RobotOutputs::from_model(&model)
-            .map_err(model_error)?
-            .with_robot(robot)
-            .with_friction(robot)
-            .map_err(model_error)?;
-        let mut kinds = vec![
-            Kind::MassMatrix,
-            Kind::Coriolis,
-            Kind::Gravity,
-            Kind::PotentialEnergy,
-        ];
-        if outputs.loops.is_some() {
-            kinds.extend([Kind::LoopResidual, Kind::LoopJacobian, Kind::LoopGamma]);
+        CompiledModel::with_options(
+            robot,
+            &Options {
+                level,
+                ..Options::default()
+            },
+        )
+    }
+
+    /// The model's functions made by [`sdem_codegen::generate`] with `options`
+    /// (its function selection is replaced by the model's): `mass_matrix`,
+    /// `coriolis`, `gravity`, `potential_energy`, the loop functions of a closed
+    /// chain, and `friction` when `options.friction` puts it into the bias.
+    pub fn with_options(robot: &Robot, options: &Options) -> SolverResult<CompiledModel> {
+        let closed = !robot.loops.is_empty();
+        let friction = options.friction && !robot.friction_joints().is_empty();
+        let mut names = vec!["mass_matrix", "coriolis", "gravity", "potential_energy"];
+        if closed {
+            names.extend(["loop_residual", "loop_jacobian", "loop_gamma"]);
         }
-        let friction = !outputs.friction.is_empty();
         if friction {
-            kinds.push(Kind::Friction);
+            names.push("friction");
         }
-        let (unit, _) = outputs
-            .compile(&kinds, &Pipeline::new(level))
-            .map_err(model_error)?;
+        let options = Options {
+            functions: names.iter().map(|n| n.to_string()).collect(),
+            ..options.clone()
+        };
+        let (unit, _) = generate(robot, &options).map_err(model_error)?;
+        let equations = unit
+            .functions
+            .iter()
+            .find(|f| f.program.name == "loop_residual")
+            .and_then(|f| f.program.outputs.first())
+            .map_or(0, |o| o.values.len());
         let mut evaluators = unit
             .functions
             .iter()
             .map(|f| Evaluator::new(&f.program).map_err(model_error))
             .collect::<SolverResult<Vec<_>>>()?
             .into_iter();
-        let mut next = || evaluators.next().expect("one evaluator per requested kind");
-        let (mass_matrix, coriolis, gravity, potential) = (next(), next(), next(), next());
-        let loops = outputs.loops.is_some().then(|| LoopPrograms {
-            residual: next(),
-            jacobian: next(),
-            gamma: next(),
-        });
-        let friction = friction.then(next);
-        let dof = outputs.dof();
+        let mut next = || {
+            evaluators
+                .next()
+                .ok_or_else(|| SolverError::Model("the code generator left out a function".into()))
+        };
+        let (mass_matrix, coriolis, gravity, potential) = (next()?, next()?, next()?, next()?);
+        let loops = match closed {
+            true => Some(LoopPrograms {
+                residual: next()?,
+                jacobian: next()?,
+                gamma: next()?,
+            }),
+            false => None,
+        };
+        let friction = match friction {
+            true => Some(next()?),
+            false => None,
+        };
+        let dof = unit.joints.len();
         Ok(CompiledModel {
-            names: outputs.joints.iter().map(|j| j.name.clone()).collect(),
+            names: unit.joints.iter().map(|j| j.name.clone()).collect(),
             dof,
-            equations: outputs.loop_equations(),
+            equations,
             mass_matrix,
             coriolis,
             gravity,

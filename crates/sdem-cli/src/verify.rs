@@ -15,9 +15,9 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 
 use nalgebra::{DMatrix, DVector};
+use sdem_codegen::api::{Generated, Kind};
 use sdem_codegen::backend::{c, Unit};
 use sdem_codegen::ir::eval::Evaluator;
-use sdem_codegen::robot::{Kind, RobotOutputs};
 use sdem_num::fixtures::SplitMix64;
 use sdem_num::{Alignment, Oracle};
 
@@ -108,7 +108,7 @@ fn row_major(m: &DMatrix<f64>) -> Vec<f64> {
 /// output (matrices row-major).
 pub fn expected(
     oracle: &mut Oracle,
-    outputs: &RobotOutputs,
+    generated: &Generated,
     kind: &Kind,
     st: &State,
 ) -> Result<Vec<f64>, String> {
@@ -136,22 +136,20 @@ pub fn expected(
                 .to_vec()
         }
         Kind::Fk(f) => {
-            let t = oracle
-                .frame_pose(&st.q, &outputs.frames[*f].name)
-                .map_err(e)?;
+            let t = oracle.frame_pose(&st.q, &generated.frames[*f]).map_err(e)?;
             row_major(&DMatrix::from_iterator(4, 4, t.iter().copied()))
         }
         Kind::Jacobian(f) => row_major(
             &oracle
-                .frame_jacobian(&st.q, &outputs.frames[*f].name, Alignment::World)
+                .frame_jacobian(&st.q, &generated.frames[*f], Alignment::World)
                 .map_err(e)?,
         ),
         Kind::Regressor => row_major(&oracle.full_regressor(&st.q, &st.qd, &st.qdd).map_err(e)?),
         Kind::Friction => oracle.friction(&st.qd).map_err(e)?.as_slice().to_vec(),
         Kind::BaseRegressor => {
-            let b = outputs.base.as_ref().ok_or("no base regressor")?;
+            let columns = generated.base_columns.as_ref().ok_or("no base regressor")?;
             let y = oracle.full_regressor(&st.q, &st.qd, &st.qdd).map_err(e)?;
-            row_major(&y.select_columns(&b.columns))
+            row_major(&y.select_columns(columns))
         }
         Kind::PotentialEnergy => vec![oracle.potential_energy(&st.q).map_err(e)?],
         Kind::LoopResidual => oracle.loop_residual(&st.q).map_err(e)?.as_slice().to_vec(),
@@ -232,7 +230,7 @@ pub fn expected(
             }
         }
         Kind::JacobianDot(f) => {
-            let name = &outputs.frames[*f].name;
+            let name = &generated.frames[*f];
             let n = st.q.len();
             let h = FD_STEP * st.q.iter().fold(1.0f64, |m, x| m.max(x.abs()));
             let at = |oracle: &mut Oracle, s: f64| {
@@ -360,12 +358,12 @@ impl Row {
     }
 }
 
-/// Compares every function of `unit` (made from `outputs` for `kinds`) with the
-/// reference: `values(si, k)` gives function k's output at state si.
+/// Compares every function of `unit` (as [`sdem_codegen::generate`] made it,
+/// with `generated`) with the reference: `values(si, k)` gives function k's
+/// output at state si.
 pub fn compare(
     oracle: &mut Oracle,
-    outputs: &RobotOutputs,
-    kinds: &[Kind],
+    generated: &Generated,
     unit: &Unit,
     states: &[State],
     mut values: impl FnMut(usize, usize) -> Result<Vec<f64>, String>,
@@ -376,8 +374,8 @@ pub fn compare(
         .map(|f| Row::new(f.program.name.clone()))
         .collect();
     for (si, st) in states.iter().enumerate() {
-        for (k, kind) in kinds.iter().enumerate() {
-            let want = expected(oracle, outputs, kind, st)?;
+        for (k, kind) in generated.kinds.iter().enumerate() {
+            let want = expected(oracle, generated, kind, st)?;
             let got = values(si, k)?;
             if *kind == Kind::ForwardDynamics {
                 let m = oracle.mass_matrix(&st.q).map_err(|e| e.to_string())?;

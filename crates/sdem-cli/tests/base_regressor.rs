@@ -6,6 +6,7 @@
 use nalgebra::DVector;
 use sdem_cli::base::base_map;
 use sdem_cli::verify::{expected, random_states};
+use sdem_codegen::api::Generated;
 use sdem_codegen::passes::{OptLevel, Pipeline};
 use sdem_codegen::robot::{Kind, RobotOutputs};
 use sdem_codegen::Program;
@@ -47,7 +48,7 @@ fn assert_close(got: &[f64], want: &[f64], tol: f64, what: &str) {
 /// `π_b`: `K π` of the robot's standard parameters, then its friction coefficients.
 fn base_parameters(robot: &Robot) -> Vec<f64> {
     let base = BaseParameters::find(robot).unwrap();
-    let oracle = Oracle::new(robot).unwrap();
+    let oracle = Oracle::new(robot).unwrap().with_friction(true);
     let mut pb = base.to_base(oracle.parameters().as_slice()).unwrap();
     let f = oracle.friction_parameters();
     pb = DVector::from_iterator(pb.len() + f.len(), pb.iter().chain(f.iter()).copied());
@@ -65,7 +66,7 @@ fn check(robot: &Robot, level: OptLevel, seed: u64) {
     let yb = &programs(&out, &[Kind::BaseRegressor], level)[0];
     assert_eq!(yb.outputs[0].shape, vec![robot.dof(), base.count]);
     let pb = base_parameters(robot);
-    let mut oracle = Oracle::new(robot).unwrap();
+    let mut oracle = Oracle::new(robot).unwrap().with_friction(true);
     let runtime = out.clone().with_runtime_base_parameters().unwrap();
     assert_eq!(runtime.runtime_parameters, Some(base.count));
     let with_pb = programs(&runtime, &DYNAMICS, level);
@@ -73,7 +74,13 @@ fn check(robot: &Robot, level: OptLevel, seed: u64) {
     for st in &random_states(robot.dof(), 20, seed) {
         // Y_b itself is the reference's regressor, reduced.
         let y = run(yb, st, &[]);
-        let want = expected(&mut oracle, &out, &Kind::BaseRegressor, st).unwrap();
+        let want = expected(
+            &mut oracle,
+            &Generated::of(&out, Vec::new()),
+            &Kind::BaseRegressor,
+            st,
+        )
+        .unwrap();
         assert_close(&y, &want, 1e-9, "base_regressor");
         // Y_b π_b = τ.
         let n = robot.dof();

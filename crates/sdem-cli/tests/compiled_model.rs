@@ -29,7 +29,7 @@ fn examples() -> Vec<(String, Robot)> {
             let robot = model::load(&p).unwrap_or_else(|e| panic!("{}: {e:?}", p.display()));
             (p.display().to_string(), robot)
         })
-        .filter(|(_, r)| sdem_codegen::floating::default_selection(r).is_none())
+        .filter(|(_, r)| sdem_codegen::api::Budget::default().lagrange_euler_fits(r))
         .collect()
 }
 
@@ -127,8 +127,12 @@ fn friction_is_simulated_on_both_engines() {
             coulomb: 0.5,
         });
     }
-    let mut compiled = CompiledModel::new(&robot, OptLevel::O2).unwrap();
-    let mut oracle = OracleModel::new(&robot).unwrap();
+    let options = sdem_codegen::Options {
+        friction: true,
+        ..sdem_codegen::Options::default()
+    };
+    let mut compiled = CompiledModel::with_options(&robot, &options).unwrap();
+    let mut oracle = OracleModel::with_friction(&robot, true).unwrap();
     let n = oracle.dof();
     let q0: Vec<f64> = (0..n).map(|i| 0.2 + 0.1 * i as f64).collect();
     let qd0: Vec<f64> = (0..n).map(|i| 0.5 - 0.2 * i as f64).collect();
@@ -156,4 +160,10 @@ fn friction_is_simulated_on_both_engines() {
     let mut plain = CompiledModel::new(&frictionless, OptLevel::O2).unwrap();
     let z = simulate(&mut plain, &q0, &qd0, &Torque::Zero, &settings).unwrap();
     assert!((energy(&z, last) - energy(&z, 0)).abs() < 1e-6 * energy(&z, 0).abs().max(1.0));
+    // Without --friction the same robot is the rigid body: as the frictionless one.
+    let mut rigid = CompiledModel::new(&robot, OptLevel::O2).unwrap();
+    let w = simulate(&mut rigid, &q0, &qd0, &Torque::Zero, &settings).unwrap();
+    for (s, t) in w.samples.iter().zip(&z.samples) {
+        close(&s.q, &t.q, &format!("rigid q at t = {}", s.t));
+    }
 }

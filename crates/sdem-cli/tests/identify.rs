@@ -29,7 +29,8 @@ const JOINTS: [&str; 6] = ["j1", "j2", "j3", "j4", "j5", "j6"];
 /// from the oracle plus uniform noise of half-width `noise`; derivatives written when
 /// `derivatives`.
 fn data_csv(robot: &Robot, count: usize, noise: f64, derivatives: bool) -> String {
-    let mut oracle = Oracle::new(robot).unwrap();
+    // The data are of the real robot: its modelled friction is in the torques.
+    let mut oracle = Oracle::new(robot).unwrap().with_friction(true);
     let trajectory = FourierTrajectory::random(6, 4, 0.2, 1.5, 3);
     let mut cols = vec!["t".to_string()];
     let prefixes: &[&str] = if derivatives {
@@ -345,6 +346,7 @@ fn modelled_friction_is_identified_weighted_and_written() {
         csv.to_str().unwrap(),
         "--weighted",
         "--consistent",
+        "--friction",
         "-o",
         written.to_str().unwrap(),
     ]);

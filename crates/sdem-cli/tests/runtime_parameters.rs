@@ -4,6 +4,7 @@
 //! functions.
 
 use sdem_cli::verify::{expected, random_states};
+use sdem_codegen::api::Generated;
 use sdem_codegen::passes::{OptLevel, Pipeline};
 use sdem_codegen::robot::RobotOutputs;
 use sdem_codegen::Program;
@@ -75,7 +76,8 @@ fn check(robot: &Robot, level: OptLevel, seed: u64) {
         let pi = parameters(&other);
         let mut oracle = Oracle::new(&other).unwrap();
         for (kind, prog) in DYNAMICS.iter().zip(&with_pi) {
-            let want = expected(&mut oracle, &runtime, kind, st).unwrap();
+            let want =
+                expected(&mut oracle, &Generated::of(&runtime, Vec::new()), kind, st).unwrap();
             let got = run(prog, st, &pi);
             assert!(
                 close(&got, &want, 1e-8),

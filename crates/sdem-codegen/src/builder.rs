@@ -17,12 +17,11 @@
 use std::path::{Path, PathBuf};
 
 use sdem_dynamics::model::{self, Diagnostics};
-use sdem_dynamics::{DeriveOptions, FrameSelection, Model, Robot};
 
+use crate::api::{generate, Budget, Method, Options, Parameters};
 use crate::backend::{c, rust, wgsl, write_files, Precision, Target, Trig};
 use crate::base::BaseParameterSource;
-use crate::passes::{OptLevel, Pipeline};
-use crate::robot::{Kind, Method, Parameters, RobotOutputs};
+use crate::passes::OptLevel;
 
 /// Why a build failed.
 #[derive(Debug, thiserror::Error)]
@@ -30,12 +29,12 @@ pub enum BuildError {
     /// The description is invalid; shows the rendered diagnostics.
     #[error("{0}")]
     Description(Diagnostics),
-    /// The derivation failed.
-    #[error("{path}: deriving the model: {message}")]
-    Derive {
+    /// The base parameters could not be computed.
+    #[error("{path}: base parameters: {message}")]
+    BaseParameters {
         /// The description.
         path: String,
-        /// What went wrong.
+        /// What the source said.
         message: String,
     },
     /// Optimising or writing failed.
@@ -107,6 +106,7 @@ pub struct Builder {
     cargo_metadata: bool,
     method: Method,
     max_terms: Option<usize>,
+    friction: bool,
     parameters: Parameters,
     base: Option<std::sync::Arc<dyn BaseParameterSource>>,
 }
@@ -127,6 +127,7 @@ impl std::fmt::Debug for Builder {
             .field("cargo_metadata", &self.cargo_metadata)
             .field("method", &self.method)
             .field("max_terms", &self.max_terms)
+            .field("friction", &self.friction)
             .field("parameters", &self.parameters)
             .field("base", &self.base.is_some())
             .finish()
@@ -157,6 +158,7 @@ impl Builder {
             cargo_metadata: true,
             method: Method::Auto,
             max_terms: None,
+            friction: false,
             parameters: Parameters::Constant,
             base: None,
         }
@@ -169,8 +171,9 @@ impl Builder {
     }
 
     /// The functions to generate, by name as in `sdem build --functions`
-    /// (`inverse_dynamics`, `mass_matrix`, …, `fk`, `jacobian`, `fk_FRAME`, …);
-    /// empty (the default) means all.
+    /// (`inverse_dynamics` or `inverse-dynamics`, `mass_matrix`, …, `fk`,
+    /// `jacobian`, `fk_FRAME`, …; see [`crate::api::catalogue`]), checked against
+    /// the robot before anything is derived; empty (the default) means all.
     pub fn functions<S: Into<String>>(&mut self, names: impl IntoIterator<Item = S>) -> &mut Self {
         self.functions = names.into_iter().map(Into::into).collect();
         self
@@ -226,15 +229,23 @@ impl Builder {
 
     /// The expression-size budget (default none): the most polynomial terms a
     /// function's Lagrange–Euler form may have; `sdem build --max-terms`. See
-    /// [`RobotOutputs::with_max_terms`].
+    /// [`Budget`].
     pub fn max_terms(&mut self, max: usize) -> &mut Self {
         self.max_terms = Some(max);
         self
     }
 
+    /// Whether joint friction enters the dynamics functions (default false: the
+    /// rigid-body equations, as Pinocchio's `rnea`/`aba`/`crba`); the function
+    /// `friction(qd)` is generated either way. `sdem build --friction`.
+    pub fn friction(&mut self, friction: bool) -> &mut Self {
+        self.friction = friction;
+        self
+    }
+
     /// Constant-folded inertial parameters (the default) or the runtime input `pi`
     /// of every dynamics function; `sdem build --params`. See
-    /// [`RobotOutputs::with_runtime_parameters`].
+    /// [`crate::robot::RobotOutputs::with_runtime_parameters`].
     pub fn parameters(&mut self, parameters: Parameters) -> &mut Self {
         self.parameters = parameters;
         self
@@ -299,34 +310,21 @@ impl Builder {
             writeln!(metadata, "cargo:rerun-if-changed={shown}").map_err(BuildError::Metadata)?;
             metadata.flush().map_err(BuildError::Metadata)?;
         }
-        let precision = match (self.target, self.precision) {
-            (Target::Wgsl, Some(Precision::F64)) => {
-                return Err(BuildError::Unsupported {
-                    target: Target::Wgsl,
-                    precision: Precision::F64,
-                    reason: "WGSL has no portable f64; use Precision::F32 (the default for WGSL)",
-                })
-            }
-            (Target::Wgsl, _) => Precision::F32,
-            (_, p) => p.unwrap_or_default(),
-        };
+        let precision = self
+            .target
+            .precision(self.precision)
+            .ok_or(BuildError::Unsupported {
+                target: self.target,
+                precision: Precision::F64,
+                reason: "WGSL has no portable f64; use Precision::F32 (the default for WGSL)",
+            })?;
         let out_dir = match &self.out_dir {
             Some(d) => d.clone(),
             None => std::env::var_os("OUT_DIR")
                 .map(PathBuf::from)
                 .ok_or(BuildError::NoOutDir)?,
         };
-        let runtime = self.parameters != Parameters::Constant;
-        if self.parameters == Parameters::RuntimeBase && self.base.is_none() {
-            return Err(BuildError::Codegen {
-                path: shown,
-                source: crate::Error::Function(
-                    "runtime base parameters need a base-parameter source (Builder::base_parameters)"
-                        .into(),
-                ),
-            });
-        }
-        if runtime && self.model_impl {
+        if self.parameters != Parameters::Constant && self.model_impl {
             return Err(BuildError::ModelImplNeedsConstantParameters { path: shown });
         }
         let robot = model::load(path).map_err(BuildError::Description)?;
@@ -334,29 +332,43 @@ impl Builder {
             path: shown.clone(),
             source,
         };
-        let functions = self.selection(&robot, metadata)?;
-        let floating_only = crate::floating::only_floating(&functions)
-            && self.parameters == Parameters::Constant
-            && self.base.is_none();
-        let outputs = if floating_only {
-            RobotOutputs::floating_only(&robot).map_err(codegen)?
-        } else {
-            self.outputs(&robot, &functions, &shown)?
+        let base = match &self.base {
+            Some(source) => {
+                Some(
+                    source
+                        .base_map(&robot)
+                        .map_err(|message| BuildError::BaseParameters {
+                            path: shown.clone(),
+                            message,
+                        })?,
+                )
+            }
+            None => None,
         };
-        let kinds = if functions.is_empty() {
-            outputs.kinds()
-        } else {
-            outputs.select(&functions).map_err(codegen)?
+        let options = Options {
+            functions: self.functions.clone(),
+            level: self.opt,
+            method: self.method,
+            friction: self.friction,
+            parameters: self.parameters,
+            base,
+            precision,
+            budget: Budget {
+                max_terms: self.max_terms,
+                ..Budget::default()
+            },
+            ..Options::default()
         };
-        let loops = [Kind::LoopResidual, Kind::LoopJacobian, Kind::LoopGamma];
-        if self.model_impl && !robot.loops.is_empty() && !loops.iter().all(|k| kinds.contains(k)) {
-            return Err(BuildError::ModelImplNeedsLoops { path: shown });
+        let (unit, report) = generate(&robot, &options).map_err(codegen)?;
+        if self.cargo_metadata {
+            for note in &report.notes {
+                writeln!(metadata, "cargo:warning={note}").map_err(BuildError::Metadata)?;
+            }
         }
-        let pipeline = Pipeline::new(self.opt);
-        let (mut unit, mut reports) = outputs.compile(&kinds, &pipeline).map_err(codegen)?;
-        if precision == Precision::F32 {
-            let ranges = crate::passes::sum_order::Ranges::for_robot(&robot, &unit.joints);
-            crate::passes::sum_order::apply(&mut unit, &mut reports, &ranges, &pipeline);
+        let has = |name: &str| unit.functions.iter().any(|f| f.program.name == name);
+        let loops = ["loop_residual", "loop_jacobian", "loop_gamma"];
+        if self.model_impl && !robot.loops.is_empty() && !loops.iter().all(|l| has(l)) {
+            return Err(BuildError::ModelImplNeedsLoops { path: shown });
         }
         let files = match self.target {
             Target::C => c::write(
@@ -389,105 +401,21 @@ impl Builder {
         write_files(&out_dir, &files).map_err(codegen)?;
         Ok(files.iter().map(|f| out_dir.join(&f.name)).collect())
     }
-
-    /// The functions to generate: [`Builder::functions`], or, for a floating-base
-    /// robot too large for the Lagrange–Euler derivation (and no
-    /// [`Builder::model_impl`], which needs it), its floating functions, said in a
-    /// `cargo:warning` with the other cargo metadata (as `sdem build` notes it).
-    fn selection(
-        &self,
-        robot: &Robot,
-        metadata: &mut dyn std::io::Write,
-    ) -> Result<Vec<String>, BuildError> {
-        if !self.functions.is_empty() || self.model_impl {
-            return Ok(self.functions.clone());
-        }
-        match crate::floating::default_selection(robot) {
-            Some((names, note)) => {
-                if self.cargo_metadata {
-                    writeln!(metadata, "cargo:warning={note}").map_err(BuildError::Metadata)?;
-                }
-                Ok(names)
-            }
-            None => Ok(Vec::new()),
-        }
-    }
-
-    /// The symbolic model of `functions` (every function when empty), as outputs
-    /// with this builder's parameters.
-    fn outputs(
-        &self,
-        robot: &Robot,
-        functions: &[String],
-        shown: &str,
-    ) -> Result<RobotOutputs, BuildError> {
-        let runtime = self.parameters != Parameters::Constant;
-        let mut options = derive_options_for(functions, self.method, robot);
-        options.regressor |= runtime || self.base.is_some();
-        let model = Model::derive(robot, &options).map_err(|e| BuildError::Derive {
-            path: shown.to_string(),
-            message: e.to_string(),
-        })?;
-        let codegen = |source: crate::Error| BuildError::Codegen {
-            path: shown.to_string(),
-            source,
-        };
-        let mut outputs = RobotOutputs::from_model(&model)
-            .map_err(codegen)?
-            .with_robot(robot)
-            .with_friction(robot)
-            .map_err(codegen)?
-            .with_method(self.method)
-            .with_max_terms(self.max_terms);
-        if let Some(source) = &self.base {
-            let map = source
-                .base_map(robot)
-                .map_err(|e| codegen(crate::Error::Function(format!("base parameters: {e}"))))?;
-            outputs = outputs.with_base_parameters(&map).map_err(codegen)?;
-        }
-        outputs = match self.parameters {
-            Parameters::Constant => outputs,
-            Parameters::Runtime => outputs.with_runtime_parameters().map_err(codegen)?,
-            Parameters::RuntimeBase => outputs.with_runtime_base_parameters().map_err(codegen)?,
-        };
-        Ok(outputs)
-    }
 }
 
-/// What the deriver must produce for a function selection (`[]` = every
-/// function): frames only for `fk_*`/`jacobian_*`, the regressor and the loop
-/// equations only when asked for. `sdem build` uses the same rule.
-pub fn derive_options(functions: &[String]) -> DeriveOptions {
-    let all = functions.is_empty();
-    let wants = |p: &dyn Fn(&str) -> bool| all || functions.iter().any(|f| p(f));
-    DeriveOptions {
-        frames: if wants(&|f| f.starts_with("fk") || f.starts_with("jacobian")) {
-            FrameSelection::All
-        } else {
-            FrameSelection::Named(Vec::new())
-        },
-        jacobians: wants(&|f| f.starts_with("jacobian")),
-        regressor: wants(&|f| f == "regressor" || f == "base_regressor"),
-        loops: wants(&|f| f.starts_with("loop")),
-        ..DeriveOptions::dynamics()
-    }
-}
-
-/// [`derive_options`] for a derivation route: with [`Method::Recursive`] (or
-/// [`Method::Articulated`]) on a robot
-/// the recursions apply to ([`RobotOutputs::recursion_applies`]), the
-/// Lagrange–Euler polynomials of M, h, g and τ are not derived at all (the
-/// recursions make the dynamics functions and their derivatives, with operation
-/// counts linear in the tree's size); `potential_energy` is then not generated.
-/// `sdem build --method ne` and [`Builder::method`] use it.
-pub fn derive_options_for(functions: &[String], method: Method, robot: &Robot) -> DeriveOptions {
-    let mut options = derive_options(functions);
-    let recursive = matches!(method, Method::Recursive | Method::Articulated);
-    if recursive && RobotOutputs::recursion_applies(robot) {
-        options.mass_matrix = false;
-        options.coriolis = false;
-        options.gravity = false;
-        options.inverse_dynamics = false;
-    }
-    options
+/// What the deriver must produce for a function selection (`[]` = the default
+/// selection) by `method`, as [`crate::api::generate`] plans it
+/// ([`crate::api::driver::plan`]); fails on names the robot does not have.
+pub fn derive_options_for(
+    functions: &[String],
+    method: Method,
+    robot: &sdem_dynamics::Robot,
+) -> crate::Result<sdem_dynamics::DeriveOptions> {
+    let options = Options {
+        functions: functions.to_vec(),
+        method,
+        ..Options::default()
+    };
+    let (_, kinds, _) = crate::api::driver::select(robot, &options)?;
+    Ok(crate::api::driver::plan(robot, &kinds, &options))
 }

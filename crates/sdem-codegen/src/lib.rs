@@ -12,14 +12,12 @@
 //!
 //! The IR's meaning is written once, in [`ir`]. [`passes::Pipeline`] runs the
 //! optimiser; every pass preserves value and never makes code worse.
-//! [`function`] is the input interface (outputs of `Poly`s and a variable map),
-//! [`robot`] the standard robot API built from a derived model, [`rnea`] and
-//! [`crba`] second lowerings of τ, c, g (a customised Newton–Euler recursion over
-//! the tree) and of the mass matrix (composite rigid body), kept when cheaper or
-//! chosen with [`robot::Method`], [`derivatives`], [`tangent`] and [`adjoint`] the
-//! derivatives of the dynamics (in the ring, and forward or reverse mode on the
-//! DAG), and [`backend`]
-//! the code writers.
+//! [`api::generate`] is the one driver: from a robot and [`api::Options`] it
+//! selects the functions ([`api::catalogue`]), derives what their routes need,
+//! builds the symbolic outputs ([`robot`]) and makes every function by its
+//! candidate lowerings ([`api::routes`]: the Lagrange–Euler polynomials, the
+//! recursions of [`lower`], the derivatives of [`diff`]), keeping the cheapest.
+//! [`function`] is the polynomial interface, [`backend`] the code writers.
 //!
 //! # From `build.rs`
 //!
@@ -76,6 +74,7 @@
 //! integrators run on generated code (the including crate depends on sdem-num).
 #![deny(missing_docs)]
 
+pub mod api;
 pub mod backend;
 pub mod base;
 pub mod builder;
@@ -93,6 +92,7 @@ pub use diff::{adjoint, derivatives, tangent};
 use lower::chain;
 pub use lower::{aba, crba, floating, rnea};
 
+pub use api::{generate, Options};
 pub use builder::{compile, BuildError, Builder};
 pub use ir::{Expr, Handle, OpCounts, Program};
 pub use passes::{OptLevel, Pipeline};
@@ -117,6 +117,44 @@ pub enum Error {
     /// A function description is inconsistent.
     #[error("function: {0}")]
     Function(String),
+    /// A selected function name is not one of the robot's.
+    #[error("unknown function {name:?}; this robot has: {}", known.join(", "))]
+    UnknownFunction {
+        /// The name as given.
+        name: String,
+        /// The robot's function names.
+        known: Vec<String>,
+    },
+    /// A floating-base function was asked of a robot without a free floating tree.
+    #[error(
+        "{name} needs a floating base (`base = \"floating\"`) and no couplings (and constant \
+         parameters)"
+    )]
+    NeedsFloatingBase {
+        /// The name as given.
+        name: String,
+    },
+    /// Two functions would have one name.
+    #[error(
+        "two functions would be named {name:?}: {first} and {second}; rename one of the frames"
+    )]
+    NameClash {
+        /// The shared name.
+        name: String,
+        /// What the first is.
+        first: String,
+        /// What the second is.
+        second: String,
+    },
+    /// The base regressor or runtime base parameters were asked for without a base map.
+    #[error(
+        "the base regressor and runtime base parameters need the base parameters \
+         (Options::base, Builder::base_parameters)"
+    )]
+    NeedsBaseMap,
+    /// The symbolic derivation failed.
+    #[error("deriving the model: {0}")]
+    Derive(#[from] sdem_dynamics::DeriveError),
     /// A function's Lagrange–Euler form is larger than the expression-size budget.
     #[error(
         "{function}: the Lagrange-Euler form has {terms} terms, over the budget of {limit} \

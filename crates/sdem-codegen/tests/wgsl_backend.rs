@@ -97,7 +97,11 @@ fn examples() -> Vec<PathBuf> {
 fn example_unit(path: &Path) -> Unit {
     let robot =
         sdem_dynamics::model::load(path).unwrap_or_else(|d| panic!("{}: {d}", path.display()));
-    if let Some((names, _)) = sdem_codegen::floating::default_selection(&robot) {
+    if !sdem_codegen::api::Budget::default().lagrange_euler_fits(&robot) {
+        let names: Vec<String> = sdem_codegen::floating::FUNCTIONS
+            .iter()
+            .map(|f| f.to_string())
+            .collect();
         // Too large for the Lagrange-Euler model: the floating functions alone.
         let outputs = RobotOutputs::floating_only(&robot).unwrap();
         let kinds = outputs.select(&names).unwrap();

@@ -72,9 +72,18 @@ pub struct OracleModel {
 }
 
 impl OracleModel {
-    /// Builds the reference for `robot`.
+    /// Builds the reference for `robot` (rigid-body dynamics: the joint friction
+    /// stays out, as in [`Oracle::new`]).
     pub fn new(robot: &Robot) -> SolverResult<OracleModel> {
-        let oracle = Oracle::new(robot).map_err(oracle_error)?;
+        OracleModel::with_friction(robot, false)
+    }
+
+    /// Builds the reference for `robot`, with its joint friction in the dynamics
+    /// when `friction` ([`Oracle::with_friction`]).
+    pub fn with_friction(robot: &Robot, friction: bool) -> SolverResult<OracleModel> {
+        let oracle = Oracle::new(robot)
+            .map_err(oracle_error)?
+            .with_friction(friction);
         let names = robot
             .independent_joints()
             .into_iter()

@@ -70,7 +70,8 @@ fn check_robot(file: &str, method: Method, route: Route, seed: u64) {
     };
     let robot = sdem_dynamics::model::load(example(file)).expect("example loads");
     let names = ["inverse_dynamics_derivatives".to_string()];
-    let options = sdem_codegen::builder::derive_options_for(&names, method, &robot);
+    let options =
+        sdem_codegen::builder::derive_options_for(&names, method, &robot).expect("known functions");
     let model = Model::derive(&robot, &options).expect("derive");
     let outputs = RobotOutputs::from_model(&model)
         .expect("outputs")

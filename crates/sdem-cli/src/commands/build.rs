@@ -12,16 +12,15 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
+use super::generate_args::GenerateArgs;
 use super::progress::ProgressLine;
+use sdem_codegen::api::{catalogue, generate, Options, Parameters};
 use sdem_codegen::backend::namer::Namer;
 use sdem_codegen::backend::{c, rust, wgsl, write_files, File, Precision, Target, Trig};
-use sdem_codegen::builder::derive_options_for;
-use sdem_codegen::floating;
 use sdem_codegen::ir::{text, OpCounts};
-use sdem_codegen::passes::{sum_order, OptLevel, Pipeline, Report};
-use sdem_codegen::robot::{Kind, Method, Parameters, RobotOutputs};
+use sdem_codegen::passes::{OptLevel, Report};
 use sdem_dynamics::model::{self, RenderOptions};
-use sdem_dynamics::Model;
+use sdem_dynamics::Robot;
 
 /// Arguments of `sdem build`.
 #[derive(clap::Args)]
@@ -36,23 +35,12 @@ pub struct Args {
     pub out: PathBuf,
     /// Functions to generate, comma-separated (default: all): inverse_dynamics,
     /// mass_matrix, coriolis, gravity, forward_dynamics, fk_FRAME, jacobian_FRAME,
-    /// regressor; `fk` and `jacobian` mean every frame.
+    /// regressor, …; `fk` and `jacobian` mean every frame; `_` or `-` between words.
     #[arg(long, value_delimiter = ',')]
     pub functions: Vec<String>,
-    /// Optimisation level: -O0 (none), -O1 (cleanups), -O2 (everything).
-    #[arg(short = 'O', default_value = "2", value_name = "LEVEL")]
-    pub opt: OptLevel,
-    /// Derivation of inverse_dynamics, mass_matrix, coriolis, gravity and
-    /// forward_dynamics: le (Lagrange-Euler polynomials), ne (recursive Newton-Euler
-    /// and composite rigid body over the tree; the polynomials are then not derived at
-    /// all, so large trees build quickly), aba (as ne, and forward_dynamics by the
-    /// articulated-body algorithm), auto (every route at -O2, the cheapest kept).
-    #[arg(long, default_value = "auto", value_name = "le|ne|aba|auto")]
-    pub method: Method,
-    /// Expression-size budget: the most polynomial terms a function's Lagrange-Euler
-    /// form may have; larger ones take the recursive route (auto) or fail with a message.
-    #[arg(long, value_name = "N")]
-    pub max_terms: Option<usize>,
+    /// How the programs are generated (-O, --method, --max-terms, --friction).
+    #[command(flatten)]
+    pub generate: GenerateArgs,
     /// Inertial parameters: constant (folded into the code), runtime (an input
     /// `pi` of every dynamics function, 10 per body in the regressor's order, then the
     /// friction coefficients) or runtime-base (`pi` holds the base parameters, as
@@ -113,17 +101,10 @@ fn build(args: &Args) -> Result<(), String> {
     if args.no_std && args.target != Target::Rust {
         return Err("--no-std applies to --target rust only".into());
     }
-    let precision = match (args.target, args.precision) {
-        (Target::Wgsl, Some(Precision::F64)) => {
-            return Err(
-                "--target wgsl generates f32 only (WGSL has no portable f64); \
-                 drop --precision or pass --precision f32"
-                    .into(),
-            )
-        }
-        (Target::Wgsl, _) => Precision::F32,
-        (_, p) => p.unwrap_or_default(),
-    };
+    let precision = args.target.precision(args.precision).ok_or(
+        "--target wgsl generates f32 only (WGSL has no portable f64); \
+         drop --precision or pass --precision f32",
+    )?;
     if let Some(bad) = args.emit.iter().find(|e| e.as_str() != "ir") {
         return Err(format!("unknown --emit kind {bad:?} (available: ir)"));
     }
@@ -143,33 +124,37 @@ fn build(args: &Args) -> Result<(), String> {
     let robot = loaded.robot;
     phases.push(("load", t.elapsed()));
 
-    let t = Instant::now();
-    let functions = selection(&robot, &args.functions);
-    let outputs = if floating::only_floating(&functions) && args.params == Parameters::Constant {
-        RobotOutputs::floating_only(&robot).map_err(|e| e.to_string())?
-    } else {
-        derive(&robot, &functions, args)?
-    };
-    phases.push(("derive", t.elapsed()));
-
-    let t = Instant::now();
-    let kinds: Vec<Kind> = if functions.is_empty() {
-        outputs.kinds()
-    } else {
-        outputs.select(&functions).map_err(|e| e.to_string())?
-    };
-    let pipeline = Pipeline {
-        level: args.opt,
+    let line = std::sync::Arc::new(std::sync::Mutex::new(ProgressLine::on_terminal()));
+    let shown = line.clone();
+    let options = Options {
+        parameters: args.params,
+        precision,
         verify_each: args.verify_each,
+        base: base_map(&robot, &args.functions, args.params)?,
+        progress: Some(std::sync::Arc::new(move |p: &sdem_dynamics::Progress| {
+            if let Ok(mut line) = shown.lock() {
+                let detail = format!("{}/{}", p.done, p.total);
+                line.show(
+                    &format!("deriving {:<16}", p.group.name()),
+                    p.done as f64,
+                    p.total as f64,
+                    &detail,
+                );
+            }
+        })),
+        ..args.generate.options(&args.functions)
     };
-    let (mut unit, mut reports) = outputs
-        .compile(&kinds, &pipeline)
-        .map_err(|e| e.to_string())?;
-    if precision == Precision::F32 {
-        let ranges = sum_order::Ranges::for_robot(&robot, &unit.joints);
-        sum_order::apply(&mut unit, &mut reports, &ranges, &pipeline);
+    let generated = generate(&robot, &options);
+    if let Ok(mut line) = line.lock() {
+        line.finish();
     }
-    phases.push(("optimise", t.elapsed()));
+    let (unit, report) = generated.map_err(|e| e.to_string())?;
+    for note in &report.notes {
+        eprintln!("note: {note}");
+    }
+    phases.push(("derive", report.derive_time));
+    phases.push(("optimise", report.optimise_time));
+    let reports = report.functions;
 
     let t = Instant::now();
     let options = c::Options {
@@ -219,8 +204,9 @@ fn build(args: &Args) -> Result<(), String> {
         for r in &reports {
             println!("{r}");
         }
+        print!("{}", sdem_codegen::passes::legend(&reports));
     }
-    print!("{}", summary(&unit.robot, &reports, args.opt));
+    print!("{}", summary(&unit.robot, &reports, args.generate.opt));
     for f in &files {
         println!("wrote {}", args.out.join(&f.name).display());
     }
@@ -233,68 +219,23 @@ fn build(args: &Args) -> Result<(), String> {
     Ok(())
 }
 
-/// The functions to build: `--functions`, or, for a floating-base robot too large
-/// for the Lagrange-Euler derivation, its floating functions (with a note).
-fn selection(robot: &sdem_dynamics::Robot, functions: &[String]) -> Vec<String> {
-    if !functions.is_empty() {
-        return functions.to_vec();
-    }
-    match floating::default_selection(robot) {
-        Some((names, note)) => {
-            eprintln!("note: {note}");
-            names
-        }
-        None => Vec::new(),
-    }
-}
-
-/// The symbolic model of the selected functions, as outputs.
-fn derive(
-    robot: &sdem_dynamics::Robot,
+/// The numeric base parameters, when `--params runtime-base` or the function
+/// `base_regressor` needs them (computing them costs a numeric identification).
+fn base_map(
+    robot: &Robot,
     functions: &[String],
-    args: &Args,
-) -> Result<RobotOutputs, String> {
-    let mut line = ProgressLine::on_terminal();
-    let runtime = args.params != Parameters::Constant;
-    // The base regressor needs the numeric base parameters: only when asked for.
-    let base =
-        args.params == Parameters::RuntimeBase || functions.iter().any(|f| f == "base_regressor");
-    let mut options = derive_options_for(functions, args.method, robot);
-    options.regressor |= runtime || base;
-    let model = Model::derive_with_progress(robot, &options, &mut |p| {
-        let detail = format!("{}/{}", p.done, p.total);
-        line.show(
-            &format!("deriving {:<16}", p.group.name()),
-            p.done as f64,
-            p.total as f64,
-            &detail,
-        )
-    });
-    line.finish();
-    let model = model.map_err(|e| format!("deriving the model: {e}"))?;
-    let mut outputs = RobotOutputs::from_model(&model)
-        .map_err(|e| e.to_string())?
-        .with_robot(robot)
-        .with_friction(robot)
-        .map_err(|e| e.to_string())?
-        .with_method(args.method)
-        .with_max_terms(args.max_terms);
-    if base {
-        let map = sdem_cli::base::base_map(robot).map_err(|e| format!("base parameters: {e}"))?;
-        outputs = outputs
-            .with_base_parameters(&map)
-            .map_err(|e| e.to_string())?;
+    params: Parameters,
+) -> Result<Option<sdem_codegen::base::BaseMap>, String> {
+    let wanted = params == Parameters::RuntimeBase
+        || functions
+            .iter()
+            .any(|f| catalogue::normalise(f) == "base_regressor");
+    if !wanted {
+        return Ok(None);
     }
-    outputs = match args.params {
-        Parameters::Constant => outputs,
-        Parameters::Runtime => outputs
-            .with_runtime_parameters()
-            .map_err(|e| e.to_string())?,
-        Parameters::RuntimeBase => outputs
-            .with_runtime_base_parameters()
-            .map_err(|e| e.to_string())?,
-    };
-    Ok(outputs)
+    sdem_cli::base::base_map(robot)
+        .map(Some)
+        .map_err(|e| format!("base parameters: {e}"))
 }
 
 /// The operation-count table printed at the end of every build.

@@ -174,6 +174,22 @@ pub fn summary(robot: &Robot) -> String {
             );
         }
     }
+    let friction = robot.friction_joints();
+    if !friction.is_empty() {
+        out.push_str(
+            "\njoint friction (generated as friction(qd); in the dynamics with --friction only):\n",
+        );
+        for j in friction {
+            let f = robot.joints[j].friction.unwrap_or_default();
+            let _ = writeln!(
+                out,
+                "  {}: viscous {}, Coulomb {}",
+                robot.joints[j].name,
+                num(f.viscous),
+                num(f.coulomb)
+            );
+        }
+    }
     out
 }
 

@@ -1,28 +1,26 @@
 //! `sdem eval robot.toml --function F --states states.csv [--format csv|json]`:
-//! evaluates the symbolic model at given states.
+//! evaluates one function at given states.
 //!
-//! Functions: `inverse-dynamics` (τ), `mass-matrix` (D, row-major),
-//! `coriolis` (h(q, q̇)), `gravity` (g), `fk:FRAME` (the top three rows of the
-//! 4×4 pose, row-major), `jacobian:FRAME` (world-aligned, 6 × dof, row-major)
-//! and `jacobian-body:FRAME` (body-aligned). FRAME is a frame or link name.
-//! For floating-base robots also `floating-inverse-dynamics` (base wrench,
-//! then τ of the tree joints), `floating-mass-matrix`, `floating-bias` and
-//! `floating-forward-dynamics` (base acceleration, then q̈ of the tree joints;
-//! see docs/generated-api.md, *Floating base*), evaluated by the generated
-//! program (the recursions; nothing is derived symbolically).
+//! F is any function `sdem build` generates, by the same name
+//! (`inverse_dynamics` or `inverse-dynamics`, `mass_matrix`, `coriolis`,
+//! `gravity`, `forward_dynamics`, `fk_FRAME` or `fk:FRAME`, `jacobian_FRAME`,
+//! `regressor`, `friction`, `inverse_dynamics_derivatives`,
+//! `forward_dynamics_derivatives`, `jacobian_dot_FRAME`, the floating-base
+//! functions, …): it runs the optimised program `sdem build` writes for the
+//! same options (`-O`, `--method`, `--max-terms`, `--friction`; made by the same
+//! `sdem_codegen::generate`), through the IR evaluator. Two extras have no
+//! generated function and are evaluated from the derived polynomials:
+//! `jacobian-body:FRAME` (the body-aligned Jacobian) and `fk:BODY` /
+//! `jacobian:BODY` for a body that is not a named frame.
 //!
-//! The derivative functions run the optimised program that `sdem build`
-//! generates (through the IR evaluator): `inverse-dynamics-derivatives` (τ,
-//! ∂τ/∂q, ∂τ/∂q̇), `forward-dynamics-derivatives` (q̈, ∂q̈/∂q, ∂q̈/∂q̇, ∂q̈/∂τ)
-//! and `jacobian-dot:FRAME` (J̇, world-aligned, 6 × dof). A derivative column
-//! `dtau_dq_<i>_<k>` is ∂τ_i/∂q_k.
-//!
-//! The state file is CSV with a header: `q_<joint>` for every independent
-//! joint, plus `qd_<joint>` (coriolis, inverse dynamics and every derivative
-//! function), `qdd_<joint>` (inverse dynamics and its derivatives) and
-//! `tau_<joint>` (forward-dynamics derivatives); other columns are ignored, blank
+//! The state file is CSV with a header: `<input>_<joint>` for every input array
+//! the function takes (`q_<joint>`, `qd_<joint>`, `qdd_<joint>` or
+//! `tau_<joint>`), joints in coordinate order; other columns are ignored, blank
 //! lines and lines starting with `#` skipped. The output has one row per state
-//! and a header naming each value after the joints in order.
+//! and a header naming each value `<output>_<row>[_<column>]` after the joints
+//! (`tau_j1`, `M_j1_j2`; the Jacobians' rows `vx vy vz wx wy wz`; the transform's
+//! three top rows as `T00` … `T23`). A derivative column `dtau_dq_<i>_<k>` is
+//! ∂τ_i/∂q_k.
 //! The floating functions read
 //! `q_<joint>`, `qd_<joint>`, `qdd_<joint>` of the tree joints (after the
 //! base's six coordinates) and the base state: `base_x, base_y, base_z,
@@ -37,11 +35,12 @@ use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+use super::generate_args::GenerateArgs;
+use sdem_codegen::api::catalogue::normalise;
 use sdem_codegen::ir::eval::Evaluator;
-use sdem_codegen::robot::RobotOutputs;
-use sdem_codegen::{OptLevel, Pipeline};
+use sdem_codegen::{generate, Program};
 use sdem_dynamics::model::{self, RenderOptions};
-use sdem_dynamics::{DeriveOptions, FrameSelection, Model, PolyMatrix};
+use sdem_dynamics::{DeriveOptions, FrameSelection, Model, PolyMatrix, Robot};
 use sdem_poly::{Point, Poly};
 
 /// Output formats.
@@ -58,132 +57,73 @@ pub enum Format {
 pub struct Args {
     /// The robot description (robot.toml or .urdf).
     pub path: PathBuf,
-    /// inverse-dynamics, mass-matrix, coriolis, gravity, fk:FRAME, jacobian:FRAME,
-    /// jacobian-body:FRAME, inverse-dynamics-derivatives, forward-dynamics-derivatives
-    /// or jacobian-dot:FRAME.
+    /// A generated function, by its `sdem build` name (`_` or `-`; `fk:FRAME` for
+    /// fk_FRAME), or jacobian-body:FRAME.
     #[arg(long)]
     pub function: String,
-    /// CSV file of states: header `q_<joint>…, qd_<joint>…, qdd_<joint>…` (`tau_<joint>…`
-    /// for forward-dynamics-derivatives).
+    /// CSV file of states: header `q_<joint>…, qd_<joint>…, qdd_<joint>…` (or
+    /// `tau_<joint>…`), as the function takes them.
     #[arg(long)]
     pub states: PathBuf,
     /// Output format.
     #[arg(long, value_enum, default_value = "csv")]
     pub format: Format,
+    /// How the program is generated, as for `sdem build`.
+    #[command(flatten)]
+    pub generate: GenerateArgs,
+    /// Also write the IR of the program evaluated into this directory (FUNCTION.ir).
+    #[arg(long, value_name = "DIR")]
+    pub emit_ir: Option<PathBuf>,
 }
 
 /// What to evaluate.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum Function {
-    /// τ = D q̈ + h + g.
-    InverseDynamics,
-    /// D(q).
-    MassMatrix,
-    /// h(q, q̇).
-    Coriolis,
-    /// g(q).
-    Gravity,
-    /// The pose of a frame.
-    Fk(String),
-    /// The world-aligned Jacobian of a frame.
-    Jacobian(String),
-    /// The body-aligned Jacobian of a frame.
+    /// A function of the generated API, by its name as given.
+    Generated(String),
+    /// The body-aligned Jacobian of a frame or body (from the polynomials).
     JacobianBody(String),
-    /// τ, ∂τ/∂q, ∂τ/∂q̇ (the generated `inverse_dynamics_derivatives`).
-    InverseDynamicsDerivatives,
-    /// q̈, ∂q̈/∂q, ∂q̈/∂q̇, ∂q̈/∂τ (the generated `forward_dynamics_derivatives`).
-    ForwardDynamicsDerivatives,
-    /// J̇ of a frame (the generated `jacobian_dot_FRAME`).
-    JacobianDot(String),
-    /// A floating-base function (`sdem_codegen::floating::FUNCTIONS`).
-    Floating(&'static str),
+    /// The pose of a body that is not a named frame (from the polynomials).
+    BodyFk(String),
+    /// The world-aligned Jacobian of a body that is not a named frame.
+    BodyJacobian(String),
 }
 
 impl Function {
-    /// Parses the `--function` argument.
-    pub fn parse(text: &str) -> Result<Function, String> {
-        let frame = |name: &str| -> Result<String, String> {
-            if name.is_empty() {
-                Err(format!("`{text}` needs a frame name after the colon"))
-            } else {
-                Ok(name.to_string())
+    /// Parses the `--function` argument for `robot`.
+    pub fn parse(text: &str, robot: &Robot) -> Result<Function, String> {
+        let key = normalise(text);
+        let frame_of = |prefix: &str| key.strip_prefix(prefix).filter(|f| !f.is_empty());
+        if text.ends_with(':') {
+            return Err(format!("`{text}` needs a frame name after the colon"));
+        }
+        if let Some(f) = frame_of("jacobian_body_") {
+            return Ok(Function::JacobianBody(original(text, f)));
+        }
+        let is_frame = |f: &str| robot.frames.iter().any(|x| normalise(&x.name) == f);
+        let is_body = |f: &str| robot.bodies.iter().any(|b| normalise(&b.name) == f);
+        for (prefix, make) in [
+            ("fk_", Function::BodyFk as fn(String) -> Function),
+            ("jacobian_", Function::BodyJacobian),
+        ] {
+            let Some(f) = frame_of(prefix) else { continue };
+            if key.starts_with("jacobian_dot_") || is_frame(f) {
+                break;
             }
-        };
-        Ok(match text {
-            "inverse-dynamics" => Function::InverseDynamics,
-            "mass-matrix" => Function::MassMatrix,
-            "coriolis" => Function::Coriolis,
-            "gravity" => Function::Gravity,
-            "inverse-dynamics-derivatives" => Function::InverseDynamicsDerivatives,
-            "forward-dynamics-derivatives" => Function::ForwardDynamicsDerivatives,
-            "floating-inverse-dynamics" => Function::Floating("floating_inverse_dynamics"),
-            "floating-mass-matrix" => Function::Floating("floating_mass_matrix"),
-            "floating-bias" => Function::Floating("floating_bias"),
-            "floating-forward-dynamics" => Function::Floating("floating_forward_dynamics"),
-            _ => {
-                if let Some(f) = text.strip_prefix("fk:") {
-                    Function::Fk(frame(f)?)
-                } else if let Some(f) = text.strip_prefix("jacobian:") {
-                    Function::Jacobian(frame(f)?)
-                } else if let Some(f) = text.strip_prefix("jacobian-body:") {
-                    Function::JacobianBody(frame(f)?)
-                } else if let Some(f) = text.strip_prefix("jacobian-dot:") {
-                    Function::JacobianDot(frame(f)?)
-                } else {
-                    return Err(format!(
-                        "unknown function `{text}`; expected inverse-dynamics, mass-matrix, coriolis, \
-                         gravity, fk:FRAME, jacobian:FRAME, jacobian-body:FRAME, \
-                         inverse-dynamics-derivatives, forward-dynamics-derivatives, \
-                         jacobian-dot:FRAME, floating-inverse-dynamics, floating-mass-matrix, \
-                         floating-bias or floating-forward-dynamics"
-                    ));
-                }
+            if is_body(f) {
+                return Ok(make(original(text, f)));
             }
-        })
+            return Err(format!("no frame or body named `{}`", original(text, f)));
+        }
+        Ok(Function::Generated(text.to_string()))
     }
+}
 
-    /// The input arrays the function reads, in order (the column prefixes).
-    fn arrays(&self) -> &'static [&'static str] {
-        match self {
-            Function::InverseDynamics | Function::InverseDynamicsDerivatives => &["q", "qd", "qdd"],
-            Function::ForwardDynamicsDerivatives => &["q", "qd", "tau"],
-            Function::Coriolis | Function::JacobianDot(_) => &["q", "qd"],
-            _ => &["q"],
-        }
-    }
-
-    /// The generated function's name, for the functions evaluated as optimised programs.
-    fn generated(&self) -> Option<String> {
-        match self {
-            Function::InverseDynamicsDerivatives => Some("inverse_dynamics_derivatives".into()),
-            Function::ForwardDynamicsDerivatives => Some("forward_dynamics_derivatives".into()),
-            Function::JacobianDot(f) => Some(format!("jacobian_dot_{f}")),
-            _ => None,
-        }
-    }
-
-    fn options(&self) -> DeriveOptions {
-        let mut o = DeriveOptions::none();
-        if let Some(name) = self.generated() {
-            return sdem_codegen::builder::derive_options(&[name]);
-        }
-        match self {
-            Function::InverseDynamics => o.inverse_dynamics = true,
-            Function::MassMatrix => o.mass_matrix = true,
-            Function::Coriolis => o.coriolis = true,
-            Function::Gravity => o.gravity = true,
-            Function::Fk(f) => o.frames = FrameSelection::Named(vec![f.clone()]),
-            Function::Jacobian(f) | Function::JacobianBody(f) => {
-                o.frames = FrameSelection::Named(vec![f.clone()]);
-                o.jacobians = true;
-            }
-            Function::InverseDynamicsDerivatives
-            | Function::ForwardDynamicsDerivatives
-            | Function::JacobianDot(_) => {}
-            Function::Floating(_) => {}
-        }
-        o
-    }
+/// The frame part of `text` as written (its last `len` characters).
+fn original(text: &str, frame: &str) -> String {
+    let n = frame.chars().count();
+    let skip = text.chars().count().saturating_sub(n);
+    text.chars().skip(skip).collect()
 }
 
 /// The states read from a CSV file: one `(q, qd, qdd)` (or `(q, qd, tau)`) per data line.
@@ -288,110 +228,220 @@ pub fn parse_states(
     Ok(states)
 }
 
-/// The derived outputs for `function` and their column names.
-fn outputs<'m>(model: &'m Model, function: &Function) -> (Vec<&'m Poly>, Vec<String>) {
-    let joints = model.symbols.coordinate_names();
-    let vector = |v: &'m [Poly], prefix: &str| -> (Vec<&'m Poly>, Vec<String>) {
-        (
-            v.iter().collect(),
-            joints.iter().map(|j| format!("{prefix}_{j}")).collect(),
-        )
+/// The derived polynomials of an eval-only `function` and their column names.
+fn polynomials<'m>(model: &'m Model, function: &Function) -> (Vec<&'m Poly>, Vec<String>) {
+    let joints: Vec<String> = model
+        .symbols
+        .coordinate_names()
+        .iter()
+        .map(|j| j.to_string())
+        .collect();
+    let twist: Vec<String> = TWIST.map(String::from).to_vec();
+    let matrix = |m: &'m PolyMatrix, prefix: &str| -> (Vec<&'m Poly>, Vec<String>) {
+        let names = twist
+            .iter()
+            .flat_map(|r| joints.iter().map(move |c| format!("{prefix}_{r}_{c}")))
+            .collect();
+        (m.entries().iter().collect(), names)
     };
-    let matrix =
-        |m: &'m PolyMatrix, rows: &[String], cols: &[String]| -> (Vec<&'m Poly>, Vec<String>) {
-            let mut names = Vec::new();
-            for r in rows {
-                for c in cols {
-                    names.push(format!("{r}_{c}"));
-                }
-            }
-            (m.entries().iter().collect(), names)
-        };
-    let joint_names: Vec<String> = joints.iter().map(|j| j.to_string()).collect();
-    let twist_rows: Vec<String> = ["vx", "vy", "vz", "wx", "wy", "wz"]
-        .map(String::from)
-        .to_vec();
+    let Some(f) = model.frames.first() else {
+        return (Vec::new(), Vec::new());
+    };
     match function {
-        Function::InverseDynamics => {
-            vector(model.inverse_dynamics.as_deref().unwrap_or(&[]), "tau")
-        }
-        Function::Coriolis => vector(model.coriolis.as_deref().unwrap_or(&[]), "h"),
-        Function::Gravity => vector(model.gravity.as_deref().unwrap_or(&[]), "g"),
-        Function::MassMatrix => {
-            let rows: Vec<String> = joint_names.iter().map(|j| format!("D_{j}")).collect();
-            match &model.mass_matrix {
-                Some(d) => matrix(d, &rows, &joint_names),
-                None => (Vec::new(), Vec::new()),
-            }
-        }
-        Function::Fk(_) => {
-            let Some(f) = model.frames.first() else {
-                return (Vec::new(), Vec::new());
-            };
-            let pose = &f.pose;
+        Function::BodyFk(_) => {
             let mut values = Vec::new();
             let mut names = Vec::new();
             for r in 0..3 {
                 for c in 0..4 {
-                    values.push(pose.get(r, c));
+                    values.push(f.pose.get(r, c));
                     names.push(format!("T{r}{c}"));
                 }
             }
             (values, names)
         }
-        Function::Floating(_) => (Vec::new(), Vec::new()),
-        Function::Jacobian(_) | Function::JacobianBody(_) => {
-            let Some(f) = model.frames.first() else {
-                return (Vec::new(), Vec::new());
-            };
-            let j = if matches!(function, Function::Jacobian(_)) {
-                f.jacobian_world.as_ref()
-            } else {
-                f.jacobian_body.as_ref()
-            };
-            match j {
-                Some(j) => matrix(j, &twist_rows, &joint_names),
-                None => (Vec::new(), Vec::new()),
-            }
-        }
-        // Evaluated as optimised programs (`run_generated`), not polynomials.
-        Function::InverseDynamicsDerivatives
-        | Function::ForwardDynamicsDerivatives
-        | Function::JacobianDot(_) => (Vec::new(), Vec::new()),
+        Function::BodyJacobian(_) => match &f.jacobian_world {
+            Some(j) => matrix(j, "J"),
+            None => (Vec::new(), Vec::new()),
+        },
+        Function::JacobianBody(_) => match &f.jacobian_body {
+            Some(j) => matrix(j, "J"),
+            None => (Vec::new(), Vec::new()),
+        },
+        Function::Generated(_) => (Vec::new(), Vec::new()),
     }
 }
 
+/// The rows of a Jacobian: linear, then angular velocity.
+const TWIST: [&str; 6] = ["vx", "vy", "vz", "wx", "wy", "wz"];
+
 /// Evaluates `function` of the robot at every state; the rendered table.
 pub fn evaluate(
-    robot: &sdem_dynamics::Robot,
+    robot: &Robot,
     function: &Function,
     states_text: &str,
     file: &str,
     format: Format,
+    generate_args: &GenerateArgs,
+    emit_ir: Option<&Path>,
 ) -> Result<String, String> {
-    if let Function::Floating(name) = function {
-        return evaluate_floating(robot, name, states_text, file, format);
-    }
-    let model = Model::derive(robot, &function.options()).map_err(|e| e.to_string())?;
-    let joints = model.symbols.coordinate_names();
-    let states = parse_states(states_text, file, &joints, function.arrays())?;
-    let (names, rows) = match function.generated() {
-        Some(name) => run_generated(robot, &model, &name, &states)?,
-        None => {
-            let (polys, names) = outputs(&model, function);
-            let mut rows = Vec::with_capacity(states.q.len());
-            for i in 0..states.q.len() {
-                let p: Point = model
-                    .symbols
-                    .point(&states.q[i], &states.qd[i], &states.qdd[i])
-                    .map_err(|e| e.to_string())?;
-                rows.push(polys.iter().map(|e| e.eval(&p)).collect::<Vec<f64>>());
-            }
-            (names, rows)
+    let (frame, jacobians) = match function {
+        Function::Generated(name) => {
+            return evaluate_generated(
+                robot,
+                name,
+                states_text,
+                file,
+                format,
+                generate_args,
+                emit_ir,
+            )
         }
+        Function::BodyFk(f) => (f, false),
+        Function::BodyJacobian(f) | Function::JacobianBody(f) => (f, true),
     };
+    let options = DeriveOptions {
+        frames: FrameSelection::Named(vec![frame.clone()]),
+        jacobians,
+        ..DeriveOptions::none()
+    };
+    let model = Model::derive(robot, &options).map_err(|e| e.to_string())?;
+    let joints = model.symbols.coordinate_names();
+    let states = parse_states(states_text, file, &joints, &["q"])?;
+    let (polys, names) = polynomials(&model, function);
+    let mut rows = Vec::with_capacity(states.q.len());
+    for i in 0..states.q.len() {
+        let p: Point = model
+            .symbols
+            .point(&states.q[i], &states.qd[i], &states.qdd[i])
+            .map_err(|e| e.to_string())?;
+        rows.push(polys.iter().map(|e| e.eval(&p)).collect::<Vec<f64>>());
+    }
     let joints: Vec<String> = joints.iter().map(|j| j.to_string()).collect();
-    Ok(render(robot, function, &joints, &names, &rows, format))
+    let name = match function {
+        Function::BodyFk(f) => format!("fk:{f}"),
+        Function::BodyJacobian(f) => format!("jacobian:{f}"),
+        _ => format!("jacobian-body:{frame}"),
+    };
+    Ok(render(robot, &name, &joints, &names, &rows, format))
+}
+
+/// The generated program of `name` (as `sdem build` makes it with these
+/// options) at every state.
+fn evaluate_generated(
+    robot: &Robot,
+    name: &str,
+    states_text: &str,
+    file: &str,
+    format: Format,
+    generate_args: &GenerateArgs,
+    emit_ir: Option<&Path>,
+) -> Result<String, String> {
+    let options = generate_args.options(&[name.to_string()]);
+    let (unit, _) = generate(robot, &options).map_err(|e| e.to_string())?;
+    if let Some(dir) = emit_ir {
+        super::generate_args::emit_ir(dir, &unit)?;
+    }
+    let function = unit
+        .functions
+        .first()
+        .ok_or_else(|| format!("{name}: nothing was generated"))?;
+    let program = &function.program;
+    if sdem_codegen::floating::FUNCTIONS.contains(&program.name.as_str()) {
+        return evaluate_floating(robot, program, states_text, file, format);
+    }
+    let joints: Vec<String> = unit.joints.iter().map(|j| j.name.clone()).collect();
+    let arrays: Vec<&str> = program.inputs.iter().map(|i| i.name.as_str()).collect();
+    if arrays.len() > 3 || arrays.contains(&"pi") {
+        return Err(format!(
+            "{}: inputs {} cannot be read from a state file",
+            program.name,
+            arrays.join(", ")
+        ));
+    }
+    let names = column_names(program, &joints)?;
+    let joint_refs: Vec<&str> = joints.iter().map(String::as_str).collect();
+    let states = parse_states(states_text, file, &joint_refs, &arrays)?;
+    let keep = kept_values(program);
+    let mut ev = Evaluator::new(program).map_err(|e| e.to_string())?;
+    let mut rows = Vec::with_capacity(states.q.len());
+    for i in 0..states.q.len() {
+        let all = [&states.q[i], &states.qd[i], &states.qdd[i]];
+        let inputs: Vec<&[f64]> = all[..arrays.len()].iter().map(|v| v.as_slice()).collect();
+        let out = ev
+            .eval_to_vecs(&inputs)
+            .map_err(|e| e.to_string())?
+            .concat();
+        rows.push(keep.iter().map(|&k| out[k]).collect());
+    }
+    Ok(render(robot, &program.name, &joints, &names, &rows, format))
+}
+
+/// The indices of the program's output values shown (all but the transform's
+/// constant last row).
+fn kept_values(program: &Program) -> Vec<usize> {
+    let mut keep = Vec::new();
+    let mut at = 0;
+    for o in &program.outputs {
+        let len = o.values.len();
+        let shown = if o.name == "T" && o.shape == [4, 4] {
+            12
+        } else {
+            len
+        };
+        keep.extend(at..at + shown);
+        at += len;
+    }
+    keep
+}
+
+/// The column names of a program's outputs: `<output>_<joint>` for vectors,
+/// `<output>_<row>_<column>` for matrices (rows and columns named after the
+/// joints, the twist components of a Jacobian, or numbered), `T00` … `T23` for
+/// the transform.
+fn column_names(program: &Program, joints: &[String]) -> Result<Vec<String>, String> {
+    let n = joints.len();
+    let mut names = Vec::new();
+    for o in &program.outputs {
+        let twist = matches!(o.name.as_str(), "J" | "Jdot");
+        let label = |len: usize, k: usize, rows: bool| -> String {
+            if rows && twist && len == 6 {
+                TWIST[k].to_string()
+            } else if len == n {
+                joints[k].clone()
+            } else {
+                k.to_string()
+            }
+        };
+        match o.shape.as_slice() {
+            [4, 4] if o.name == "T" => {
+                for r in 0..3 {
+                    names.extend((0..4).map(|c| format!("T{r}{c}")));
+                }
+            }
+            [len] => {
+                names.extend((0..*len).map(|k| format!("{}_{}", o.name, label(*len, k, false))))
+            }
+            [r, c] => {
+                for i in 0..*r {
+                    for k in 0..*c {
+                        names.push(format!(
+                            "{}_{}_{}",
+                            o.name,
+                            label(*r, i, true),
+                            label(*c, k, false)
+                        ));
+                    }
+                }
+            }
+            _ => {
+                return Err(format!(
+                    "{}: output {} has an unexpected shape",
+                    program.name, o.name
+                ))
+            }
+        }
+    }
+    Ok(names)
 }
 
 /// The CSV columns of the floating functions' base arrays.
@@ -408,13 +458,13 @@ fn base_columns(array: &str) -> Option<Vec<String>> {
 
 /// A floating function by its generated program, on the CSV columns it takes.
 fn evaluate_floating(
-    robot: &sdem_dynamics::Robot,
-    name: &'static str,
+    robot: &Robot,
+    program: &Program,
     text: &str,
     file: &str,
     format: Format,
 ) -> Result<String, String> {
-    let program = sdem_codegen::floating::program(robot, name).map_err(|e| e.to_string())?;
+    let name = program.name.as_str();
     let joints: Vec<String> = robot.joints[6..].iter().map(|j| j.name.clone()).collect();
     let mut columns: Vec<Vec<String>> = Vec::new();
     for input in &program.inputs {
@@ -427,8 +477,7 @@ fn evaluate_floating(
         });
     }
     let table = read_columns(text, file, &columns.concat())?;
-    let mut evaluator =
-        sdem_codegen::ir::eval::Evaluator::new(&program).map_err(|e| e.to_string())?;
+    let mut evaluator = Evaluator::new(program).map_err(|e| e.to_string())?;
     let mut rows = Vec::with_capacity(table.len());
     for row in &table {
         let mut at = 0;
@@ -468,14 +517,7 @@ fn evaluate_floating(
             .chain(joints.iter().map(|j| format!("tau_{j}")))
             .collect(),
     };
-    Ok(render(
-        robot,
-        &Function::Floating(name),
-        &joints,
-        &names,
-        &rows,
-        format,
-    ))
+    Ok(render(robot, name, &joints, &names, &rows, format))
 }
 
 /// Reads the named columns of a CSV table (header first; other columns ignored,
@@ -534,8 +576,8 @@ fn read_columns(text: &str, file: &str, wanted: &[String]) -> Result<Vec<Vec<f64
 
 /// The table of values in `format`.
 fn render(
-    robot: &sdem_dynamics::Robot,
-    function: &Function,
+    robot: &Robot,
+    function: &str,
     joints: &[String],
     names: &[String],
     rows: &[Vec<f64>],
@@ -561,11 +603,7 @@ fn render(
             };
             let _ = writeln!(out, "{{");
             let _ = writeln!(out, "  \"robot\": {},", json_string(&robot.name));
-            let _ = writeln!(
-                out,
-                "  \"function\": {},",
-                json_string(&function_name(function))
-            );
+            let _ = writeln!(out, "  \"function\": {},", json_string(function));
             let _ = writeln!(out, "  \"joints\": [{}],", quoted(joints));
             let _ = writeln!(out, "  \"outputs\": [{}],", quoted(names));
             let _ = writeln!(out, "  \"values\": [");
@@ -579,73 +617,6 @@ fn render(
         }
     }
     out
-}
-
-/// Runs the optimised program of the generated function `name` (as `sdem build`
-/// makes it, `-O2`, `--method auto`) at every state; column names and rows.
-fn run_generated(
-    robot: &sdem_dynamics::Robot,
-    model: &Model,
-    name: &str,
-    states: &States,
-) -> Result<(Vec<String>, Vec<Vec<f64>>), String> {
-    let outputs = RobotOutputs::from_model(model)
-        .map_err(|e| e.to_string())?
-        .with_robot(robot);
-    let kinds = outputs
-        .select(&[name.to_string()])
-        .map_err(|e| e.to_string())?;
-    let (unit, _) = outputs
-        .compile(&kinds, &Pipeline::new(OptLevel::O2))
-        .map_err(|e| e.to_string())?;
-    let program = &unit.functions[0].program;
-    let joints: Vec<String> = outputs.joints.iter().map(|j| j.name.clone()).collect();
-    let twist = ["vx", "vy", "vz", "wx", "wy", "wz"].map(String::from);
-    let mut names = Vec::new();
-    for o in &program.outputs {
-        match o.shape.as_slice() {
-            [_] => names.extend(joints.iter().map(|j| format!("{}_{j}", o.name))),
-            [r, _] => {
-                let rows: &[String] = if o.name == "Jdot" && *r == 6 {
-                    &twist
-                } else {
-                    &joints
-                };
-                for row in rows {
-                    names.extend(joints.iter().map(|j| format!("{}_{row}_{j}", o.name)));
-                }
-            }
-            _ => return Err(format!("{name}: output {} has an unexpected shape", o.name)),
-        }
-    }
-    let mut ev = Evaluator::new(program).map_err(|e| e.to_string())?;
-    let mut rows = Vec::with_capacity(states.q.len());
-    for i in 0..states.q.len() {
-        let all = [&states.q[i], &states.qd[i], &states.qdd[i]];
-        let inputs: Vec<&[f64]> = all[..program.inputs.len()]
-            .iter()
-            .map(|v| v.as_slice())
-            .collect();
-        let out = ev.eval_to_vecs(&inputs).map_err(|e| e.to_string())?;
-        rows.push(out.concat());
-    }
-    Ok((names, rows))
-}
-
-fn function_name(f: &Function) -> String {
-    match f {
-        Function::InverseDynamics => "inverse-dynamics".into(),
-        Function::MassMatrix => "mass-matrix".into(),
-        Function::Coriolis => "coriolis".into(),
-        Function::Gravity => "gravity".into(),
-        Function::Fk(n) => format!("fk:{n}"),
-        Function::Jacobian(n) => format!("jacobian:{n}"),
-        Function::JacobianBody(n) => format!("jacobian-body:{n}"),
-        Function::InverseDynamicsDerivatives => "inverse-dynamics-derivatives".into(),
-        Function::ForwardDynamicsDerivatives => "forward-dynamics-derivatives".into(),
-        Function::JacobianDot(n) => format!("jacobian-dot:{n}"),
-        Function::Floating(n) => n.replace('_', "-"),
-    }
 }
 
 /// A JSON string literal.
@@ -672,10 +643,6 @@ fn fail(message: &str) -> ExitCode {
 
 /// Runs the command.
 pub fn run(args: &Args) -> ExitCode {
-    let function = match Function::parse(&args.function) {
-        Ok(f) => f,
-        Err(e) => return fail(&e),
-    };
     let options = RenderOptions {
         color: std::io::stderr().is_terminal() && std::env::var_os("NO_COLOR").is_none(),
         width: 100,
@@ -687,12 +654,25 @@ pub fn run(args: &Args) -> ExitCode {
             return ExitCode::from(1);
         }
     };
+    let function = match Function::parse(&args.function, &robot) {
+        Ok(f) => f,
+        Err(e) => return fail(&e),
+    };
     let file = display(&args.states);
     let text = match std::fs::read_to_string(&args.states) {
         Ok(t) => t,
         Err(e) => return fail(&format!("cannot read {file}: {e}")),
     };
-    match evaluate(&robot, &function, &text, &file, args.format) {
+    let emit_ir = args.emit_ir.as_deref();
+    match evaluate(
+        &robot,
+        &function,
+        &text,
+        &file,
+        args.format,
+        &args.generate,
+        emit_ir,
+    ) {
         Ok(out) => {
             print!("{out}");
             ExitCode::SUCCESS
@@ -711,35 +691,33 @@ mod tests {
 
     #[test]
     fn functions_parse() {
-        assert_eq!(Function::parse("gravity").unwrap(), Function::Gravity);
+        let robot = sdem_num::fixtures::planar_two_link(1.0, 0.8, 2.0, 1.5);
+        let body = robot.bodies[1].name.clone();
+        let parse = |text: &str| Function::parse(text, &robot);
         assert_eq!(
-            Function::parse("fk:tool").unwrap(),
-            Function::Fk("tool".into())
+            parse("gravity").unwrap(),
+            Function::Generated("gravity".into())
         );
         assert_eq!(
-            Function::parse("jacobian-body:t").unwrap(),
+            parse("jacobian-body:t").unwrap(),
             Function::JacobianBody("t".into())
         );
-        assert!(Function::parse("fk:").is_err());
+        assert!(parse("fk:").is_err());
         assert_eq!(
-            Function::parse("jacobian-dot:tool").unwrap(),
-            Function::JacobianDot("tool".into())
+            parse(&format!("fk:{body}")).unwrap(),
+            Function::BodyFk(body.clone())
         );
         assert_eq!(
-            Function::parse("forward-dynamics-derivatives").unwrap(),
-            Function::ForwardDynamicsDerivatives
+            parse(&format!("jacobian_{body}")).unwrap(),
+            Function::BodyJacobian(body.clone())
         );
-        assert_eq!(
-            Function::parse("floating-bias").unwrap(),
-            Function::Floating("floating_bias")
-        );
-        assert_eq!(
-            Function::parse("floating-forward-dynamics").unwrap(),
-            Function::Floating("floating_forward_dynamics")
-        );
-        assert!(Function::parse("energy")
+        assert!(parse("fk:nowhere")
             .unwrap_err()
-            .contains("unknown function"));
+            .contains("no frame or body named `nowhere`"));
+        assert_eq!(
+            parse("jacobian-dot:tool").unwrap(),
+            Function::Generated("jacobian-dot:tool".into())
+        );
     }
 
     #[test]

@@ -12,11 +12,13 @@
 //! The base parameters are fitted by ordinary least squares and printed with their
 //! standard deviations, the condition number of the stacked regressor and the torque
 //! residual RMS. `--consistent` adds the physically consistent fit (a semidefinite
-//! program: every body's pseudo-inertia positive semi-definite). Joints whose friction
-//! the description models (`friction = { viscous, coulomb }`, URDF `<dynamics>`) get a
-//! viscous and a Coulomb coefficient fitted, `τ_f = fv q̇ + fc sign(q̇)`; `--friction`
-//! fits them on every joint (non-negative in the consistent fit). `-o` writes the fitted
-//! friction into the joints' `friction` tables.
+//! program: every body's pseudo-inertia positive semi-definite). The model is the
+//! rigid body (the description's joint friction stays out, as in every command
+//! without `--friction`); `--friction` fits a viscous and a Coulomb coefficient,
+//! `τ_f = fv q̇ + fc sign(q̇)` (non-negative in the consistent fit), on the joints
+//! whose friction the description models (`friction = { viscous, coulomb }`, URDF
+//! `<dynamics>`), or on every joint when it models none; `-o` then writes the
+//! fitted friction into the joints' `friction` tables.
 //!
 //! `--weighted` fits by weighted least squares: an ordinary fit first, then each joint's
 //! noise `σ̂_j` from its residual and every row of joint `j` weighted by `1 / σ̂_j`
@@ -58,8 +60,9 @@ pub struct Args {
     /// Also fit physically consistent parameters (PSD pseudo-inertias, an SDP).
     #[arg(long)]
     pub consistent: bool,
-    /// Fit viscous and Coulomb friction on every joint (`fv_<joint>`, `fc_<joint>`), not
-    /// only on the joints whose friction the description models.
+    /// Fit viscous and Coulomb friction (`fv_<joint>`, `fc_<joint>`) on the joints
+    /// whose friction the description models, or on every joint when it models
+    /// none; without it the fit is of the rigid body alone.
     #[arg(long)]
     pub friction: bool,
     /// Weighted least squares: weigh each joint by 1/σ̂ of its noise, estimated from
@@ -266,9 +269,11 @@ pub fn identify(
         friction,
         weighted,
     } = options;
-    let mut oracle = Oracle::new(robot).map_err(|e| e.to_string())?;
+    let mut oracle = Oracle::new(robot)
+        .map_err(|e| e.to_string())?
+        .with_friction(friction);
     let base = BaseParameters::find(robot).map_err(|e| e.to_string())?;
-    let observation = if friction {
+    let observation = if friction && robot.friction_joints().is_empty() {
         observe_with_friction(&mut oracle, &base, &data.samples)
     } else {
         observe(&mut oracle, &base, &data.samples)

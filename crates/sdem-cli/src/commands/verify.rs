@@ -11,13 +11,10 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+use super::generate_args::GenerateArgs;
 use sdem_cli::verify::{compare, evaluate_generated_c, evaluate_in_process, random_states, Row};
+use sdem_codegen::api::{catalogue, generate, Options};
 use sdem_codegen::backend::{c, Precision};
-use sdem_codegen::builder::derive_options;
-use sdem_codegen::floating;
-use sdem_codegen::robot::{Kind, Method, RobotOutputs};
-use sdem_codegen::{OptLevel, Pipeline};
-use sdem_dynamics::Model;
 use sdem_num::Oracle;
 
 /// Arguments of `sdem verify`.
@@ -46,10 +43,14 @@ pub struct Args {
     /// Largest relative error accepted (default 1e-9, or 1e-4 for f32 code).
     #[arg(long)]
     pub tol: Option<f64>,
-    /// The derivation route, as for `sdem build --method` (the generated C must have
-    /// been built with the same).
-    #[arg(long, default_value = "auto", value_name = "le|ne|aba|auto")]
-    pub method: Method,
+    /// How the programs are generated, as for `sdem build` (the generated C must
+    /// have been built with the same; --friction also puts the friction into the
+    /// reference's dynamics).
+    #[command(flatten)]
+    pub generate: GenerateArgs,
+    /// Also write the IR of every program checked into this directory (FUNCTION.ir).
+    #[arg(long, value_name = "DIR")]
+    pub emit_ir: Option<PathBuf>,
 }
 
 /// Runs `sdem verify`.
@@ -69,50 +70,37 @@ fn verify(args: &Args) -> Result<bool, String> {
         return Err("--states must be at least 1".into());
     }
     let robot = super::load_robot(&args.path)?;
-    let mut functions = args.functions.clone();
-    if functions.is_empty() {
-        if let Some((names, note)) = floating::default_selection(&robot) {
-            eprintln!("note: {note}");
-            functions = names;
-        }
+    // The base regressor needs the numeric base parameters: only when asked for.
+    let base = if args
+        .functions
+        .iter()
+        .any(|f| catalogue::normalise(f) == "base_regressor")
+    {
+        Some(sdem_cli::base::base_map(&robot).map_err(|e| format!("base parameters: {e}"))?)
+    } else {
+        None
+    };
+    let options = Options {
+        base,
+        ..args.generate.options(&args.functions)
+    };
+    let (unit, generated) = generate(&robot, &options).map_err(|e| e.to_string())?;
+    for note in &generated.notes {
+        eprintln!("note: {note}");
     }
-    let outputs = if floating::only_floating(&functions) {
-        RobotOutputs::floating_only(&robot).map_err(|e| e.to_string())?
-    } else {
-        let model = Model::derive(&robot, &derive_options(&functions))
-            .map_err(|e| format!("deriving the model: {e}"))?;
-        let mut outputs = RobotOutputs::from_model(&model)
-            .map_err(|e| e.to_string())?
-            .with_robot(&robot)
-            .with_method(args.method)
-            .with_friction(&robot)
-            .map_err(|e| e.to_string())?;
-        // The base regressor needs the numeric base parameters: only when asked for.
-        if functions.iter().any(|f| f == "base_regressor") {
-            let map =
-                sdem_cli::base::base_map(&robot).map_err(|e| format!("base parameters: {e}"))?;
-            outputs = outputs
-                .with_base_parameters(&map)
-                .map_err(|e| e.to_string())?;
-        }
-        outputs
-    };
-    let kinds: Vec<Kind> = if functions.is_empty() {
-        outputs.kinds()
-    } else {
-        outputs.select(&functions).map_err(|e| e.to_string())?
-    };
-    let (unit, _) = outputs
-        .compile(&kinds, &Pipeline::new(OptLevel::O2))
-        .map_err(|e| e.to_string())?;
-    let mut oracle = Oracle::new(&robot).map_err(|e| e.to_string())?;
-    let states = random_states(outputs.dof(), args.states, args.seed);
+    if let Some(dir) = &args.emit_ir {
+        super::generate_args::emit_ir(dir, &unit)?;
+    }
+    let mut oracle = Oracle::new(&robot)
+        .map_err(|e| e.to_string())?
+        .with_friction(args.generate.friction);
+    let states = random_states(robot.dof(), args.states, args.seed);
 
     let values = evaluate_in_process(&unit, &states)?;
     let mut sections = vec![(
         "in process (f64)".to_string(),
         1e-9,
-        compare(&mut oracle, &outputs, &kinds, &unit, &states, |si, k| {
+        compare(&mut oracle, &generated, &unit, &states, |si, k| {
             Ok(values[si][k].clone())
         })?,
     )];
@@ -131,7 +119,7 @@ fn verify(args: &Args) -> Result<bool, String> {
         sections.push((
             format!("generated C in {} ({:?})", dir.display(), args.precision),
             tol,
-            compare(&mut oracle, &outputs, &kinds, &unit, &states, |si, k| {
+            compare(&mut oracle, &generated, &unit, &states, |si, k| {
                 Ok(values[si][k].clone())
             })?,
         ));

@@ -1,14 +1,13 @@
 //! The gravity torques and the mass matrix the HTML page shows: the optimised
-//! programs `sdem build` turns into `gravity(q, g)` and `mass_matrix(q, M)`,
+//! programs `sdem build` turns into `gravity(q, g)` and `mass_matrix(q, M)`
+//! (made by the same [`sdem_codegen::generate`]),
 //! exported as data so the page evaluates exactly that arithmetic at any
 //! configuration, and their values at the exported configuration as sdem's
 //! evaluator computes them.
 
-use sdem_codegen::builder::derive_options;
 use sdem_codegen::ir::eval::Evaluator;
-use sdem_codegen::robot::{Kind, RobotOutputs};
-use sdem_codegen::{Expr, OptLevel, Pipeline, Program};
-use sdem_dynamics::{Model, Robot};
+use sdem_codegen::{generate, Expr, Options, Program};
+use sdem_dynamics::Robot;
 
 use super::json;
 use super::{Result, ViewError};
@@ -32,17 +31,8 @@ fn dynamics(e: impl std::fmt::Display) -> ViewError {
     ViewError::Dynamics(e.to_string())
 }
 
-/// Derives `kind` for `robot` and optimises it at `-O2`, as `sdem build` does.
-fn program(robot: &Robot, outputs: &RobotOutputs, kind: Kind) -> Result<Program> {
-    let (unit, _) = outputs
-        .compile(&[kind], &Pipeline::new(OptLevel::O2))
-        .map_err(dynamics)?;
-    let program = unit
-        .functions
-        .into_iter()
-        .next()
-        .ok_or_else(|| dynamics("the code generator returned no function"))?
-        .program;
+/// Checks that `program` reads nothing but `q`, which the page supplies.
+fn reads_only_q(robot: &Robot, program: Program) -> Result<Program> {
     let dof = robot.dof();
     if program.inputs.len() != 1 || program.inputs[0].name != "q" || program.inputs[0].len != dof {
         return Err(dynamics(format!(
@@ -69,13 +59,14 @@ pub fn condition_number(m: &[f64], n: usize) -> f64 {
 impl Dynamics {
     /// Derives and optimises both functions for `robot` and evaluates them at `q`.
     pub fn at(robot: &Robot, q: &[f64]) -> Result<Dynamics> {
-        let names = ["gravity".to_string(), "mass_matrix".to_string()];
-        let model = Model::derive(robot, &derive_options(&names)).map_err(dynamics)?;
-        let outputs = RobotOutputs::from_model(&model)
-            .map_err(dynamics)?
-            .with_robot(robot);
-        let gravity = program(robot, &outputs, Kind::Gravity)?;
-        let mass_matrix = program(robot, &outputs, Kind::MassMatrix)?;
+        let (unit, _) =
+            generate(robot, &Options::functions(["mass_matrix", "gravity"])).map_err(dynamics)?;
+        let mut programs = unit.functions.into_iter().map(|f| f.program);
+        let (Some(mass_matrix), Some(gravity)) = (programs.next(), programs.next()) else {
+            return Err(dynamics("the code generator left out a function"));
+        };
+        let gravity = reads_only_q(robot, gravity)?;
+        let mass_matrix = reads_only_q(robot, mass_matrix)?;
         let eval = |p: &Program| -> Result<Vec<f64>> {
             let mut e = Evaluator::new(p).map_err(dynamics)?;
             let mut out = e.eval_to_vecs(&[q]).map_err(dynamics)?;

@@ -30,6 +30,19 @@ pub enum Target {
     Wgsl,
 }
 
+impl Target {
+    /// The precision code for this target is generated in when `asked` (`None`:
+    /// the target's default, f64 for C and Rust, f32 for WGSL); `None` when the
+    /// target cannot generate it (WGSL has no portable f64).
+    pub fn precision(self, asked: Option<Precision>) -> Option<Precision> {
+        match (self, asked) {
+            (Target::Wgsl, Some(Precision::F64)) => None,
+            (Target::Wgsl, _) => Some(Precision::F32),
+            (_, p) => Some(p.unwrap_or_default()),
+        }
+    }
+}
+
 impl std::str::FromStr for Target {
     type Err = String;
     fn from_str(s: &str) -> std::result::Result<Self, String> {

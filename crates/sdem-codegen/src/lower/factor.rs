@@ -13,9 +13,9 @@
 //! lower symbol id. Equal sub-polynomials produce equal expressions, which
 //! hash-consing merges across all outputs.
 
-use crate::passes::{OptLevel, PassInfo};
 use crate::ir::{Expr, Handle};
 use crate::lower::Lowerer;
+use crate::passes::{OptLevel, PassInfo};
 use crate::sop::{Mono, SymId, Term};
 
 /// The pass's table entry.

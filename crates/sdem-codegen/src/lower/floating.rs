@@ -65,13 +65,6 @@ pub const FUNCTIONS: [&str; 4] = [
     "floating_forward_dynamics",
 ];
 
-/// Above this many coordinates (the six of the base included), the default
-/// selection of a floating-base robot leaves out the Euler-coordinate
-/// functions: their Lagrange–Euler derivation grows too large (a 39-coordinate
-/// humanoid does not finish in minutes), while the floating functions come
-/// from the recursions alone ([`default_selection`]).
-pub const LAGRANGE_EULER_MAX_COORDINATES: usize = 30;
-
 /// The tree of a floating-base robot with the free joint removed: the root
 /// body (the free joint's child) is body 0, the other joints follow in order,
 /// frames on the base's intermediate bodies and loop closures are dropped.
@@ -137,30 +130,6 @@ pub fn free_tree(robot: &Robot) -> Option<Robot> {
 /// Whether `robot` has the floating functions.
 pub fn applies(robot: &Robot) -> bool {
     free_tree(robot).is_some()
-}
-
-/// For a floating-base robot over [`LAGRANGE_EULER_MAX_COORDINATES`]: the
-/// default selection (the floating functions) and a note saying why the
-/// Euler-coordinate functions are left out; `None` otherwise.
-pub fn default_selection(robot: &Robot) -> Option<(Vec<String>, String)> {
-    let n = robot.joints.len();
-    if !applies(robot) || n <= LAGRANGE_EULER_MAX_COORDINATES {
-        return None;
-    }
-    let note = format!(
-        "{}: {n} coordinates with a floating base, over {LAGRANGE_EULER_MAX_COORDINATES}: \
-         generating {} only (the Euler-coordinate functions need the Lagrange-Euler \
-         derivation, too large here; select them with --functions to try)",
-        robot.name,
-        FUNCTIONS.join(", ")
-    );
-    Some((FUNCTIONS.iter().map(|f| f.to_string()).collect(), note))
-}
-
-/// Whether every name is one of [`FUNCTIONS`] (and there is at least one): no
-/// symbolic derivation is needed for them.
-pub fn only_floating(names: &[String]) -> bool {
-    !names.is_empty() && names.iter().all(|n| FUNCTIONS.contains(&n.as_str()))
 }
 
 /// The one-line summary of each function, for the generated documentation.
@@ -477,49 +446,4 @@ fn forward_dynamics_program(chain: &Chain) -> crate::Result<Program> {
         symmetric: false,
     });
     Ok(crate::passes::dce::run(&b.finish()))
-}
-
-impl crate::robot::RobotOutputs {
-    /// The outputs of a floating-base robot for its floating functions alone,
-    /// with no symbolic derivation (they come from the recursions): only
-    /// [`FUNCTIONS`] can be selected and compiled. Fails unless the robot has a
-    /// free tree ([`free_tree`]).
-    pub fn floating_only(robot: &Robot) -> crate::Result<crate::robot::RobotOutputs> {
-        if !applies(robot) {
-            return Err(crate::Error::Function(format!(
-                "{}: the floating functions need a floating base and no couplings",
-                robot.name
-            )));
-        }
-        let joints = robot
-            .joints
-            .iter()
-            .map(|j| crate::backend::UnitJoint {
-                name: j.name.clone(),
-                kind: match j.kind {
-                    JointKind::Revolute => crate::backend::JointKind::Revolute,
-                    JointKind::Prismatic => crate::backend::JointKind::Prismatic,
-                },
-            })
-            .collect();
-        Ok(crate::robot::RobotOutputs {
-            name: robot.name.clone(),
-            joints,
-            vars: crate::function::VarMap::new(),
-            mass_matrix: Vec::new(),
-            coriolis: Vec::new(),
-            gravity: Vec::new(),
-            frames: Vec::new(),
-            regressor: None,
-            potential_energy: None,
-            loops: None,
-            tree: Some(robot.clone()),
-            method: crate::robot::Method::Recursive,
-            max_terms: None,
-            runtime_parameters: None,
-            friction: Default::default(),
-            base: None,
-            runtime_base: false,
-        })
-    }
 }

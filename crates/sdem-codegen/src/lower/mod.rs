@@ -44,9 +44,7 @@ pub fn lower(f: &SopFunction, strategy: Strategy) -> Result<Program> {
             .iter()
             .map(|p| match strategy {
                 Strategy::Literal => l.literal(p),
-                Strategy::Horner | Strategy::HornerOrdered(_) => {
-                    factor::horner(&mut l, &p.terms)
-                }
+                Strategy::Horner | Strategy::HornerOrdered(_) => factor::horner(&mut l, &p.terms),
             })
             .collect();
         lowered.push((k, values));

@@ -51,6 +51,43 @@ pub const PASSES: [PassInfo; 9] = [
     sum_order::INFO,
 ];
 
+/// Every row a report can hold: the pipeline's passes, then the comparisons
+/// between a function's candidate routes and forms ([`crate::api::routes`]).
+/// Reports, `sdem build --print-pass-stats` ([`legend`]) and the docs read it.
+pub const TABLE: [PassInfo; 17] = [
+    merge::INFO,
+    structure::INFO,
+    trig::INFO,
+    factor::INFO,
+    fold::INFO,
+    cse::INFO,
+    dce::INFO,
+    schedule::INFO,
+    sum_order::INFO,
+    crate::api::routes::LAGRANGE_EULER,
+    crate::rnea::INFO,
+    crate::crba::INFO,
+    crate::aba::INFO,
+    crate::floating::INFO,
+    crate::tangent::INFO,
+    crate::adjoint::INFO,
+    crate::tangent::JDOT_INFO,
+];
+
+/// The rows of [`TABLE`] that `reports` use, one line each (`name: purpose`).
+pub fn legend(reports: &[Report]) -> String {
+    let used = |info: &PassInfo| {
+        reports
+            .iter()
+            .any(|r| r.passes.iter().any(|p| p.info.name == info.name))
+    };
+    let mut s = String::from("passes:\n");
+    for info in TABLE.iter().filter(|i| used(i)) {
+        s.push_str(&format!("  {:<14} {}\n", info.name, info.purpose));
+    }
+    s
+}
+
 /// How hard to optimise.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Default)]
 pub enum OptLevel {

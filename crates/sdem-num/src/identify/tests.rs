@@ -433,9 +433,15 @@ fn modelled_friction_is_in_the_torques_and_recovered_within_one_percent() {
     for &(j, viscous, coulomb) in &truth {
         robot.joints[j].friction = Some(sdem_dynamics::Friction { viscous, coulomb });
     }
-    let mut oracle = Oracle::new(&robot).unwrap();
-    // The oracle's torque is the rigid-body torque plus the friction, and the full
-    // regressor reproduces it.
+    let mut oracle = Oracle::new(&robot).unwrap().with_friction(true);
+    // With friction on, the oracle's torque is the rigid-body torque plus the
+    // friction, and the full regressor reproduces it; without, the rigid torque.
+    let q0 = [0.1, -0.4, 0.3, 0.2, -0.5, 0.7];
+    let qd0 = [0.5, -1.0, 0.0, 0.2, -0.3, 0.1];
+    let rigid_of_friction_robot = Oracle::new(&robot)
+        .unwrap()
+        .inverse_dynamics(&q0, &qd0, &[0.3; 6])
+        .unwrap();
     let mut frictionless = Oracle::new(&puma()).unwrap();
     let (q, qd, qdd) = (
         [0.1, -0.4, 0.3, 0.2, -0.5, 0.7],
@@ -444,6 +450,7 @@ fn modelled_friction_is_in_the_torques_and_recovered_within_one_percent() {
     );
     let tau = oracle.inverse_dynamics(&q, &qd, &qdd).unwrap();
     let rigid = frictionless.inverse_dynamics(&q, &qd, &qdd).unwrap();
+    assert!((&rigid - &rigid_of_friction_robot).amax() < 1e-12);
     let expected_friction = [2.5 * 0.5 + 1.2, 0.0, 0.0, 0.0, -0.3 * 0.3 - 0.15, 0.0];
     for j in 0..6 {
         assert!(

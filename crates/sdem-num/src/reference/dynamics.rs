@@ -104,16 +104,20 @@ impl Oracle {
         }
     }
 
-    /// The joint friction torques `τ_f(q̇)` alone (zero where a joint has none).
+    /// The joint friction torques `τ_f(q̇)` the robot models, alone (zero where a
+    /// joint has none), whether or not they enter the dynamics
+    /// ([`Oracle::with_friction`]).
     pub fn friction(&self, qd: &[f64]) -> Result<DVector<f64>> {
         check_len("qd", qd, self.dof)?;
         let mut tau = DVector::zeros(self.dof);
-        self.add_friction(qd, tau.as_mut_slice());
+        for &(column, f) in &self.modelled {
+            tau[column] += f.torque(qd[column]);
+        }
         Ok(tau)
     }
 
-    /// Inverse dynamics `τ = M(q) q̈ + h(q, q̇) + g(q) + τ_f(q̇)` by the recursive
-    /// Newton–Euler algorithm, joint friction `τ_f` included, written into `tau` (length
+    /// Inverse dynamics `τ = M(q) q̈ + h(q, q̇) + g(q) (+ τ_f(q̇))` by the recursive
+    /// Newton–Euler algorithm, joint friction `τ_f` included with [`Oracle::with_friction`], written into `tau` (length
     /// [`Oracle::dof`]). Allocates nothing.
     pub fn inverse_dynamics_into(
         &mut self,

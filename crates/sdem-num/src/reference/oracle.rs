@@ -112,8 +112,11 @@ pub struct Oracle {
     pub(super) dof: usize,
     pub(super) frames: Vec<FrameModel>,
     pub(super) loops: Vec<LoopModel>,
-    /// Joint friction per independent coordinate: `(column, friction)`, in coordinate order.
+    /// The joint friction that enters the dynamics and the regressor: `(column,
+    /// friction)` in coordinate order; empty unless [`Oracle::with_friction`].
     pub(super) friction: Vec<(usize, Friction)>,
+    /// The joint friction the robot models (what [`Oracle::friction`] returns).
+    pub(super) modelled: Vec<(usize, Friction)>,
     pub(super) ws: Workspace,
 }
 
@@ -259,9 +262,24 @@ impl Oracle {
             dof,
             frames,
             loops,
-            friction,
+            friction: Vec::new(),
+            modelled: friction,
             ws,
         })
+    }
+
+    /// Whether the joint friction the robot models enters the dynamics
+    /// (inverse dynamics, bias, forward dynamics) and the regressor (its friction
+    /// columns). Off (the default of [`Oracle::new`]), they are the rigid-body
+    /// equations, as Pinocchio's `rnea`/`aba`/`crba`; [`Oracle::friction`] gives
+    /// the modelled friction either way.
+    pub fn with_friction(mut self, on: bool) -> Oracle {
+        self.friction = if on {
+            self.modelled.clone()
+        } else {
+            Vec::new()
+        };
+        self
     }
 
     /// Number of independent coordinates (the length of `q`, `qd`, `qdd` and `τ`).

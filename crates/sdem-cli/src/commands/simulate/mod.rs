@@ -91,6 +91,10 @@ pub struct Args {
     /// What evaluates the dynamics.
     #[arg(long, value_enum, default_value = "compiled")]
     pub engine: EngineArg,
+    /// Include the joint friction of the description in the dynamics (default: the
+    /// rigid-body equations, friction left out).
+    #[arg(long)]
+    pub friction: bool,
     /// How closed chains are solved.
     #[arg(long, value_enum, default_value = "augment")]
     pub loops: LoopsArg,
@@ -145,10 +149,19 @@ fn execute(args: &Args) -> Result<(), String> {
     let robot = super::load_robot(&args.path)?;
     let mut model: Box<dyn DynamicsModel> = match args.engine {
         EngineArg::Compiled => Box::new(
-            CompiledModel::new(&robot, OptLevel::O2)
-                .map_err(|e| format!("compiling the dynamics: {e}"))?,
+            CompiledModel::with_options(
+                &robot,
+                &sdem_codegen::Options {
+                    level: OptLevel::O2,
+                    friction: args.friction,
+                    ..sdem_codegen::Options::default()
+                },
+            )
+            .map_err(|e| format!("compiling the dynamics: {e}"))?,
         ),
-        EngineArg::Oracle => Box::new(OracleModel::new(&robot).map_err(|e| e.to_string())?),
+        EngineArg::Oracle => {
+            Box::new(OracleModel::with_friction(&robot, args.friction).map_err(|e| e.to_string())?)
+        }
     };
     let model = model.as_mut();
     let n = model.dof();
@@ -213,7 +226,7 @@ fn execute(args: &Args) -> Result<(), String> {
         )
     });
     line.finish();
-    let trajectory = trajectory.map_err(|e| e.to_string())?;
+    let trajectory = trajectory.map_err(|e| failure(&e, &robot, args))?;
     let elapsed = start.elapsed().as_secs_f64();
     if trajectory.initial_correction > 1e-6 {
         eprintln!(
@@ -231,6 +244,35 @@ fn execute(args: &Args) -> Result<(), String> {
     }
     print!("{}", summary(&robot, &trajectory, args, elapsed));
     Ok(())
+}
+
+/// The message of a failed simulation: the error, and for a state that became
+/// non-finite what is likely and what to try.
+fn failure(e: &sdem_num::SolverError, robot: &Robot, args: &Args) -> String {
+    let mut message = e.to_string();
+    if !matches!(e, sdem_num::SolverError::NonFinite(_)) {
+        return message;
+    }
+    let mut likely = Vec::new();
+    if args.friction && !robot.friction_joints().is_empty() {
+        likely.push(
+            "stiffness from the joint friction (Coulomb friction at rest on light links, or \
+             large damping): try without --friction",
+        );
+    }
+    likely.push(
+        "a singular or badly conditioned mass matrix (a joint that moves only massless \
+         links; `sdem check` lists them)",
+    );
+    message.push_str("; likely: ");
+    message.push_str(&likely.join("; or "));
+    let implicit = if matches!(args.method, MethodArg::Implicit) {
+        ""
+    } else {
+        "--method implicit, or "
+    };
+    message.push_str(&format!(". Try {implicit}a smaller --dt (now {})", args.dt));
+    message
 }
 
 /// The independent coordinates of the reduction.

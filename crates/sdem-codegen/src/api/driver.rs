@@ -1,0 +1,189 @@
+//! The one driver: [`generate`] turns a robot and [`Options`] into optimised
+//! programs. Every caller (the [`crate::Builder`], `sdem build`, `eval`,
+//! `verify`, `simulate`, `view`, the in-process compiled model) makes its
+//! programs here, so two callers given the same options get the same IR.
+//!
+//! ```text
+//! select      names → kinds, checked against the robot's catalogue (nothing derived yet)
+//! plan        which polynomials the deriver must expand (routes and budget decide)
+//! derive      sdem-dynamics, with the progress callback
+//! outputs     RobotOutputs: friction, base map, parameters, all from Options
+//! compile     every kind by its routes; one keep_cheapest records each choice
+//! f32         sum-order, when the precision is f32
+//! ```
+
+use std::time::{Duration, Instant};
+
+use sdem_dynamics::{DeriveOptions, DeriveReport, FrameSelection, Model, Robot};
+
+use super::catalogue::{Catalogue, Kind};
+use super::options::{Options, Parameters};
+use super::routes;
+use crate::backend::{Precision, Unit};
+use crate::passes::{sum_order, Pipeline, Report};
+use crate::robot::RobotOutputs;
+use crate::{Error, Result};
+
+/// What [`generate`] did besides the programs.
+#[derive(Clone, Debug, Default)]
+pub struct Generated {
+    /// One report per function, in the unit's order (passes, route choices, sizes).
+    pub functions: Vec<Report>,
+    /// The kind of each function, in the unit's order.
+    pub kinds: Vec<Kind>,
+    /// The frames the kinds' frame indices refer to.
+    pub frames: Vec<String>,
+    /// For the base regressor's columns, the regressor's columns they are.
+    pub base_columns: Option<Vec<usize>>,
+    /// Things the user should know (functions left out of the default selection).
+    pub notes: Vec<String>,
+    /// The deriver's statistics (`None` when nothing was derived symbolically).
+    pub derivation: Option<DeriveReport>,
+    /// Wall time of the derivation.
+    pub derive_time: Duration,
+    /// Wall time of lowering and optimising.
+    pub optimise_time: Duration,
+}
+
+impl Generated {
+    /// The description of `kinds` compiled from `outputs` (no reports, notes or
+    /// times yet): what [`generate`] fills in, for callers that compile
+    /// [`RobotOutputs`] themselves.
+    pub fn of(outputs: &RobotOutputs, kinds: Vec<Kind>) -> Generated {
+        Generated {
+            kinds,
+            frames: outputs.frames.iter().map(|f| f.name.clone()).collect(),
+            base_columns: outputs.base.as_ref().map(|b| b.columns.clone()),
+            ..Generated::default()
+        }
+    }
+}
+
+/// The kinds `options` selects for `robot`, checked before anything is derived;
+/// also the notes on functions left out of the default selection.
+pub fn select(robot: &Robot, options: &Options) -> Result<(Catalogue, Vec<Kind>, Vec<String>)> {
+    let floating = options.parameters == Parameters::Constant;
+    let catalogue = Catalogue::of_robot(robot, options.base.is_some(), floating);
+    if !options.functions.is_empty() {
+        let kinds = catalogue.select(&options.functions)?;
+        catalogue.check_names(&kinds)?;
+        return Ok((catalogue, kinds, Vec::new()));
+    }
+    let mut kinds = catalogue.kinds();
+    let mut notes = Vec::new();
+    if !options.budget.lagrange_euler_fits(robot) {
+        let (kept, left): (Vec<Kind>, Vec<Kind>) = kinds
+            .into_iter()
+            .partition(|k| routes::has_recursive_route(k, robot));
+        if !left.is_empty() {
+            let names: Vec<String> = left.iter().map(|k| catalogue.function_name(k)).collect();
+            notes.push(format!(
+                "{}: {} coordinates, over the Lagrange-Euler budget of {}: leaving out {} (they \
+                 have no other route; select them with --functions to try)",
+                robot.name,
+                robot.dof(),
+                options.budget.lagrange_euler_coordinates,
+                names.join(", ")
+            ));
+        }
+        kinds = kept;
+    }
+    catalogue.check_names(&kinds)?;
+    Ok((catalogue, kinds, notes))
+}
+
+/// What the deriver must expand for `kinds` under `options`: frames only for the
+/// kinematic functions, the regressor only when asked for (or needed by the
+/// parameters or the base map), the Lagrange–Euler dynamics only where that
+/// route is a candidate ([`routes::lagrange_euler_dynamics`]).
+pub fn plan(robot: &Robot, kinds: &[Kind], options: &Options) -> DeriveOptions {
+    let any = |p: &dyn Fn(&Kind) -> bool| kinds.iter().any(p);
+    let dynamics = any(&Kind::is_dynamics) && routes::lagrange_euler_dynamics(robot, options);
+    let frames = any(&|k| k.frame().is_some());
+    DeriveOptions {
+        mass_matrix: dynamics,
+        coriolis: dynamics,
+        gravity: dynamics || any(&|k| *k == Kind::PotentialEnergy),
+        frames: if frames {
+            FrameSelection::All
+        } else {
+            FrameSelection::Named(Vec::new())
+        },
+        jacobians: any(&|k| matches!(k, Kind::Jacobian(_) | Kind::JacobianDot(_))),
+        regressor: any(&|k| matches!(k, Kind::Regressor | Kind::BaseRegressor))
+            || options.parameters != Parameters::Constant
+            || options.base.is_some(),
+        loops: any(&|k| matches!(k, Kind::LoopResidual | Kind::LoopJacobian | Kind::LoopGamma)),
+        ..DeriveOptions::none()
+    }
+}
+
+/// The symbolic outputs of `model` (derived from `robot`) configured by `options`.
+pub fn outputs(robot: &Robot, model: &Model, options: &Options) -> Result<RobotOutputs> {
+    let mut outputs = RobotOutputs::from_model(model)?
+        .with_robot(robot)
+        .with_friction_switch(robot, options.friction)?
+        .with_method(options.method)
+        .with_max_terms(options.budget.max_terms);
+    if let Some(map) = &options.base {
+        outputs = outputs.with_base_parameters(map)?;
+    }
+    match options.parameters {
+        Parameters::Constant => Ok(outputs),
+        Parameters::Runtime => outputs.with_runtime_parameters(),
+        Parameters::RuntimeBase => outputs.with_runtime_base_parameters(),
+    }
+}
+
+/// The optimised programs of the functions `options` selects for `robot`, and
+/// what was done to make them.
+///
+/// Names are checked against the robot before anything is derived; the
+/// deriver expands only what the selected functions' candidate routes need;
+/// each function's candidates are compared and the cheapest kept, every choice
+/// recorded in its report.
+pub fn generate(robot: &Robot, options: &Options) -> Result<(Unit, Generated)> {
+    if options.parameters == Parameters::RuntimeBase && options.base.is_none() {
+        return Err(Error::NeedsBaseMap);
+    }
+    let (catalogue, kinds, notes) = select(robot, options)?;
+    let names: Vec<String> = kinds.iter().map(|k| catalogue.function_name(k)).collect();
+    let t = Instant::now();
+    let floating_only = !kinds.is_empty()
+        && kinds.iter().all(|k| matches!(k, Kind::Floating(_)))
+        && options.base.is_none();
+    let (outputs, derivation) = if floating_only {
+        (RobotOutputs::floating_only(robot)?, None)
+    } else {
+        let plan = plan(robot, &kinds, options);
+        let model = match &options.progress {
+            Some(tell) => Model::derive_with_progress(robot, &plan, &mut |p| tell(p)),
+            None => Model::derive(robot, &plan),
+        }?;
+        let report = model.report.clone();
+        (outputs(robot, &model, options)?, Some(report))
+    };
+    let derive_time = t.elapsed();
+    let t = Instant::now();
+    let kinds = outputs.select(&names)?;
+    let pipeline = Pipeline {
+        level: options.level,
+        verify_each: options.verify_each,
+    };
+    let (mut unit, mut reports) = outputs.compile(&kinds, &pipeline)?;
+    if options.precision == Precision::F32 {
+        let ranges = sum_order::Ranges::for_robot(robot, &unit.joints);
+        sum_order::apply(&mut unit, &mut reports, &ranges, &pipeline);
+    }
+    Ok((
+        unit,
+        Generated {
+            functions: reports,
+            notes,
+            derivation,
+            derive_time,
+            optimise_time: t.elapsed(),
+            ..Generated::of(&outputs, kinds)
+        },
+    ))
+}
