@@ -26,7 +26,7 @@ use crate::{Error, Result};
 
 /// What computes a robot's base parameters for the [`crate::Builder`]: the numeric
 /// side (sdem-num) lives outside sdem-codegen, so the caller supplies it.
-/// `sdem_cli::base::NumericBase` is one; any `Fn(&Robot) -> Result<BaseMap, String>`
+/// `sdem::base::NumericBase` is one; any `Fn(&Robot) -> Result<BaseMap, String>`
 /// is another.
 pub trait BaseParameterSource {
     /// The base map of `robot` (its standard parameters in the regressor's order).

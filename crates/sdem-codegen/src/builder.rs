@@ -254,7 +254,7 @@ impl Builder {
     /// Where the base parameters come from: with a source, the robot's
     /// `base_regressor` is generated too (and [`Parameters::RuntimeBase`] is
     /// possible). sdem-codegen does not compute them itself (that is numeric linear
-    /// algebra, in sdem-num): pass `sdem_cli::base::NumericBase`, or a closure over
+    /// algebra, in sdem-num): pass `sdem::base::NumericBase`, or a closure over
     /// `sdem_num::identify::BaseParameters` (see [`crate::base`]).
     pub fn base_parameters(&mut self, source: impl BaseParameterSource + 'static) -> &mut Self {
         self.base = Some(std::sync::Arc::new(source));

@@ -7,7 +7,7 @@
 //! ```
 //! use sdem_codegen::Builder;
 //! let mut builder = Builder::new();
-//! builder.base_parameters(sdem_cli::base::NumericBase);
+//! builder.base_parameters(sdem::base::NumericBase);
 //! ```
 
 use sdem_codegen::base::{BaseMap, BaseParameterSource};

@@ -8,7 +8,7 @@
 //! [`CompiledModel::new`].
 //!
 //! ```
-//! use sdem_cli::compiled::CompiledModel;
+//! use sdem::compiled::CompiledModel;
 //! use sdem_codegen::OptLevel;
 //! use sdem_num::{fixtures, DynamicsModel};
 //!
