@@ -100,7 +100,7 @@ fn a_missing_generated_directory_is_a_clear_error() {
 }
 
 #[test]
-fn the_humanoid_builds_its_floating_functions_and_their_c_verifies() {
+fn the_humanoid_builds_its_recursive_functions_and_their_c_verifies() {
     let robot = example("humanoid.toml");
     let dir = scratch("humanoid");
     let d = dir.to_str().unwrap();
@@ -108,7 +108,7 @@ fn the_humanoid_builds_its_floating_functions_and_their_c_verifies() {
     let t = text(&out);
     assert!(out.status.success(), "{t}");
     assert!(
-        t.contains("note: humanoid: 39 coordinates with a floating base"),
+        t.contains("note: humanoid: 39 coordinates, over the Lagrange-Euler budget of 30"),
         "{t}"
     );
     let header = std::fs::read_to_string(dir.join("humanoid.h")).unwrap();
@@ -121,7 +121,10 @@ fn the_humanoid_builds_its_floating_functions_and_their_c_verifies() {
     ] {
         assert!(header.contains(f), "{f} missing:\n{header}");
     }
-    assert!(!header.contains("humanoid_inverse_dynamics("), "{header}");
+    // The Euler-coordinate dynamics come from the recursions; the regressor (no
+    // other route yet) is left out.
+    assert!(header.contains("humanoid_inverse_dynamics("), "{header}");
+    assert!(!header.contains("humanoid_regressor("), "{header}");
     let out = sdem(&[
         "verify",
         robot.to_str().unwrap(),
@@ -133,7 +136,7 @@ fn the_humanoid_builds_its_floating_functions_and_their_c_verifies() {
     let t = text(&out);
     assert!(out.status.success(), "{t}");
     assert!(t.contains("generated C in"), "{t}");
-    // The four floating functions, in process and as C.
-    assert_eq!(t.lines().filter(|l| l.ends_with(" ok")).count(), 8, "{t}");
+    // The five dynamics functions and the four floating ones, in process and as C.
+    assert_eq!(t.lines().filter(|l| l.ends_with(" ok")).count(), 18, "{t}");
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -185,11 +185,12 @@ fn the_model_impl_of_a_closed_chain_needs_its_loop_functions() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// A floating-base robot too large for the Lagrange–Euler derivation gets its
-/// floating functions alone by default, with a cargo warning saying so, as from
-/// `sdem build` (the full derivation of the humanoid would not finish).
+/// A floating-base robot over the Lagrange–Euler budget gets its dynamics by the
+/// recursions (the floating functions and the Euler-coordinate ones) by default,
+/// and the functions with no other route are left out with a cargo warning saying
+/// so, as `sdem build` notes it.
 #[test]
-fn a_large_floating_robot_gets_its_floating_functions_by_default() {
+fn a_large_floating_robot_gets_its_recursive_functions_by_default() {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/humanoid.toml");
     let out = scratch("humanoid");
     let mut builder = Builder::new();
@@ -198,6 +199,8 @@ fn a_large_floating_robot_gets_its_floating_functions_by_default() {
     let files = result.unwrap();
     let text = std::fs::read_to_string(&files[0]).unwrap();
     for f in [
+        "inverse_dynamics",
+        "forward_dynamics",
         "floating_inverse_dynamics",
         "floating_mass_matrix",
         "floating_bias",
@@ -205,11 +208,11 @@ fn a_large_floating_robot_gets_its_floating_functions_by_default() {
     ] {
         assert!(text.contains(&format!("pub fn {f}(")), "{f} missing");
     }
-    assert!(!text.contains("pub fn inverse_dynamics("));
+    assert!(!text.contains("pub fn regressor("));
     assert!(
-        metadata
-            .lines()
-            .any(|l| l.starts_with("cargo:warning=") && l.contains("floating_inverse_dynamics")),
+        metadata.lines().any(|l| l.starts_with("cargo:warning=")
+            && l.contains("over the Lagrange-Euler budget")
+            && l.contains("regressor")),
         "{metadata}"
     );
 }

@@ -111,6 +111,7 @@ fn planar2() -> RobotOutputs {
         max_terms: None,
         runtime_parameters: None,
         friction: Default::default(),
+        friction_in_dynamics: false,
         base: None,
         runtime_base: false,
     }

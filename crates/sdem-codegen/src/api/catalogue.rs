@@ -319,18 +319,18 @@ pub struct Catalogue {
 
 impl Catalogue {
     /// The kinds `robot` has, known before deriving anything: `base` says whether a
-    /// base map is given, `floating` whether the floating functions may be made
-    /// (they need constant parameters).
-    pub fn of_robot(robot: &Robot, base: bool, floating: bool) -> Catalogue {
+    /// base map is given, `constant` whether the parameters are constants (the
+    /// floating functions and the potential energy need them).
+    pub fn of_robot(robot: &Robot, base: bool, constant: bool) -> Catalogue {
         Catalogue {
             frames: robot.frames.iter().map(|f| f.name.clone()).collect(),
             jacobians: true,
             regressor: true,
             base,
-            potential_energy: true,
+            potential_energy: constant,
             loops: !robot.loops.is_empty(),
             friction: !robot.friction_joints().is_empty(),
-            floating: floating && crate::floating::applies(robot),
+            floating: constant && crate::floating::applies(robot),
         }
     }
 

@@ -62,8 +62,8 @@ impl Generated {
 /// The kinds `options` selects for `robot`, checked before anything is derived;
 /// also the notes on functions left out of the default selection.
 pub fn select(robot: &Robot, options: &Options) -> Result<(Catalogue, Vec<Kind>, Vec<String>)> {
-    let floating = options.parameters == Parameters::Constant;
-    let catalogue = Catalogue::of_robot(robot, options.base.is_some(), floating);
+    let constant = options.parameters == Parameters::Constant;
+    let catalogue = Catalogue::of_robot(robot, options.base.is_some(), constant);
     if !options.functions.is_empty() {
         let kinds = catalogue.select(&options.functions)?;
         catalogue.check_names(&kinds)?;
@@ -147,7 +147,6 @@ pub fn generate(robot: &Robot, options: &Options) -> Result<(Unit, Generated)> {
         return Err(Error::NeedsBaseMap);
     }
     let (catalogue, kinds, notes) = select(robot, options)?;
-    let names: Vec<String> = kinds.iter().map(|k| catalogue.function_name(k)).collect();
     let t = Instant::now();
     let floating_only = !kinds.is_empty()
         && kinds.iter().all(|k| matches!(k, Kind::Floating(_)))
@@ -165,7 +164,14 @@ pub fn generate(robot: &Robot, options: &Options) -> Result<(Unit, Generated)> {
     };
     let derive_time = t.elapsed();
     let t = Instant::now();
-    let kinds = outputs.select(&names)?;
+    // The outputs list the robot's frames in its order, as the catalogue did.
+    let available = outputs.catalogue().all();
+    if let Some(k) = kinds.iter().find(|k| !available.contains(k)) {
+        return Err(Error::Function(format!(
+            "{}: its polynomials were not derived",
+            catalogue.function_name(k)
+        )));
+    }
     let pipeline = Pipeline {
         level: options.level,
         verify_each: options.verify_each,

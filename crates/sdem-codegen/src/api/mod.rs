@@ -3,8 +3,8 @@
 //! - [`catalogue`]: one table of function kinds (name, inputs, outputs,
 //!   summary) and which kinds a robot has;
 //! - [`options`]: [`Options`], one plain value holding every choice;
-//! - [`routes`]: each kind's candidate lowerings and the one
-//!   [`routes::keep_cheapest`] that chooses among them;
+//! - [`routes`]: each kind's candidate lowerings, chosen among by the one
+//!   [`crate::passes::keep_cheapest`]; [`compose`]: the lowerings made of others;
 //! - [`driver`]: [`generate`], the only way programs are made (the
 //!   [`crate::Builder`], `sdem build/eval/verify/simulate/view` and the
 //!   in-process compiled model all call it).
@@ -25,6 +25,7 @@
 //! ```
 
 pub mod catalogue;
+pub mod compose;
 pub mod driver;
 pub mod options;
 pub mod routes;

@@ -88,6 +88,41 @@ pub fn legend(reports: &[Report]) -> String {
     s
 }
 
+/// An optimised program and its report.
+pub type Made = (Program, Report);
+
+/// The cheapest (by [`crate::OpCounts::cost`]) of optimised programs for one
+/// function: the first with its report, then each of `rest` compared in turn.
+/// Each comparison is recorded in the kept report as a pass (the candidate's
+/// table row, before and after, whether it was kept), every candidate's time is
+/// added to it, and a kept candidate's route replaces the report's.
+pub fn keep_cheapest(first: Made, rest: Vec<(Made, PassInfo, Option<Route>)>) -> Made {
+    let (mut program, mut report) = first;
+    for ((candidate, candidate_report), info, route) in rest {
+        let kept = candidate_report.result.ops.cost() < report.result.ops.cost();
+        report.passes.push(PassStat {
+            info,
+            before: report.result,
+            after: if kept {
+                candidate_report.result
+            } else {
+                report.result
+            },
+            time: candidate_report.time,
+            kept,
+        });
+        report.time += candidate_report.time;
+        if kept {
+            report.result = candidate_report.result;
+            if let Some(route) = route {
+                report.route = route;
+            }
+            program = candidate;
+        }
+    }
+    (program, report)
+}
+
 /// How hard to optimise.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Default)]
 pub enum OptLevel {
