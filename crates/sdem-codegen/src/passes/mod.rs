@@ -12,7 +12,6 @@
 
 pub mod cse;
 pub mod dce;
-pub mod factor;
 pub mod fold;
 pub mod merge;
 pub mod schedule;
@@ -24,7 +23,7 @@ use std::fmt;
 use std::time::{Duration, Instant};
 
 use crate::ir::{verify::verify, OpCounts, Program};
-use crate::lower::{lower, Strategy};
+use crate::lower::{factor, lower, Strategy};
 use crate::sop::SopFunction;
 use crate::Result;
 
@@ -51,6 +50,78 @@ pub const PASSES: [PassInfo; 9] = [
     schedule::INFO,
     sum_order::INFO,
 ];
+
+/// Every row a report can hold: the pipeline's passes, then the comparisons
+/// between a function's candidate routes and forms ([`crate::api::routes`]).
+/// Reports, `sdem build --print-pass-stats` ([`legend`]) and the docs read it.
+pub const TABLE: [PassInfo; 17] = [
+    merge::INFO,
+    structure::INFO,
+    trig::INFO,
+    factor::INFO,
+    fold::INFO,
+    cse::INFO,
+    dce::INFO,
+    schedule::INFO,
+    sum_order::INFO,
+    crate::api::routes::LAGRANGE_EULER,
+    crate::rnea::INFO,
+    crate::crba::INFO,
+    crate::aba::INFO,
+    crate::floating::INFO,
+    crate::tangent::INFO,
+    crate::adjoint::INFO,
+    crate::tangent::JDOT_INFO,
+];
+
+/// The rows of [`TABLE`] that `reports` use, one line each (`name: purpose`).
+pub fn legend(reports: &[Report]) -> String {
+    let used = |info: &PassInfo| {
+        reports
+            .iter()
+            .any(|r| r.passes.iter().any(|p| p.info.name == info.name))
+    };
+    let mut s = String::from("passes:\n");
+    for info in TABLE.iter().filter(|i| used(i)) {
+        s.push_str(&format!("  {:<14} {}\n", info.name, info.purpose));
+    }
+    s
+}
+
+/// An optimised program and its report.
+pub type Made = (Program, Report);
+
+/// The cheapest (by [`crate::OpCounts::cost`]) of optimised programs for one
+/// function: the first with its report, then each of `rest` compared in turn.
+/// Each comparison is recorded in the kept report as a pass (the candidate's
+/// table row, before and after, whether it was kept), every candidate's time is
+/// added to it, and a kept candidate's route replaces the report's.
+pub fn keep_cheapest(first: Made, rest: Vec<(Made, PassInfo, Option<Route>)>) -> Made {
+    let (mut program, mut report) = first;
+    for ((candidate, candidate_report), info, route) in rest {
+        let kept = candidate_report.result.ops.cost() < report.result.ops.cost();
+        report.passes.push(PassStat {
+            info,
+            before: report.result,
+            after: if kept {
+                candidate_report.result
+            } else {
+                report.result
+            },
+            time: candidate_report.time,
+            kept,
+        });
+        report.time += candidate_report.time;
+        if kept {
+            report.result = candidate_report.result;
+            if let Some(route) = route {
+                report.route = route;
+            }
+            program = candidate;
+        }
+    }
+    (program, report)
+}
 
 /// How hard to optimise.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Default)]
