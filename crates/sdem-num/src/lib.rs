@@ -15,6 +15,12 @@
 //! - [`simulate`](mod@simulate): the simulation driver behind `sdem simulate`.
 #![deny(missing_docs)]
 
+// clarabel's semidefinite cones call BLAS and LAPACK routines that the final link must
+// provide: naming sdem-lapack links its Rust ones (the `openblas` feature links the
+// system OpenBLAS instead).
+#[cfg(not(feature = "openblas"))]
+use sdem_lapack as _;
+
 pub mod constrained;
 pub mod error;
 pub mod fixtures;
