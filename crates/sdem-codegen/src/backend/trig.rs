@@ -57,23 +57,23 @@ pub const LANES: usize = 8;
 pub const LIMIT: f64 = 65536.0;
 
 /// 2/π.
-const TWO_OVER_PI: f64 = std::f64::consts::FRAC_2_PI;
+pub const TWO_OVER_PI: f64 = std::f64::consts::FRAC_2_PI;
 /// 1.5·2⁵² + 2³⁰: adding it rounds to an integer and leaves `2³⁰ + k` in the low bits.
-const ROUND: f64 = 6_755_400_514_797_568.0;
+pub const ROUND: f64 = 6_755_400_514_797_568.0;
 /// 2³⁰, the offset of `k` in those bits.
-const OFFSET: f64 = 1_073_741_824.0;
+pub const OFFSET: f64 = 1_073_741_824.0;
 /// π/2 to 33 bits.
-const PIO2_1: f64 = 1.570_796_326_734_125_6;
+pub const PIO2_1: f64 = 1.570_796_326_734_125_6;
 /// The next 33 bits of π/2.
-const PIO2_2: f64 = 6.077_100_506_303_966e-11;
+pub const PIO2_2: f64 = 6.077_100_506_303_966e-11;
 /// The 53 bits after those.
-const PIO2_3: f64 = 2.022_266_248_795_950_6e-21;
+pub const PIO2_3: f64 = 2.022_266_248_795_950_6e-21;
 
 /// `(-1)^j / (2j+1)!` for j = 1..=8: the Taylor coefficients of `sin r / r − 1`
 /// in powers of `r²`.
-const SIN: [f64; 8] = taylor(3);
+pub const SIN: [f64; 8] = taylor(3);
 /// `(-1)^j / (2j)!` for j = 2..=8: those of `(cos r − 1 + r²/2) / r⁴`, in `r²`.
-const COS: [f64; 7] = {
+pub const COS: [f64; 7] = {
     let c = taylor(4);
     [c[0], c[1], c[2], c[3], c[4], c[5], c[6]]
 };

@@ -443,28 +443,32 @@ impl Writer<'_> {
 
 /// `x·y + z` with the product taken from a `Mul` that has no other use.
 #[derive(Clone, Copy, Debug, PartialEq)]
-struct Fma {
-    x: Handle<Expr>,
-    y: Handle<Expr>,
-    z: Handle<Expr>,
+pub struct Fma {
+    /// The product's first factor.
+    pub x: Handle<Expr>,
+    /// The product's second factor.
+    pub y: Handle<Expr>,
+    /// The addend.
+    pub z: Handle<Expr>,
     /// `−x·y + z` (a product subtracted).
-    negate_product: bool,
+    pub negate_product: bool,
     /// `x·y − z` (a sum subtracted).
-    negate_addend: bool,
+    pub negate_addend: bool,
 }
 
-/// Which sums and differences absorb a product into one multiply-add.
-struct Fusion {
+/// Which sums and differences absorb a product into one multiply-add (the C
+/// backend's `PREFIX_FMA` calls; the JIT fuses the same ones).
+pub struct Fusion {
     /// For each expression, its multiply-add form.
-    fma: Vec<Option<Fma>>,
+    pub fma: Vec<Option<Fma>>,
     /// For each expression, whether it is a product absorbed by its only user.
-    absorbed: Vec<bool>,
+    pub absorbed: Vec<bool>,
 }
 
 impl Fusion {
     /// Every live `a·b ± c` and `c − a·b` whose product is used nowhere else
     /// (not by another expression, not as an output).
-    fn of(p: &Program, live: &[bool]) -> Fusion {
+    pub fn of(p: &Program, live: &[bool]) -> Fusion {
         let uses = p.use_counts();
         let n = p.exprs.len();
         let mut fusion = Fusion {

@@ -1,0 +1,334 @@
+//! Compiled functions: the native code's memory, and calls over arrays and
+//! batches of states.
+
+use std::marker::PhantomData;
+use std::sync::Arc;
+
+use cranelift_codegen::ir::{AbiParam, Signature};
+use cranelift_frontend::FunctionBuilderContext;
+use cranelift_jit::{JITBuilder, JITModule};
+use cranelift_module::{default_libcall_names, FuncId, Linkage, Module};
+use sdem_codegen::Program;
+
+use crate::emit::{self, Plan};
+use crate::trig::{self, Libm};
+use crate::{isa, Error, Options, Precision, Real, Result};
+
+/// The entry point: the caller's array pointers (inputs, then outputs) and the
+/// number of states.
+type Entry = unsafe extern "C" fn(*const *mut u8, usize);
+
+/// The native code of one [`crate::compile`] call, freed when its last
+/// [`Function`] is dropped.
+struct Code {
+    module: Option<JITModule>,
+}
+
+// The module is only touched again to free it, when no function can run.
+unsafe impl Send for Code {}
+unsafe impl Sync for Code {}
+
+impl Drop for Code {
+    fn drop(&mut self) {
+        if let Some(module) = self.module.take() {
+            // SAFETY: every `Function` holds an `Arc<Code>`; this runs after the
+            // last one is gone, so no pointer into the code is left.
+            unsafe { module.free_memory() };
+        }
+    }
+}
+
+/// One compiled program: call it with arrays shaped as the program's.
+#[derive(Clone)]
+pub struct Function<T> {
+    /// Keeps the code alive.
+    _code: Arc<Code>,
+    entry: Entry,
+    name: String,
+    inputs: Vec<usize>,
+    outputs: Vec<usize>,
+    /// Operations per state (for the thread count of [`Threads::Auto`]).
+    ops: usize,
+    marker: PhantomData<fn(T) -> T>,
+}
+
+impl<T> std::fmt::Debug for Function<T> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Function")
+            .field("name", &self.name)
+            .field("inputs", &self.inputs)
+            .field("outputs", &self.outputs)
+            .finish_non_exhaustive()
+    }
+}
+
+/// How many threads a batch may use.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Threads {
+    /// The machine's parallelism, for batches large enough to pay for threads
+    /// (about a million operations per thread).
+    #[default]
+    Auto,
+    /// At most this many (at least one).
+    Fixed(usize),
+}
+
+/// Operations a thread should get at least, so spawning it pays off.
+const OPS_PER_THREAD: usize = 1 << 20;
+
+/// Array pointers passed without allocating, up to this many arrays per call.
+const INLINE_ARRAYS: usize = 16;
+
+impl<T: Real> Function<T> {
+    /// The program's name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// The lengths of the input arrays, in parameter order.
+    pub fn input_lens(&self) -> &[usize] {
+        &self.inputs
+    }
+
+    /// The lengths (element counts) of the output arrays, in parameter order.
+    pub fn output_lens(&self) -> &[usize] {
+        &self.outputs
+    }
+
+    /// Evaluates one state: `inputs[k]` is input array `k`, `outputs[j]` receives
+    /// output array `j` (row-major). Allocates nothing (up to 16 arrays).
+    pub fn eval(&self, inputs: &[&[T]], outputs: &mut [&mut [T]]) -> Result<()> {
+        self.eval_batch(1, inputs, outputs)
+    }
+
+    /// Evaluates `states` states in one call: every array holds `states`
+    /// consecutive blocks of its length, state `s` at `s·len`.
+    pub fn eval_batch(
+        &self,
+        states: usize,
+        inputs: &[&[T]],
+        outputs: &mut [&mut [T]],
+    ) -> Result<()> {
+        self.check(states, inputs, outputs)?;
+        let total = inputs.len() + outputs.len();
+        let mut inline = [std::ptr::null_mut::<u8>(); INLINE_ARRAYS];
+        let mut heap = Vec::new();
+        let pointers: &mut [*mut u8] = if total <= INLINE_ARRAYS {
+            &mut inline[..total]
+        } else {
+            heap.resize(total, std::ptr::null_mut());
+            &mut heap
+        };
+        let (ins, outs) = pointers.split_at_mut(inputs.len());
+        for (p, a) in ins.iter_mut().zip(inputs) {
+            *p = a.as_ptr() as *mut u8;
+        }
+        for (p, a) in outs.iter_mut().zip(outputs.iter_mut()) {
+            *p = a.as_mut_ptr().cast();
+        }
+        // SAFETY: the code reads `states · len` elements of each input array and
+        // writes as many of each output array, whose lengths `check` verified; the
+        // code lives as long as `self._code`.
+        unsafe { (self.entry)(pointers.as_ptr(), states) };
+        Ok(())
+    }
+
+    /// [`Function::eval_batch`] spread over threads, each taking a contiguous run
+    /// of states; the result does not depend on the number of threads.
+    pub fn eval_batch_threads(
+        &self,
+        states: usize,
+        inputs: &[&[T]],
+        outputs: &mut [&mut [T]],
+        threads: Threads,
+    ) -> Result<()> {
+        self.check(states, inputs, outputs)?;
+        let threads = match threads {
+            Threads::Fixed(t) => t.max(1),
+            Threads::Auto => {
+                let work = states.saturating_mul(self.ops.max(1)) / OPS_PER_THREAD;
+                std::thread::available_parallelism()
+                    .map_or(1, |p| p.get())
+                    .min(work.max(1))
+            }
+        }
+        .min(states.max(1));
+        if threads == 1 {
+            return self.eval_batch(states, inputs, outputs);
+        }
+        let per = states.div_ceil(threads);
+        let mut input_runs: Vec<Vec<&[T]>> = vec![Vec::with_capacity(inputs.len()); threads];
+        for (a, &len) in inputs.iter().zip(&self.inputs) {
+            for (run, chunk) in input_runs.iter_mut().zip(chunks(a, per * len, threads)) {
+                run.push(chunk);
+            }
+        }
+        let mut output_runs: Vec<Vec<&mut [T]>> = (0..threads)
+            .map(|_| Vec::with_capacity(outputs.len()))
+            .collect();
+        for (a, &len) in outputs.iter_mut().zip(&self.outputs) {
+            let mut rest: &mut [T] = a;
+            for run in output_runs.iter_mut() {
+                let take = (per * len).min(rest.len());
+                let (head, tail) = std::mem::take(&mut rest).split_at_mut(take);
+                run.push(head);
+                rest = tail;
+            }
+        }
+        std::thread::scope(|scope| {
+            let jobs: Vec<_> = input_runs
+                .iter()
+                .zip(output_runs.iter_mut())
+                .enumerate()
+                .map(|(t, (ins, outs))| {
+                    let count = per.min(states.saturating_sub(t * per));
+                    scope.spawn(move || self.eval_batch(count, ins, outs))
+                })
+                .collect();
+            jobs.into_iter()
+                .try_for_each(|j| j.join().expect("evaluation does not panic"))
+        })
+    }
+
+    fn check(&self, states: usize, inputs: &[&[T]], outputs: &mut [&mut [T]]) -> Result<()> {
+        let error = |message: String| Error::Arrays {
+            name: self.name.clone(),
+            message,
+        };
+        if inputs.len() != self.inputs.len() || outputs.len() != self.outputs.len() {
+            return Err(error(format!(
+                "{} input and {} output arrays given, the function takes {} and {}",
+                inputs.len(),
+                outputs.len(),
+                self.inputs.len(),
+                self.outputs.len()
+            )));
+        }
+        let given = inputs
+            .iter()
+            .map(|a| a.len())
+            .zip(&self.inputs)
+            .chain(outputs.iter().map(|a| a.len()).zip(&self.outputs));
+        for (k, (got, &len)) in given.enumerate() {
+            if Some(got) != len.checked_mul(states) {
+                return Err(error(format!(
+                    "array {k} has {got} elements, {states} states of {len} need {}",
+                    len.saturating_mul(states)
+                )));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// `count` consecutive pieces of `a` of `size` elements (the last ones shorter or empty).
+fn chunks<T>(a: &[T], size: usize, count: usize) -> impl Iterator<Item = &[T]> {
+    (0..count).map(move |t| {
+        let start = (t * size).min(a.len());
+        &a[start..(start + size).min(a.len())]
+    })
+}
+
+/// Compiles every program into one module (see [`crate::compile`]).
+pub(crate) fn compile<T: Real>(
+    programs: &[&Program],
+    options: &Options,
+) -> Result<Vec<Function<T>>> {
+    let native = isa::native()?;
+    let plan = Plan {
+        precision: T::PRECISION,
+        fma: options.fma && native.fma,
+        trig: options.trig,
+        pointer: native.isa.pointer_type(),
+        frontend: native.isa.frontend_config(),
+    };
+    for p in programs {
+        sdem_codegen::ir::verify::verify(p).map_err(|source| Error::Invalid {
+            name: p.name.clone(),
+            source,
+        })?;
+        emit::check(p, &plan)?;
+    }
+    let mut builder = JITBuilder::with_isa(native.isa.clone(), default_libcall_names());
+    for (name, address) in trig::symbols() {
+        builder.symbol(name, address);
+    }
+    let mut module = JITModule::new(builder);
+    let codegen = |name: &str, e: &dyn std::fmt::Display| Error::Codegen {
+        name: name.to_string(),
+        message: e.to_string(),
+    };
+    let ty = match T::PRECISION {
+        Precision::F64 => cranelift_codegen::ir::types::F64,
+        Precision::F32 => cranelift_codegen::ir::types::F32,
+    };
+    let call_conv = native.isa.default_call_conv();
+    let mut unary = Signature::new(call_conv);
+    unary.params.push(AbiParam::new(ty));
+    unary.returns.push(AbiParam::new(ty));
+    let (sin, cos) = match T::PRECISION {
+        Precision::F64 => (trig::SIN_F64, trig::COS_F64),
+        Precision::F32 => (trig::SIN_F32, trig::COS_F32),
+    };
+    let declare = |module: &mut JITModule, name: &str| {
+        module
+            .declare_function(name, Linkage::Import, &unary)
+            .map_err(|e| codegen(name, &e))
+    };
+    let (sin, cos) = (declare(&mut module, sin)?, declare(&mut module, cos)?);
+    let mut ctx = module.make_context();
+    let mut fctx = FunctionBuilderContext::new();
+    let mut ids: Vec<FuncId> = Vec::with_capacity(programs.len());
+    for p in programs {
+        ctx.func.signature = Signature::new(call_conv);
+        ctx.func.signature.params.push(AbiParam::new(plan.pointer));
+        ctx.func.signature.params.push(AbiParam::new(plan.pointer));
+        let libm = Libm {
+            sin: module.declare_func_in_func(sin, &mut ctx.func),
+            cos: module.declare_func_in_func(cos, &mut ctx.func),
+        };
+        emit::translate(&mut ctx.func, &mut fctx, p, &plan, &libm);
+        let id = module
+            .declare_anonymous_function(&ctx.func.signature)
+            .map_err(|e| codegen(&p.name, &e))?;
+        module
+            .define_function(id, &mut ctx)
+            .map_err(|e| codegen(&p.name, &e))?;
+        module.clear_context(&mut ctx);
+        ids.push(id);
+    }
+    module
+        .finalize_definitions()
+        .map_err(|e| codegen("the module", &e))?;
+    let entries: Vec<Entry> = ids
+        .iter()
+        .map(|&id| {
+            let address = module.get_finalized_function(id);
+            // SAFETY: the function was defined with the signature `Entry` describes
+            // (two pointer-sized integers, the platform's C calling convention).
+            unsafe { std::mem::transmute::<*const u8, Entry>(address) }
+        })
+        .collect();
+    let code = Arc::new(Code {
+        module: Some(module),
+    });
+    Ok(programs
+        .iter()
+        .zip(entries)
+        .map(|(p, entry)| Function {
+            _code: code.clone(),
+            entry,
+            name: p.name.clone(),
+            inputs: p.inputs.iter().map(|a| a.len).collect(),
+            outputs: p.outputs.iter().map(|o| o.len()).collect(),
+            ops: operations(p),
+            marker: PhantomData,
+        })
+        .collect())
+}
+
+/// A program's operations per state, a `sin` or `cos` counted as 20.
+fn operations(p: &Program) -> usize {
+    let c = p.op_counts();
+    c.mul + c.add + c.div + c.neg + c.sqrt + c.sign + 20 * c.trig
+}
