@@ -19,7 +19,10 @@
 //!   `post` places the child body frame in the moved joint frame. URDF geometry
 //!   has `post` = identity; standard DH puts its `Tz(d)·Tx(a)·Rx(α)` in `post`.
 //!   Joint offsets are already folded into `origin`.
-//! - Inertias are physical (mass ≥ 0, inertia about the COM positive
+//! - Inertias are as the description wrote them: mass ≥ 0 and all numbers finite;
+//!   the loading policy (docs/urdf.md) also admits, with a warning, inertias that
+//!   break the triangle inequality or are negligibly indefinite. Without those
+//!   warnings (strict loading) inertias are physical (inertia about the COM positive
 //!   semi-definite and satisfying the triangle inequality), all numbers finite.
 //!
 //! Units are SI: metres, radians, kilograms, kg·m², m/s².

@@ -17,8 +17,12 @@ pub type Span = Range<usize>;
 pub enum Severity {
     /// The model is rejected.
     Error,
-    /// The model is accepted, but something was adjusted or looks suspicious.
+    /// The model is accepted, but something looks suspicious; `strict` loading
+    /// rejects it.
     Warning,
+    /// The model is accepted and a value was changed as the user asked (e.g. an
+    /// angle snapped) or carried exactly elsewhere; never an error, even when strict.
+    Note,
 }
 
 /// A span with a short text shown under it.
@@ -93,9 +97,22 @@ impl Diagnostic {
         self
     }
 
+    /// A note with a message and nothing else.
+    pub fn note(message: impl Into<String>) -> Self {
+        Diagnostic {
+            severity: Severity::Note,
+            ..Diagnostic::error(message)
+        }
+    }
+
     /// Whether this is an error.
     pub fn is_error(&self) -> bool {
         self.severity == Severity::Error
+    }
+
+    /// Whether this is a warning.
+    pub fn is_warning(&self) -> bool {
+        self.severity == Severity::Warning
     }
 
     fn position(&self) -> usize {
@@ -167,7 +184,20 @@ impl Diagnostics {
 
     /// Number of warnings.
     pub fn warning_count(&self) -> usize {
-        self.items.len() - self.error_count()
+        self.items.iter().filter(|d| d.is_warning()).count()
+    }
+
+    /// Turns every warning into an error (strict loading), adding to its help that
+    /// strict mode made it one. Notes stay notes.
+    pub fn make_warnings_errors(&mut self) {
+        for item in self.items.iter_mut().filter(|d| d.is_warning()) {
+            item.severity = Severity::Error;
+            let strict = "rejected because loading is strict (`--strict`)";
+            item.help = Some(match item.help.take() {
+                Some(help) => format!("{help}; {strict}"),
+                None => strict.to_string(),
+            });
+        }
     }
 
     /// Renders every diagnostic like rustc does, followed by a one-line summary when
@@ -249,6 +279,7 @@ impl miette::Diagnostic for Report<'_> {
         Some(match self.item.severity {
             Severity::Error => miette::Severity::Error,
             Severity::Warning => miette::Severity::Warning,
+            Severity::Note => miette::Severity::Advice,
         })
     }
 

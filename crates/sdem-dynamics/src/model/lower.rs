@@ -11,7 +11,13 @@
 //! 3. Each joint becomes single-DOF joints: composite kinds decompose into chains with
 //!    massless intermediate bodies named after their component joints; DH and
 //!    modified-DH geometry become `origin`/`post` transforms; offsets are folded into
-//!    `origin`.
+//!    `origin`. Friction on a joint without one coordinate is dropped (validation
+//!    warned).
+//! 4. Couplings between two single-DOF joints are kept (validation warned about the
+//!    others, which are left out). A follower's friction is carried onto its leader
+//!    exactly: with `q_f = k·q_l + o`, the follower's friction torque
+//!    `d·q̇_f + c·sign(q̇_f)` does virtual work `k·δq_l` times it, so the leader gains
+//!    `k²·d` viscous and `|k|·c` Coulomb (`k·c·sign(k·q̇_l) = |k|·c·sign(q̇_l)`).
 //!
 //! Lowering expects [`validate`](super::validate::validate) to have passed. It does not
 //! panic on other input: what it cannot resolve it reports as an error.
@@ -22,7 +28,7 @@ use nalgebra::{Matrix3, Vector3};
 
 use super::description::{Description, DhParams, Geometry, InertialDesc, JointDesc, JointType};
 use super::diagnostic::Diagnostic;
-use super::validate::{component_suffixes, WORLD};
+use super::validate::{component_suffixes, coupling_applies, WORLD};
 use crate::robot::{
     Base, Body, Coupling, Frame, Friction, Inertia, Joint, JointKind, Limits, LoopClosure, Robot,
     Transform,
@@ -413,7 +419,11 @@ pub fn lower(desc: &Description) -> Result<Robot, Diagnostic> {
             .actuated
             .as_ref()
             .map_or(joint.kind.value.actuated_by_default(), |a| a.value);
-        let friction = joint.friction.as_ref().map(|f| f.value);
+        let friction = joint
+            .friction
+            .as_ref()
+            .filter(|_| joint.kind.value.is_single_dof())
+            .map(|f| f.value);
         attach(
             &mut robot,
             parent_body,
@@ -456,7 +466,17 @@ pub fn lower(desc: &Description) -> Result<Robot, Diagnostic> {
             });
         }
     }
+    let kind_of = |name: &str| {
+        desc.joints
+            .iter()
+            .find(|j| j.name.value == name)
+            .map(|j| j.kind.value)
+    };
     for c in &desc.couplings {
+        match (kind_of(&c.follower.value), kind_of(&c.leader.value)) {
+            (Some(f), Some(l)) if coupling_applies(f, l) => {}
+            _ => continue,
+        }
         let id = |name: &str| {
             robot
                 .joints
@@ -470,6 +490,7 @@ pub fn lower(desc: &Description) -> Result<Robot, Diagnostic> {
             multiplier: c.multiplier.value,
             offset: c.offset.value,
         };
+        carry_friction(&mut robot, &coupling);
         robot.couplings.push(coupling);
     }
     for lp in &desc.loops {
@@ -487,6 +508,22 @@ pub fn lower(desc: &Description) -> Result<Robot, Diagnostic> {
         robot.loops.push(closure);
     }
     Ok(robot)
+}
+
+/// Moves a coupling follower's friction onto its leader (see the module header).
+fn carry_friction(robot: &mut Robot, coupling: &Coupling) {
+    let Some(f) = robot.joints[coupling.follower].friction.take() else {
+        return;
+    };
+    let k = coupling.multiplier;
+    let leader = robot.joints[coupling.leader]
+        .friction
+        .get_or_insert(Friction {
+            viscous: 0.0,
+            coulomb: 0.0,
+        });
+    leader.viscous += k * k * f.viscous;
+    leader.coulomb += k.abs() * f.coulomb;
 }
 
 /// What every component of a joint carries: its limits, actuation and friction.

@@ -2,23 +2,27 @@
 //! shared validation and lowering turn into a [`Robot`](crate::Robot), exactly as
 //! for robot.toml.
 //!
-//! The text is read twice: by urdf-rs for the model, and by roxmltree (in
-//! `source`) for byte positions, so every diagnostic points at the element or
-//! attribute at fault (urdf-rs keeps no positions). What URDF means, and how it
-//! is mapped:
+//! The text is parsed once, by roxmltree, into an index of byte positions
+//! (`source`), from which `document` reads the values, so every diagnostic points
+//! at the element or attribute at fault and every part the specification makes
+//! optional is optional (the loading policy is in docs/urdf.md). What URDF means,
+//! and how it is mapped:
 //!
 //! - A link's `<inertial>` gives the mass, the centre of mass (`origin/xyz`) and
 //!   the inertia tensor about the COM in the inertial frame, which `origin/rpy`
 //!   rotates: the tensor in the link frame is `R·I·Rᵀ`. A link without
-//!   `<inertial>` is massless.
+//!   `<inertial>` is massless; an `<inertial>` without `<origin>` is at the link
+//!   frame.
 //! - `fixed` joints stay fixed joints; lowering merges them into the parent body
 //!   (masses add, the COM is the mass-weighted mean, inertias combine by the
 //!   parallel-axis theorem), keeps the merged link's frame as a named frame and
 //!   re-attaches the joints below it with composed origins.
 //! - `revolute` and `prismatic` joints keep their limits (URDF requires a
-//!   `<limit>` on them); `continuous` is a revolute joint without position
-//!   limits. Axes are normalised here, silently, as URDF readers do; any
-//!   direction is allowed, not only x, y or z.
+//!   `<limit>` on them; `effort` and `velocity` may be absent); `continuous` is a
+//!   revolute joint without position limits. Axes (default `1 0 0`) are
+//!   normalised here, silently, as URDF readers do; any direction is allowed, not
+//!   only x, y or z. Joint `rpy` reaches the model as written (unless a planar
+//!   joint turns the frame, or `snap_angles` is asked for).
 //! - `floating` is a `free` joint (prismatic x, y, z, then revolute x, y, z,
 //!   XYZ intrinsic Euler angles). When the root link is massless and its only
 //!   joint is floating (a URDF `world` link), the robot gets a floating base
@@ -29,29 +33,33 @@
 //!   are turned back, so every link frame stays where URDF puts it.
 //! - `spherical` (an urdf-rs extension) is robot.toml's spherical joint.
 //! - `mimic` becomes a coupling (multiplier 1 and offset 0 by default); a chain
-//!   of mimics is resolved to its first leader.
+//!   of mimics is resolved to its first leader. A mimic on a joint that is not
+//!   revolute or prismatic, or whose leader is not, is ignored with a warning
+//!   (validation), and the joint moves as its type says.
 //! - `<dynamics damping="…" friction="…"/>` is the joint's friction: `damping` the
-//!   viscous and `friction` the Coulomb coefficient (absent attributes are 0). It is
-//!   dropped where robot.toml allows no friction (composite joints, mimic followers)
-//!   when both coefficients are zero, and reported there otherwise.
+//!   viscous and `friction` the Coulomb coefficient (absent attributes are 0).
+//!   Validation ignores it, with a warning when non-zero, on joints without one
+//!   coordinate, and lowering carries a mimic follower's exactly onto its leader.
 //! - Joints are listed depth first over the kinematic tree, children in file
 //!   order, from the one root link (the link that is no joint's child): the order
 //!   Pinocchio and RBDL use, which becomes the coordinate order.
-//! - Names that are not identifiers (`base-link`) are rewritten (`base_link`)
-//!   with a warning, since names become identifiers in generated code.
+//! - Names are kept as written (`base-link`, `0`): reports, CSV headers and
+//!   `JOINT_NAMES` use them; backends mangle them where they become identifiers.
 
+mod document;
 mod source;
 
 use std::collections::HashMap;
-use std::ops::Range;
 
 use nalgebra::{Matrix3, Vector3};
 
+use self::document::Kind as U;
 use super::description::{
     CouplingDesc, Description, Geometry, InertialDesc, JointDesc, JointType, LinkDesc, Located,
 };
-use super::diagnostic::{Diagnostic, Diagnostics, SourceFile, Span};
-use super::validate::is_identifier;
+use super::diagnostic::{Diagnostic, Diagnostics, SourceFile};
+use super::options::LoadOptions;
+use super::snap;
 use super::{finish, Loaded};
 use crate::robot::{Base, Friction, Limits, Transform};
 
@@ -69,8 +77,8 @@ pub struct Read {
     pub complete: bool,
 }
 
-/// Reads URDF text into a validated robot; `name` is the file name shown in
-/// diagnostics.
+/// Reads URDF text into a validated robot with the default [`LoadOptions`]; `name`
+/// is the file name shown in diagnostics.
 ///
 /// ```
 /// let text = r#"<robot name="pendulum">
@@ -88,135 +96,108 @@ pub struct Read {
 /// assert_eq!(loaded.robot.bodies[1].inertia.mass, 2.0);
 /// ```
 pub fn from_str(name: &str, text: &str) -> Result<Loaded, Diagnostics> {
-    let read = read(text);
+    from_str_with(name, text, &LoadOptions::default())
+}
+
+/// Reads URDF text into a validated robot under `options`.
+pub fn from_str_with(
+    name: &str,
+    text: &str,
+    options: &LoadOptions,
+) -> Result<Loaded, Diagnostics> {
+    let read = read_with(text, options);
     let source = SourceFile {
         name: name.to_string(),
         text: text.to_string(),
     };
-    finish(source, read.description, read.diagnostics, read.complete)
+    finish(
+        source,
+        read.description,
+        read.diagnostics,
+        read.complete,
+        options,
+    )
 }
 
 /// Reads URDF text into a [`Description`] (not yet validated), with the
-/// diagnostics met on the way.
+/// diagnostics met on the way, under the default options.
 pub fn read(text: &str) -> Read {
-    let fail = |d: Diagnostic| Read {
-        description: None,
-        diagnostics: vec![d],
-        complete: false,
-    };
+    read_with(text, &LoadOptions::default())
+}
+
+/// Reads URDF text into a [`Description`] under `options` (angles are snapped here,
+/// where they are still as written).
+pub fn read_with(text: &str, options: &LoadOptions) -> Read {
     let index = match source::index(text) {
         Ok(index) => index,
-        Err(e) => return fail(Diagnostic::error(e.message).at(Some(e.span), e.label)),
-    };
-    let urdf = match urdf_rs::read_from_string(text) {
-        Ok(urdf) => urdf,
         Err(e) => {
-            let message = e.to_string();
-            let span = locate_message(&message, text, &index);
-            return fail(
-                Diagnostic::error(format!("invalid URDF: {message}"))
-                    .at(Some(span), "in here")
-                    .help("see the URDF specification of links and joints"),
-            );
+            return Read {
+                description: None,
+                diagnostics: vec![Diagnostic::error(e.message).at(Some(e.span), e.label)],
+                complete: false,
+            }
         }
     };
-    if urdf.links.len() != index.links.len() || urdf.joints.len() != index.joints.len() {
-        return fail(
-            Diagnostic::error("urdf-rs and the XML reader disagree on the links and joints")
-                .at(Some(index.robot.clone()), "in this robot"),
-        );
-    }
-    Reader::new(&urdf, &index).run()
-}
-
-/// Where urdf-rs's message points: a `[name]` of a joint or link it quotes,
-/// else the robot element.
-fn locate_message(message: &str, text: &str, index: &source::SourceIndex) -> Range<usize> {
-    let quoted = message
-        .split('[')
-        .skip(1)
-        .filter_map(|s| s.split(']').next());
-    for name in quoted {
-        let mut spans = index.joints.iter().chain(&index.links);
-        if let Some(s) = spans.find(|s| text.get(s.name.clone()) == Some(name)) {
-            return s.element.clone();
+    let (mut links, mut joints) = document::read(&index);
+    let mut diagnostics = Vec::new();
+    if let Some(tolerance) = options.snap_angles {
+        for (link, spans) in links.iter_mut().zip(&index.links) {
+            if let Some(inertial) = &mut link.inertial {
+                let span = spans.attribute_of("inertial/origin", "rpy");
+                let what = format!("the inertial `rpy` of link `{}`", link.name);
+                diagnostics.extend(snap::angles(
+                    &mut inertial.pose.rpy,
+                    &snap::RPY,
+                    tolerance,
+                    &what,
+                    span,
+                ));
+            }
+        }
+        for (joint, spans) in joints.iter_mut().zip(&index.joints) {
+            let span = spans.attribute_of("origin", "rpy");
+            let what = format!("`rpy` of joint `{}`", joint.name);
+            diagnostics.extend(snap::angles(
+                &mut joint.origin.rpy,
+                &snap::RPY,
+                tolerance,
+                &what,
+                span,
+            ));
         }
     }
-    index.robot.clone()
-}
-
-/// A name made into an identifier: every other character becomes `_`, and a
-/// leading digit gets a `_` in front.
-pub fn identifier(name: &str) -> String {
-    let mut out: String = name
-        .chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() || c == '_' {
-                c
-            } else {
-                '_'
-            }
-        })
-        .collect();
-    if !out.starts_with(|c: char| c.is_ascii_alphabetic() || c == '_') {
-        out.insert(0, '_');
+    Reader {
+        links: &links,
+        joints: &joints,
+        index: &index,
+        diagnostics,
     }
-    out
+    .run()
 }
 
 /// The state of reading one URDF model.
 struct Reader<'a> {
-    urdf: &'a urdf_rs::Robot,
+    links: &'a [document::Link],
+    joints: &'a [document::Joint],
     index: &'a source::SourceIndex,
     diagnostics: Vec<Diagnostic>,
-    /// Link names as identifiers, by link index.
-    link_names: Vec<String>,
-    /// Joint names as identifiers, by joint index.
-    joint_names: Vec<String>,
 }
 
 impl<'a> Reader<'a> {
-    fn new(urdf: &'a urdf_rs::Robot, index: &'a source::SourceIndex) -> Self {
-        Reader {
-            urdf,
-            index,
-            diagnostics: Vec::new(),
-            link_names: Vec::new(),
-            joint_names: Vec::new(),
-        }
-    }
-
     fn run(mut self) -> Read {
-        for (link, spans) in self.urdf.links.iter().zip(&self.index.links) {
-            let (name, warning) = identifier_of(&link.name, &spans.name, "link");
-            self.link_names.push(name);
-            self.diagnostics.extend(warning);
-        }
-        for (joint, spans) in self.urdf.joints.iter().zip(&self.index.joints) {
-            let (name, warning) = identifier_of(&joint.name, &spans.name, "joint");
-            self.joint_names.push(name);
-            self.diagnostics.extend(warning);
-        }
         let order = self.joint_order();
         let floating_root = self.floating_root(&order);
 
         // Each joint's frame correction (planar joints about axes other than z) and,
         // from it, each link's: the rotation from URDF's link frame to the lowered one.
-        let corrections: Vec<Matrix3<f64>> =
-            self.urdf.joints.iter().map(planar_correction).collect();
-        let mut link_turn = vec![Matrix3::identity(); self.urdf.links.len()];
-        for (j, joint) in self.urdf.joints.iter().enumerate() {
-            if let Some(c) = self
-                .urdf
-                .links
-                .iter()
-                .position(|l| l.name == joint.child.link)
-            {
+        let corrections: Vec<Matrix3<f64>> = self.joints.iter().map(planar_correction).collect();
+        let mut link_turn = vec![Matrix3::identity(); self.links.len()];
+        for (j, joint) in self.joints.iter().enumerate() {
+            if let Some(c) = self.links.iter().position(|l| l.name == joint.child) {
                 link_turn[c] = corrections[j].transpose();
             }
         }
         let link_of: HashMap<&str, usize> = self
-            .urdf
             .links
             .iter()
             .enumerate()
@@ -224,7 +205,7 @@ impl<'a> Reader<'a> {
             .map(|(i, l)| (l.name.as_str(), i))
             .collect();
 
-        let links: Vec<LinkDesc> = (0..self.urdf.links.len())
+        let links: Vec<LinkDesc> = (0..self.links.len())
             .filter(|&l| Some(l) != floating_root.map(|(root, _)| root))
             .map(|l| self.link(l, &link_turn[l]))
             .collect();
@@ -234,15 +215,16 @@ impl<'a> Reader<'a> {
                 continue;
             }
             let parent_turn = link_of
-                .get(self.urdf.joints[j].parent.link.as_str())
+                .get(self.joints[j].parent.as_str())
                 .map_or_else(Matrix3::identity, |&p| link_turn[p]);
-            if let Some(joint) = self.joint(j, &parent_turn, &corrections[j]) {
-                joints.push(joint);
-            }
+            joints.push(self.joint(j, &parent_turn, &corrections[j]));
         }
         let couplings = self.couplings();
         let description = Description {
-            name: Located::new(self.urdf.name.clone(), Some(self.index.robot_name.clone())),
+            name: Located::new(
+                self.index.robot_name_text.clone(),
+                Some(self.index.robot_name.clone()),
+            ),
             gravity: Located::unlocated(GRAVITY),
             base: Located::unlocated(if floating_root.is_some() {
                 Base::Floating
@@ -265,20 +247,20 @@ impl<'a> Reader<'a> {
     /// Joints depth first from the root, children in file order; file order when
     /// the joints do not form one tree (validation then says why).
     fn joint_order(&mut self) -> Vec<usize> {
-        let file_order: Vec<usize> = (0..self.urdf.joints.len()).collect();
+        let file_order: Vec<usize> = (0..self.joints.len()).collect();
         let mut link_of = HashMap::new();
-        for (i, link) in self.urdf.links.iter().enumerate() {
+        for (i, link) in self.links.iter().enumerate() {
             if link_of.insert(link.name.as_str(), i).is_some() {
                 return file_order;
             }
         }
-        let mut children = vec![Vec::new(); self.urdf.links.len()];
-        let mut has_parent = vec![false; self.urdf.links.len()];
-        let mut child_of = Vec::with_capacity(self.urdf.joints.len());
-        for (j, joint) in self.urdf.joints.iter().enumerate() {
+        let mut children = vec![Vec::new(); self.links.len()];
+        let mut has_parent = vec![false; self.links.len()];
+        let mut child_of = Vec::with_capacity(self.joints.len());
+        for (j, joint) in self.joints.iter().enumerate() {
             let (Some(&p), Some(&c)) = (
-                link_of.get(joint.parent.link.as_str()),
-                link_of.get(joint.child.link.as_str()),
+                link_of.get(joint.parent.as_str()),
+                link_of.get(joint.child.as_str()),
             ) else {
                 return file_order;
             };
@@ -299,7 +281,7 @@ impl<'a> Reader<'a> {
             order.push(j);
             stack.extend(children[child_of[j]].iter().rev());
         }
-        if order.len() == self.urdf.joints.len() {
+        if order.len() == self.joints.len() {
             order
         } else {
             file_order
@@ -310,52 +292,31 @@ impl<'a> Reader<'a> {
     /// a floating joint at the identity: the robot then has a floating base.
     fn floating_root(&self, order: &[usize]) -> Option<(usize, usize)> {
         let &first = order.first()?;
-        let joint = &self.urdf.joints[first];
-        if joint.joint_type != urdf_rs::JointType::Floating
-            || joint.origin.xyz.0 != [0.0; 3]
-            || joint.origin.rpy.0 != [0.0; 3]
-        {
+        let joint = &self.joints[first];
+        if joint.kind != U::Floating || joint.origin != document::Pose::default() {
             return None;
         }
-        let root = self
-            .urdf
-            .links
-            .iter()
-            .position(|l| l.name == joint.parent.link)?;
+        let root = self.links.iter().position(|l| l.name == joint.parent)?;
         let from_root = self
-            .urdf
             .joints
             .iter()
-            .filter(|j| j.parent.link == joint.parent.link)
+            .filter(|j| j.parent == joint.parent)
             .count();
-        let i = &self.urdf.links[root].inertial;
-        let massless = i.mass.value == 0.0
-            && [
-                i.inertia.ixx,
-                i.inertia.iyy,
-                i.inertia.izz,
-                i.inertia.ixy,
-                i.inertia.ixz,
-                i.inertia.iyz,
-            ]
-            .iter()
-            .all(|x| *x == 0.0);
-        (from_root == 1 && massless && self.urdf.links.len() > 1).then_some((root, first))
+        let massless = self.links[root]
+            .inertial
+            .is_none_or(|i| i.mass == 0.0 && i.inertia.iter().all(|x| *x == 0.0));
+        (from_root == 1 && massless && self.links.len() > 1).then_some((root, first))
     }
 
     /// Link `l` with its inertial data turned by `turn`.
     fn link(&self, l: usize, turn: &Matrix3<f64>) -> LinkDesc {
-        let link = &self.urdf.links[l];
+        let link = &self.links[l];
         let spans = &self.index.links[l];
-        let inertial = match spans.child("inertial") {
-            None => InertialDesc::massless(),
-            Some(element) => {
-                let i = &link.inertial;
-                let pose = Transform::from_xyz_rpy(i.origin.xyz.0, i.origin.rpy.0);
-                let t = &i.inertia;
-                let tensor = Matrix3::new(
-                    t.ixx, t.ixy, t.ixz, t.ixy, t.iyy, t.iyz, t.ixz, t.iyz, t.izz,
-                );
+        let inertial = match (&link.inertial, spans.child("inertial")) {
+            (Some(i), Some(element)) => {
+                let pose = Transform::from_xyz_rpy(i.pose.xyz, i.pose.rpy);
+                let [ixx, ixy, ixz, iyy, iyz, izz] = i.inertia;
+                let tensor = Matrix3::new(ixx, ixy, ixz, ixy, iyy, iyz, ixz, iyz, izz);
                 // The tensor is given in the inertial frame: R·I·Rᵀ in the link frame.
                 let r = turn * pose.rotation;
                 let m = r * tensor * r.transpose();
@@ -363,7 +324,7 @@ impl<'a> Reader<'a> {
                 let whole = Some(element.element.clone());
                 InertialDesc::Parameters {
                     mass: Located::new(
-                        i.mass.value,
+                        i.mass,
                         spans
                             .attribute_of("inertial/mass", "value")
                             .or(whole.clone()),
@@ -390,27 +351,36 @@ impl<'a> Reader<'a> {
                     ),
                 }
             }
+            _ => InertialDesc::massless(),
         };
         LinkDesc {
-            name: Located::new(self.link_names[l].clone(), Some(spans.name.clone())),
+            name: Located::new(link.name.clone(), Some(spans.name.clone())),
             inertial,
             span: Some(spans.element.clone()),
         }
     }
 
+    /// Whether joint `j`'s mimic couples two single-DOF joints (otherwise validation
+    /// warns that it is ignored).
+    fn mimic_applies(&self, j: usize) -> bool {
+        let joint = &self.joints[j];
+        let Some(mimic) = &joint.mimic else {
+            return false;
+        };
+        joint.kind.is_single_dof()
+            && self
+                .joints
+                .iter()
+                .find(|l| l.name == mimic.joint)
+                .is_some_and(|l| l.kind.is_single_dof())
+    }
+
     /// Joint `j`; `parent_turn` turns its parent link's frame, `correction` its own
     /// joint frame (planar joints).
-    fn joint(
-        &mut self,
-        j: usize,
-        parent_turn: &Matrix3<f64>,
-        correction: &Matrix3<f64>,
-    ) -> Option<JointDesc> {
-        use urdf_rs::JointType as U;
-        let joint = &self.urdf.joints[j];
+    fn joint(&mut self, j: usize, parent_turn: &Matrix3<f64>, correction: &Matrix3<f64>) -> JointDesc {
+        let joint = &self.joints[j];
         let spans = &self.index.joints[j];
-        let name = self.joint_names[j].clone();
-        let kind = match joint.joint_type {
+        let kind = match joint.kind {
             U::Revolute | U::Continuous => JointType::Revolute,
             U::Prismatic => JointType::Prismatic,
             U::Fixed => JointType::Fixed,
@@ -418,12 +388,18 @@ impl<'a> Reader<'a> {
             U::Planar => JointType::Planar,
             U::Spherical => JointType::Spherical,
         };
-        let origin = Transform::from_xyz_rpy(joint.origin.xyz.0, joint.origin.rpy.0);
+        let origin = Transform::from_xyz_rpy(joint.origin.xyz, joint.origin.rpy);
         let turned = Transform {
             rotation: parent_turn * origin.rotation * correction,
             translation: parent_turn * origin.translation,
         };
-        let axis = Vector3::from(joint.axis.xyz.0);
+        // The written angles stay as written unless a planar joint turned a frame.
+        let rpy = if *parent_turn == Matrix3::identity() && *correction == Matrix3::identity() {
+            joint.origin.rpy
+        } else {
+            rpy_of(&turned.rotation)
+        };
+        let axis = Vector3::from(joint.axis);
         let norm = axis.norm();
         let unit = if norm > 1e-12 { axis / norm } else { axis };
         let axes = if kind.axis_count() == 1 {
@@ -436,28 +412,19 @@ impl<'a> Reader<'a> {
         } else {
             Vec::new()
         };
-        let link_name = |link: &str| {
-            self.urdf
-                .links
-                .iter()
-                .position(|l| l.name == link)
-                .map_or_else(|| identifier(link), |l| self.link_names[l].clone())
-        };
         let t = turned.translation;
-        Some(JointDesc {
-            name: Located::new(name, Some(spans.name.clone())),
+        // A mimic follower is driven through its leader, not by a motor of its own.
+        let actuated = self
+            .mimic_applies(j)
+            .then(|| Located::new(false, spans.child("mimic").map(|c| c.element.clone())));
+        JointDesc {
+            name: Located::new(joint.name.clone(), Some(spans.name.clone())),
             kind: Located::new(
                 kind,
                 spans.own.attribute("type").or(Some(spans.name.clone())),
             ),
-            parent: Located::new(
-                link_name(&joint.parent.link),
-                Some(spans.at("parent", "link")),
-            ),
-            child: Located::new(
-                link_name(&joint.child.link),
-                Some(spans.at("child", "link")),
-            ),
+            parent: Located::new(joint.parent.clone(), Some(spans.at("parent", "link"))),
+            child: Located::new(joint.child.clone(), Some(spans.at("child", "link"))),
             geometry: Geometry::Origin {
                 xyz: Located::new(
                     [t.x, t.y, t.z],
@@ -466,7 +433,7 @@ impl<'a> Reader<'a> {
                         .or(Some(spans.name.clone())),
                 ),
                 rpy: Located::new(
-                    rpy_of(&turned.rotation),
+                    rpy,
                     spans
                         .attribute_of("origin", "rpy")
                         .or(Some(spans.name.clone())),
@@ -475,41 +442,28 @@ impl<'a> Reader<'a> {
             },
             offset: None,
             limits: self.limits(j, kind),
-            friction: joint
-                .dynamics
-                .as_ref()
-                .filter(|d| {
-                    (kind.is_single_dof() && joint.mimic.is_none())
-                        || d.damping != 0.0
-                        || d.friction != 0.0
-                })
-                .map(|d| {
-                    Located::new(
-                        Friction {
-                            viscous: d.damping,
-                            coulomb: d.friction,
-                        },
-                        spans.child("dynamics").map(|c| c.element.clone()),
-                    )
-                }),
-            // A mimic joint is driven through its leader, not by a motor of its own.
-            actuated: joint
-                .mimic
-                .as_ref()
-                .map(|_| Located::new(false, spans.child("mimic").map(|c| c.element.clone()))),
+            friction: joint.dynamics.map(|(damping, friction)| {
+                Located::new(
+                    Friction {
+                        viscous: damping,
+                        coulomb: friction,
+                    },
+                    spans.child("dynamics").map(|c| c.element.clone()),
+                )
+            }),
+            actuated,
             span: Some(spans.element.clone()),
-        })
+        }
     }
 
     /// The limits of joint `j`, taken from the attributes actually written.
     fn limits(&mut self, j: usize, kind: JointType) -> Option<Located<Limits>> {
-        use urdf_rs::JointType as U;
-        let joint = &self.urdf.joints[j];
+        let joint = &self.joints[j];
         let spans = &self.index.joints[j];
         if !kind.is_single_dof() {
             return None;
         }
-        let positional = joint.joint_type != U::Continuous;
+        let positional = joint.kind != U::Continuous;
         let Some(limit) = spans.child("limit") else {
             if positional {
                 let word = if kind == JointType::Revolute {
@@ -521,9 +475,9 @@ impl<'a> Reader<'a> {
                     Diagnostic::error(format!("{word} joint `{}` has no <limit>", joint.name))
                         .at(Some(spans.name.clone()), "needs a <limit>")
                         .help(if kind == JointType::Revolute {
-                            "URDF requires <limit lower=… upper=… effort=… velocity=…/> here; a revolute joint without limits is type=\"continuous\""
+                            "URDF requires <limit lower=… upper=…/> here; a revolute joint without limits is type=\"continuous\""
                         } else {
-                            "URDF requires <limit lower=… upper=… effort=… velocity=…/> on prismatic joints"
+                            "URDF requires <limit lower=… upper=…/> on prismatic joints"
                         }),
                 );
             }
@@ -546,17 +500,18 @@ impl<'a> Reader<'a> {
         ))
     }
 
-    /// `mimic` elements as couplings, chains resolved to their first leader.
+    /// `mimic` elements as couplings, chains resolved to their first leader through
+    /// the mimics that apply (see [`Reader::mimic_applies`]).
     fn couplings(&self) -> Vec<CouplingDesc> {
         let by_name: HashMap<&str, usize> = self
-            .urdf
             .joints
             .iter()
             .enumerate()
+            .rev()
             .map(|(i, j)| (j.name.as_str(), i))
             .collect();
         let direct = |j: usize| {
-            let mimic = self.urdf.joints[j].mimic.as_ref()?;
+            let mimic = self.joints[j].mimic.as_ref()?;
             Some((
                 mimic.joint.as_str(),
                 mimic.multiplier.unwrap_or(1.0),
@@ -564,17 +519,20 @@ impl<'a> Reader<'a> {
             ))
         };
         let mut out = Vec::new();
-        for (f, joint) in self.urdf.joints.iter().enumerate() {
+        for (f, joint) in self.joints.iter().enumerate() {
             let Some((mut leader, mut k, mut offset)) = direct(f) else {
                 continue;
             };
             // q_f = k·q_l + o with q_l = k2·q_m + o2 gives q_f = k·k2·q_m + (k·o2 + o).
             let mut steps = 0;
             while let Some(&l) = by_name.get(leader) {
+                if !self.mimic_applies(l) {
+                    break;
+                }
                 let Some((next, k2, o2)) = direct(l) else {
                     break;
                 };
-                if steps > self.urdf.joints.len() || next == joint.name {
+                if steps > self.joints.len() || next == joint.name {
                     break;
                 }
                 offset += k * o2;
@@ -583,12 +541,9 @@ impl<'a> Reader<'a> {
                 steps += 1;
             }
             let spans = &self.index.joints[f];
-            let leader_name = by_name
-                .get(leader)
-                .map_or_else(|| identifier(leader), |&l| self.joint_names[l].clone());
             out.push(CouplingDesc {
-                follower: Located::new(self.joint_names[f].clone(), Some(spans.name.clone())),
-                leader: Located::new(leader_name, Some(spans.at("mimic", "joint"))),
+                follower: Located::new(joint.name.clone(), Some(spans.name.clone())),
+                leader: Located::new(leader.to_string(), Some(spans.at("mimic", "joint"))),
                 multiplier: Located::new(k, Some(spans.at("mimic", "multiplier"))),
                 offset: Located::new(offset, Some(spans.at("mimic", "offset"))),
                 span: spans.child("mimic").map(|c| c.element.clone()),
@@ -598,28 +553,14 @@ impl<'a> Reader<'a> {
     }
 }
 
-/// `name` as an identifier, with a warning when it had to be changed.
-fn identifier_of(name: &str, span: &Span, what: &str) -> (String, Option<Diagnostic>) {
-    if name.is_empty() || is_identifier(name) {
-        return (name.to_string(), None);
-    }
-    let fixed = identifier(name);
-    let warning = Diagnostic::warning(format!(
-        "{what} name `{name}` is not an identifier; renamed `{fixed}`"
-    ))
-    .at(Some(span.clone()), format!("becomes `{fixed}`"))
-    .help("names become identifiers in generated code: letters, digits and `_`");
-    (fixed, Some(warning))
-}
-
 /// The rotation that turns a planar joint's frame so that its z axis is the
 /// joint's axis (identity for other joints and for axes along +z). robot.toml's
 /// planar joint moves in its frame's x-y plane.
-fn planar_correction(joint: &urdf_rs::Joint) -> Matrix3<f64> {
-    if joint.joint_type != urdf_rs::JointType::Planar {
+fn planar_correction(joint: &document::Joint) -> Matrix3<f64> {
+    if joint.kind != U::Planar {
         return Matrix3::identity();
     }
-    let axis = Vector3::from(joint.axis.xyz.0);
+    let axis = Vector3::from(joint.axis);
     let norm = axis.norm();
     if norm.is_nan() || norm <= 1e-12 {
         return Matrix3::identity();

@@ -3,23 +3,35 @@
 //! Checks, in order (every failure is a diagnostic; all are collected):
 //!
 //! 1. the robot has a non-empty name, finite gravity and at least one link;
-//! 2. link, joint, frame and loop names are identifiers (`[A-Za-z_][A-Za-z0-9_]*`),
-//!    unique in their kind; no frame has a link's name;
-//! 3. inertial data: finite; mass ≥ 0; the inertia about the COM positive
-//!    semi-definite with principal moments obeying the triangle inequality; a
-//!    pseudo-inertia symmetric and positive semi-definite;
+//! 2. link, joint, frame and loop names are non-empty text that can be a CSV column
+//!    (see [`name_problem`]), unique in their kind; no frame has a link's name. Names
+//!    are kept as written: backends mangle them where they become identifiers;
+//! 3. inertial data: finite; mass ≥ 0; a pseudo-inertia symmetric and positive
+//!    semi-definite. An inertia about the COM with a negative principal moment
+//!    computes (inverse dynamics is defined for any symmetric tensor) and is loaded
+//!    with a warning: against the robot's inertia scale `S` (the largest principal
+//!    moment of any link), one below `−INDEFINITE_WARN·S` is called not positive
+//!    semi-definite (the mass matrix may be indefinite), a smaller one negligible, and
+//!    one within `ROUNDING·S` of zero is rounding, not reported. Warnings, too, for principal
+//!    moments breaking the triangle inequality, for a mass below `TINY_MASS` of the
+//!    heaviest link's, and for zero mass with non-zero inertia;
 //! 4. joints: parent and child are known links and differ; geometry finite; the axes
 //!    their type needs, each non-zero and unit (normalised with a warning when clearly
 //!    meant, see [`check_axis`]); DH only on revolute, prismatic and fixed joints;
 //!    offsets and limits only on single-DOF joints, limits ordered and non-negative
-//!    where they are magnitudes; no actuated flag on fixed joints; friction only on
-//!    single-DOF joints that follow no coupling, finite and non-negative;
+//!    where they are magnitudes; no actuated flag on fixed joints; friction finite
+//!    and non-negative; friction on a joint without one coordinate is ignored with a
+//!    warning (silently when zero), and a coupling follower's friction is carried
+//!    onto its leader (a note; see [`lower`](super::lower));
 //! 5. the tree: every link has at most one parent joint; no cycles; exactly one root
 //!    (skipped when the front end dropped items, see `complete`); names generated
 //!    by decomposition collide with nothing;
 //! 6. frames: on known links, finite;
-//! 7. couplings: between known single-DOF joints, a follower follows one leader,
-//!    does not lead, and is not its own leader; finite ratio and offset;
+//! 7. couplings: between known joints, a follower follows one leader, does not lead,
+//!    and is not its own leader; finite ratio and offset. A coupling whose follower or
+//!    leader is not revolute or prismatic (a URDF `<mimic>` on a fixed joint, or one
+//!    whose leader does not move), or whose leader does not exist, is ignored with a
+//!    warning (see [`coupling_applies`]);
 //! 8. loop closures: join two known, distinct frames on different bodies (after
 //!    fixed joints are merged);
 //! 9. ([`lint`], warnings on a description without errors) a joint that moves only links
@@ -38,17 +50,20 @@ use crate::robot::Base;
 pub const UNIT_TOLERANCE: f64 = 1e-9;
 /// Axes whose length is this close to 1 are normalised with a warning.
 pub const NORMALISE_TOLERANCE: f64 = 1e-3;
+/// A principal moment within this fraction of the robot's inertia scale of zero (or a
+/// triangle-inequality margin within it) is rounding, not an error of the author.
+pub const ROUNDING: f64 = 1e-12;
+/// A negative principal moment up to this fraction of the robot's inertia scale is
+/// negligible; beyond it, the warning says the mass matrix may be indefinite.
+pub const INDEFINITE_WARN: f64 = 1e-6;
+/// A positive mass below this fraction of the heaviest link's mass gets a warning.
+pub const TINY_MASS: f64 = 1e-5;
 
 /// Validates a description; `complete` is false when the front end had to leave out
 /// links or joints (the root-count check is then skipped). Returns all diagnostics,
 /// errors and warnings, in no particular order.
 pub fn validate(desc: &Description, complete: bool) -> Vec<Diagnostic> {
-    let mut v = Validator {
-        desc,
-        out: Vec::new(),
-        link_index: HashMap::new(),
-        joint_index: HashMap::new(),
-    };
+    let mut v = Validator::new(desc);
     v.top(complete);
     v.names();
     v.links();
@@ -64,12 +79,7 @@ pub fn validate(desc: &Description, complete: bool) -> Vec<Diagnostic> {
 /// Warnings about a description that has no errors (check 9 above): joints that move
 /// only massless links.
 pub fn lint(desc: &Description) -> Vec<Diagnostic> {
-    let mut v = Validator {
-        desc,
-        out: Vec::new(),
-        link_index: HashMap::new(),
-        joint_index: HashMap::new(),
-    };
+    let mut v = Validator::new(desc);
     v.names();
     let parent_joint = v.tree(true);
     v.out.clear();
@@ -77,11 +87,28 @@ pub fn lint(desc: &Description) -> Vec<Diagnostic> {
     v.out
 }
 
-/// Whether `name` is an identifier: an ASCII letter or `_`, then letters, digits, `_`.
-pub fn is_identifier(name: &str) -> bool {
-    let mut chars = name.chars();
-    matches!(chars.next(), Some(c) if c.is_ascii_alphabetic() || c == '_')
-        && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
+/// What is wrong with a link, joint, frame or loop name, if anything: it must be
+/// non-empty, without surrounding white space, control characters, `,` or `"`, so
+/// that it can stand in a CSV header (`q_<joint>`) and a report as written. Any other
+/// text is a name; generated code gets a mangled identifier for it.
+pub fn name_problem(name: &str) -> Option<&'static str> {
+    if name.is_empty() {
+        Some("it is empty")
+    } else if name.trim() != name {
+        Some("it begins or ends with white space")
+    } else if name.chars().any(char::is_control) {
+        Some("it holds a control character")
+    } else if name.contains(',') || name.contains('"') {
+        Some("it holds `,` or `\"`, which cannot stand in a CSV header")
+    } else {
+        None
+    }
+}
+
+/// Whether a coupling between joints of these types applies: both revolute or
+/// prismatic. Others are ignored with a warning, and lowering leaves them out.
+pub fn coupling_applies(follower: JointType, leader: JointType) -> bool {
+    follower.is_single_dof() && leader.is_single_dof()
 }
 
 /// The verdict on one axis.
@@ -125,6 +152,50 @@ struct Validator<'d> {
     out: Vec<Diagnostic>,
     link_index: HashMap<&'d str, usize>,
     joint_index: HashMap<&'d str, usize>,
+    /// The largest principal moment of any link's inertia about its COM, kg·m².
+    inertia_scale: f64,
+    /// The largest link mass, kg.
+    mass_scale: f64,
+}
+
+/// The principal moments of a symmetric 3×3 tensor, ascending.
+fn principal_moments(m: &Matrix3<f64>) -> [f64; 3] {
+    let mut moments: Vec<f64> = SymmetricEigen::new(*m)
+        .eigenvalues
+        .iter()
+        .copied()
+        .collect();
+    moments.sort_by(f64::total_cmp);
+    [moments[0], moments[1], moments[2]]
+}
+
+/// A number with 4 significant digits, for messages about values of any size.
+pub fn format_significant(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return format!("{}", x + 0.0);
+    }
+    let exponent = x.abs().log10().floor() as i32;
+    if (-3..4).contains(&exponent) {
+        let decimals = (3 - exponent).max(0) as usize;
+        let s = format!("{x:.decimals$}");
+        let s = if s.contains('.') {
+            s.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            s
+        };
+        if s == "-0" {
+            "0".to_string()
+        } else {
+            s
+        }
+    } else {
+        format!("{x:.3e}")
+    }
+}
+
+fn fmt_significant(v: &[f64]) -> String {
+    let parts: Vec<String> = v.iter().map(|x| format_significant(*x)).collect();
+    format!("[{}]", parts.join(", "))
 }
 
 fn finite(values: &[f64]) -> bool {
@@ -155,6 +226,27 @@ fn format_number(x: f64) -> String {
 }
 
 impl<'d> Validator<'d> {
+    fn new(desc: &'d Description) -> Self {
+        let mut inertia_scale = 0.0f64;
+        let mut mass_scale = 0.0f64;
+        for link in &desc.links {
+            let inertia = super::lower::inertia_of(&link.inertial);
+            let m = inertia.inertia_com;
+            if m.iter().all(|x| x.is_finite()) && inertia.mass.is_finite() {
+                inertia_scale = inertia_scale.max(principal_moments(&m)[2]);
+                mass_scale = mass_scale.max(inertia.mass);
+            }
+        }
+        Validator {
+            desc,
+            out: Vec::new(),
+            link_index: HashMap::new(),
+            joint_index: HashMap::new(),
+            inertia_scale,
+            mass_scale,
+        }
+    }
+
     fn push(&mut self, d: Diagnostic) {
         self.out.push(d);
     }
@@ -200,24 +292,14 @@ impl<'d> Validator<'d> {
         for (what, names) in kinds {
             let mut seen: HashMap<&str, &Located<String>> = HashMap::new();
             for name in names {
-                if !is_identifier(&name.value) {
-                    let fixed: String = name
-                        .value
-                        .chars()
-                        .map(|c| if c.is_ascii_alphanumeric() { c } else { '_' })
-                        .collect();
-                    let fixed =
-                        if fixed.starts_with(|c: char| c.is_ascii_digit()) || fixed.is_empty() {
-                            format!("_{fixed}")
-                        } else {
-                            fixed
-                        };
+                if let Some(problem) = name_problem(&name.value) {
                     self.push(
-                        Diagnostic::error(format!("{what} name `{}` is not an identifier", name.value))
-                            .at(name.span.clone(), "not an identifier")
-                            .help(format!(
-                                "names become identifiers in generated code: use letters, digits and `_`, not starting with a digit (e.g. `{fixed}`)"
-                            )),
+                        Diagnostic::error(format!(
+                            "{what} name `{}` cannot be used: {problem}",
+                            name.value
+                        ))
+                        .at(name.span.clone(), "this name")
+                        .help("names are kept as written in reports and CSV headers (generated code mangles them); give it a plain name"),
                     );
                 }
                 if let Some(first) = seen.get(name.value.as_str()) {
@@ -286,6 +368,7 @@ impl<'d> Validator<'d> {
                         let m = Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz);
                         self.inertia_tensor(name, &m, &inertia.span);
                     }
+                    self.mass_size(name, mass, inertia);
                 }
                 InertialDesc::PseudoInertia(j) => {
                     let flat: Vec<f64> = j.value.iter().flatten().copied().collect();
@@ -302,28 +385,56 @@ impl<'d> Validator<'d> {
         }
     }
 
+    /// The policy on one inertia about the COM (check 3): warnings when indefinite
+    /// (worded by size) or breaking the triangle inequality.
     fn inertia_tensor(&mut self, link: &str, m: &Matrix3<f64>, span: &Option<Span>) {
-        let tol = 1e-9 * m.trace().abs().max(1.0);
-        let mut moments: Vec<f64> = SymmetricEigen::new(*m)
-            .eigenvalues
-            .iter()
-            .copied()
-            .collect();
-        moments.sort_by(f64::total_cmp);
-        let shown = fmt_vec(&moments);
-        if moments[0] < -tol {
+        let scale = self.inertia_scale;
+        let rounding = ROUNDING * scale;
+        let moments = principal_moments(m);
+        let shown = fmt_significant(&moments);
+        let largest = format_significant(scale);
+        if moments[0] < -INDEFINITE_WARN * scale {
             self.push(
-                Diagnostic::error(format!("the inertia of link `{link}` is not positive semi-definite"))
+                Diagnostic::warning(format!("the inertia of link `{link}` is not positive semi-definite"))
                     .at(span.clone(), format!("principal moments {shown}"))
-                    .help("principal moments cannot be negative; note that `ixy`, `ixz`, `iyz` are tensor elements (−∫xy dm), as in URDF"),
+                    .help(format!("not physical: principal moments cannot be negative, and this one is more than {INDEFINITE_WARN:e} of the largest link moment ({largest} kg·m²); the model is loaded as written and inverse dynamics computes, but the mass matrix may be indefinite, so forward dynamics and simulation may fail; note that `ixy`, `ixz`, `iyz` are tensor elements (−∫xy dm), as in URDF")),
             );
-        } else if moments[0] + moments[1] < moments[2] - tol {
+        } else if moments[0] < -rounding {
             self.push(
-                Diagnostic::error(format!(
+                Diagnostic::warning(format!("the inertia of link `{link}` is slightly indefinite"))
+                    .at(span.clone(), format!("principal moments {shown}"))
+                    .help(format!("a negative principal moment is not physical, but this one is within {INDEFINITE_WARN:e} of the largest link moment ({largest} kg·m²), so the model is loaded as written")),
+            );
+        } else if moments[0] + moments[1] < moments[2] - rounding.max(1e-9 * moments[2]) {
+            self.push(
+                Diagnostic::warning(format!(
                     "the inertia of link `{link}` violates the triangle inequality"
                 ))
                 .at(span.clone(), format!("principal moments {shown}"))
-                .help("no rigid body has a principal moment larger than the sum of the other two"),
+                .help("no rigid body has a principal moment larger than the sum of the other two; the model is loaded as written"),
+            );
+        }
+    }
+
+    /// Warnings on the size of a link's mass (check 3): tiny against the heaviest link,
+    /// or zero while the link has inertia.
+    fn mass_size(&mut self, link: &str, mass: &Located<f64>, inertia: &Located<[f64; 6]>) {
+        let m = mass.value;
+        if m > 0.0 && m < TINY_MASS * self.mass_scale {
+            self.push(
+                Diagnostic::warning(format!("link `{link}` has a tiny mass"))
+                    .at(mass.span.clone(), format!("{} kg", format_significant(m)))
+                    .help(format!(
+                        "below {TINY_MASS:e} of the heaviest link's {} kg: a placeholder? it makes the mass matrix ill-conditioned; the model is loaded as written",
+                        format_significant(self.mass_scale)
+                    )),
+            );
+        } else if m == 0.0 && inertia.value.iter().any(|x| *x != 0.0) {
+            self.push(
+                Diagnostic::warning(format!("link `{link}` has inertia but no mass"))
+                    .at(mass.span.clone(), "0 kg")
+                    .also(inertia.span.clone(), "non-zero inertia")
+                    .help("a body with rotational inertia has mass; the model is loaded as written"),
             );
         }
     }
@@ -407,11 +518,17 @@ impl<'d> Validator<'d> {
             Some(s) => format!("did you mean `{s}`?"),
             None => "couplings name joints declared with [[joint]] tables".to_string(),
         };
-        self.push(
-            Diagnostic::error(format!("unknown {role} joint `{}`", name.value))
-                .at(name.span.clone(), "no joint of this name")
-                .help(help),
-        );
+        let diagnostic = if role == "leader" {
+            // A coupling to nothing cannot apply: the follower moves on its own.
+            Diagnostic::warning(format!(
+                "unknown leader joint `{}`; the coupling is ignored",
+                name.value
+            ))
+            .help(format!("{help}; the follower is then a coordinate of its own"))
+        } else {
+            Diagnostic::error(format!("unknown {role} joint `{}`", name.value)).help(help)
+        };
+        self.push(diagnostic.at(name.span.clone(), "no joint of this name"));
         None
     }
 
@@ -566,34 +683,18 @@ impl<'d> Validator<'d> {
     fn friction(&mut self, joint: &JointDesc, friction: &Located<crate::robot::Friction>) {
         let name = &joint.name.value;
         let word = joint.kind.value.keyword();
+        let f = friction.value;
         if !joint.kind.value.is_single_dof() {
-            self.push(
-                Diagnostic::error(format!("{word} joints take no `friction`"))
-                    .at(friction.span.clone(), "friction")
-                    .also(joint.kind.span.clone(), format!("{word} joint"))
-                    .help("friction applies to the coordinate of a revolute or prismatic joint"),
-            );
+            if f.viscous != 0.0 || f.coulomb != 0.0 {
+                self.push(
+                    Diagnostic::warning(format!("{word} joint `{name}` has friction; ignored"))
+                        .at(friction.span.clone(), "friction")
+                        .also(joint.kind.span.clone(), format!("{word} joint"))
+                        .help("friction applies to the coordinate of a revolute or prismatic joint"),
+                );
+            }
             return;
         }
-        if let Some(c) = self
-            .desc
-            .couplings
-            .iter()
-            .find(|c| c.follower.value == *name)
-        {
-            self.push(
-                Diagnostic::error(format!(
-                    "joint `{name}` follows a coupling and cannot have friction"
-                ))
-                .at(friction.span.clone(), "friction")
-                .also(
-                    c.follower.span.clone(),
-                    "the coupling that determines this joint",
-                )
-                .help("give the friction to the leader joint, whose coordinate is independent"),
-            );
-        }
-        let f = friction.value;
         for (what, x) in [("viscous", f.viscous), ("coulomb", f.coulomb)] {
             if !x.is_finite() {
                 self.need_finite(
@@ -613,6 +714,32 @@ impl<'d> Validator<'d> {
                     .help("friction dissipates energy: its coefficients are zero or positive"),
                 );
             }
+        }
+        let d = self.desc;
+        let joint_index = &self.joint_index;
+        let coupling = d.couplings.iter().find(|c| {
+            c.follower.value == *name
+                && joint_index
+                    .get(c.leader.value.as_str())
+                    .is_some_and(|&l| coupling_applies(joint.kind.value, d.joints[l].kind.value))
+        });
+        if let (Some(c), true) = (coupling, f.viscous != 0.0 || f.coulomb != 0.0) {
+            let k = c.multiplier.value;
+            self.push(
+                Diagnostic::note(format!(
+                    "the friction of joint `{name}`, which follows `{}`, acts on `{}`",
+                    c.leader.value, c.leader.value
+                ))
+                .at(friction.span.clone(), "friction of a follower")
+                .also(c.follower.span.clone(), "the coupling that determines this joint")
+                .help(format!(
+                    "through q_{name} = k·q_{} + o (k = {}), it adds k²·viscous = {} to the leader's viscous and |k|·coulomb = {} to its Coulomb coefficient",
+                    c.leader.value,
+                    format_significant(k),
+                    format_significant(k * k * f.viscous),
+                    format_significant(k.abs() * f.coulomb)
+                )),
+            );
         }
     }
 
@@ -827,20 +954,62 @@ impl<'d> Validator<'d> {
             }
             return;
         }
+        let coupled: HashSet<&str> = d
+            .couplings
+            .iter()
+            .flat_map(|c| [c.follower.value.as_str(), c.leader.value.as_str()])
+            .collect();
+        let moving = |j: usize| d.joints[j].kind.value != JointType::Fixed;
+        // Whether link `l` lies below link `top` (or is it).
+        let below = |mut l: usize, top: usize| {
+            for _ in 0..=d.links.len() {
+                if l == top {
+                    return true;
+                }
+                match parent_of(l) {
+                    Some(p) => l = p,
+                    None => return false,
+                }
+            }
+            false
+        };
         for (c, pj) in parent_joint.iter().enumerate() {
             let Some(j) = *pj else { continue };
             let joint = &d.joints[j];
-            let heavy_parent = parent_of(c).is_some_and(|p| heavy[p]);
-            if joint.kind.value != JointType::Fixed && !heavy[c] && heavy_parent {
-                self.push(
-                    Diagnostic::warning(format!("joint `{}` moves only massless links", joint.name.value))
-                        .at(joint.name.span.clone(), "nothing below this joint has mass or inertia")
-                        .help(format!(
-                            "the mass matrix is singular: give `{}` (or a link below it) mass and inertia, or make the joint fixed",
-                            joint.child.value
-                        )),
-                );
+            if !moving(j) || heavy[c] || coupled.contains(joint.name.value.as_str()) {
+                continue;
             }
+            // Report the topmost moving joint of each massless subtree only.
+            let mut at = parent_of(c);
+            let mut topmost = true;
+            while let Some(l) = at {
+                if parent_joint[l].is_some_and(moving) {
+                    topmost = heavy[l];
+                    break;
+                }
+                at = parent_of(l);
+            }
+            if !topmost {
+                continue;
+            }
+            let others: Vec<String> = (0..d.links.len())
+                .filter(|&l| l != c && below(l, c))
+                .filter_map(|l| parent_joint[l].filter(|&k| moving(k)))
+                .map(|k| format!("`{}`", d.joints[k].name.value))
+                .collect();
+            let which = if others.is_empty() {
+                format!("`{}`", joint.name.value)
+            } else {
+                format!("`{}` and {}", joint.name.value, others.join(", "))
+            };
+            self.push(
+                Diagnostic::warning(format!("joint `{}` moves only massless links", joint.name.value))
+                    .at(joint.name.span.clone(), "nothing below this joint has mass or inertia")
+                    .help(format!(
+                        "the mass matrix is singular in the coordinates of {which}: forward dynamics and simulation fail, inverse dynamics and kinematics do not; give `{}` (or a link below it) mass and inertia, or make the joint fixed",
+                        joint.child.value
+                    )),
+            );
         }
     }
 
@@ -877,25 +1046,29 @@ impl<'d> Validator<'d> {
             self.need_finite(&[c.offset.value], &c.offset.span, "the coupling's `offset`");
             let follower = self.resolve_joint(&c.follower, "follower");
             let leader = self.resolve_joint(&c.leader, "leader");
-            for (index, name) in [(follower, &c.follower), (leader, &c.leader)] {
-                if let Some(j) = index {
-                    let kind = d.joints[j].kind.value;
-                    if !kind.is_single_dof() {
-                        self.push(
-                            Diagnostic::error(format!(
-                                "joint `{}` is {}, not revolute or prismatic",
-                                name.value,
-                                kind.keyword()
-                            ))
-                            .at(name.span.clone(), "cannot be coupled")
-                            .help("couplings relate the coordinates of single-DOF joints"),
-                        );
-                    }
-                }
-            }
             let (Some(f), Some(l)) = (follower, leader) else {
                 continue;
             };
+            let (fk, lk) = (d.joints[f].kind.value, d.joints[l].kind.value);
+            if !coupling_applies(fk, lk) {
+                let (role, name, kind) = if fk.is_single_dof() {
+                    ("its leader", &c.leader, lk)
+                } else {
+                    ("it", &c.follower, fk)
+                };
+                self.push(
+                    Diagnostic::warning(format!(
+                        "the coupling of `{}` to `{}` is ignored: {role} is a {} joint",
+                        c.follower.value,
+                        c.leader.value,
+                        kind.keyword()
+                    ))
+                    .at(c.span.clone().or(name.span.clone()), "ignored")
+                    .also(name.span.clone(), format!("{} joint", kind.keyword()))
+                    .help("a coupling relates the coordinates of two revolute or prismatic joints; the other joint moves (or stays) as its own type says"),
+                );
+                continue;
+            }
             if f == l {
                 self.push(
                     Diagnostic::error(format!("joint `{}` cannot follow itself", c.follower.value))
@@ -1040,12 +1213,23 @@ mod tests {
     use super::*;
 
     #[test]
-    fn identifiers() {
-        assert!(is_identifier("shoulder_1"));
-        assert!(is_identifier("_x"));
-        assert!(!is_identifier("1st"));
-        assert!(!is_identifier("a-b"));
-        assert!(!is_identifier(""));
+    fn names_and_significant_digits() {
+        assert_eq!(name_problem("shoulder_1"), None);
+        assert_eq!(name_problem("0"), None);
+        assert_eq!(name_problem("base_link-base_fixed_joint"), None);
+        assert_eq!(name_problem("tip joint"), None);
+        assert!(name_problem("").is_some());
+        assert!(name_problem(" a").is_some());
+        assert!(name_problem("a,b").is_some());
+        assert!(name_problem("a\nb").is_some());
+        assert_eq!(format_significant(1.23456e-8), "1.235e-8");
+        assert_eq!(format_significant(-2.5e-9), "-2.500e-9");
+        assert_eq!(format_significant(0.5), "0.5");
+        assert_eq!(format_significant(0.012346), "0.01235");
+        assert_eq!(format_significant(1234.56), "1235");
+        assert_eq!(format_significant(12345.6), "1.235e4");
+        assert_eq!(format_significant(12.0), "12");
+        assert_eq!(format_significant(0.0), "0");
     }
 
     #[test]

@@ -80,13 +80,13 @@ impl ElementSpans {
     }
 }
 
-/// Positions of the robot element and of every link and joint, in file order.
+/// Positions of the robot's name and of every link and joint, in file order.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct SourceIndex {
-    /// The `<robot>` start tag.
-    pub robot: Range<usize>,
     /// The value of the robot's `name` attribute (the start tag if absent).
     pub robot_name: Range<usize>,
+    /// The robot's name as written (empty if absent).
+    pub robot_name_text: String,
     /// Links in file order.
     pub links: Vec<ElementSpans>,
     /// Joints in file order.
@@ -129,11 +129,11 @@ pub(crate) fn index(text: &str) -> Result<SourceIndex, SyntaxError> {
     check_structure(robot)?;
     check_numbers(robot)?;
     let mut index = SourceIndex {
-        robot: start_tag(robot),
         robot_name: robot
             .attribute_node("name")
             .map(|a| a.range_value())
             .unwrap_or_else(|| start_tag(robot)),
+        robot_name_text: robot.attribute("name").unwrap_or_default().to_string(),
         ..SourceIndex::default()
     };
     for node in robot.children().filter(Node::is_element) {
@@ -244,6 +244,15 @@ fn check_structure(robot: Node<'_, '_>) -> Result<(), SyntaxError> {
                 })
             }
             Some(_) => {}
+        }
+        if let Some(mimic) = node.children().find(|c| c.has_tag_name("mimic")) {
+            if mimic.attribute("joint").is_none() {
+                return Err(missing(
+                    mimic,
+                    format!("the <mimic> of joint `{name}` has no `joint`"),
+                    "needs joint=\"…\"",
+                ));
+            }
         }
         for end in ["parent", "child"] {
             match node.children().find(|c| c.has_tag_name(end)) {

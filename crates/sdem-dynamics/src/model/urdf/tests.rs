@@ -5,7 +5,8 @@ use std::f64::consts::{FRAC_1_SQRT_2, FRAC_PI_2};
 
 use nalgebra::{Matrix3, Vector3};
 
-use super::{from_str, rpy_of};
+use super::{from_str, from_str_with, rpy_of};
+use crate::model::LoadOptions;
 use crate::robot::{Base, JointKind, Robot, Transform};
 
 fn robot(body: &str) -> Robot {
@@ -453,4 +454,169 @@ fn errors_point_at_the_offending_line() {
     let (m, line) = error_line("<link name=\"a\">\n<link name=\"b\"/>");
     assert!(m.contains("malformed XML"), "{m}");
     assert!(line >= 3, "{line}");
+}
+
+fn loaded_with(body: &str, options: &LoadOptions) -> crate::model::Loaded {
+    let text = format!("<robot name=\"test\">\n{body}\n</robot>\n");
+    match from_str_with("test.urdf", &text, options) {
+        Ok(loaded) => loaded,
+        Err(e) => panic!("{e}"),
+    }
+}
+
+#[test]
+fn optional_parts_do_not_fail_the_load() {
+    // <limit> without effort and velocity, <mimic> without multiplier and offset,
+    // <inertial> and <joint> without <origin>, and elements sdem does not read.
+    let body = r#"<link name="base"/>
+<link name="arm"><inertial><mass value="2"/>
+  <inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial></link>
+<link name="finger"/>
+<joint name="shoulder" type="revolute"><parent link="base"/><child link="arm"/>
+  <limit lower="-1" upper="1"/>
+  <safety_controller soft_lower_limit="-0.9" k_velocity="1"/><calibration rising="0"/></joint>
+<joint name="knuckle" type="prismatic"><parent link="arm"/><child link="finger"/>
+  <limit upper="0.1"/><mimic joint="shoulder"/></joint>
+<transmission name="t"><joint name="shoulder"/></transmission>
+<gazebo reference="arm"><mu1>0.5</mu1></gazebo>"#;
+    let r = robot(body);
+    assert_eq!(r.joints.len(), 2);
+    assert_eq!(r.dof(), 1);
+    assert_eq!(r.joints[0].limits.lower, Some(-1.0));
+    assert_eq!(r.joints[0].limits.effort, None);
+    assert_eq!(r.joints[0].axis, Vector3::x(), "URDF's default axis");
+    assert_eq!(r.bodies[1].inertia.com, Vector3::zeros());
+    let c = &r.couplings[0];
+    assert_eq!((c.follower, c.leader, c.multiplier, c.offset), (1, 0, 1.0, 0.0));
+}
+
+#[test]
+fn names_are_kept_as_written() {
+    let body = format!(
+        "<link name=\"base_link\"/>{}{}{}{}",
+        link("0", 1.0, "0 0 0.1", "0 0 0", [0.01, 0.01, 0.01]),
+        link("fore-arm", 1.0, "0.1 0 0", "0 0 0", [0.01, 0.01, 0.01]),
+        joint("base_link-0", "continuous", "base_link", "0", ""),
+        joint("0", "continuous", "0", "fore-arm", ""),
+    );
+    let loaded = loaded_with(&body, &LoadOptions::default());
+    let r = &loaded.robot;
+    let joints: Vec<&str> = r.joints.iter().map(|j| j.name.as_str()).collect();
+    assert_eq!(joints, ["base_link-0", "0"]);
+    let bodies: Vec<&str> = r.bodies.iter().map(|b| b.name.as_str()).collect();
+    assert_eq!(bodies, ["base_link", "0", "fore-arm"]);
+    assert!(loaded.warnings.items.is_empty(), "{}", loaded.warnings);
+}
+
+#[test]
+fn written_angles_are_used_exactly() {
+    // cos(1.570796325) = 1.7949e-9; π/2 would give 6.1e-17.
+    let a: f64 = 1.570796325;
+    let body = format!(
+        "<link name=\"base\"/>{}{}",
+        link("arm", 1.0, "0.1 0 0", "0 0 0", [0.01, 0.01, 0.01]),
+        joint(
+            "j",
+            "continuous",
+            "base",
+            "arm",
+            &format!("<origin rpy=\"0 {a} 0\"/>")
+        ),
+    );
+    let r = robot(&body);
+    let m = r.joints[0].origin.rotation;
+    // Ry(a) = [[c, 0, s], [0, 1, 0], [−s, 0, c]].
+    assert!((m[(0, 0)] - a.cos()).abs() <= 1e-24, "{}", m[(0, 0)]);
+    assert!((m[(2, 0)] + a.sin()).abs() <= 1e-16);
+    // Snapped on request: exactly the rotation of π/2, with a note.
+    let snap = LoadOptions {
+        strict: true,
+        snap_angles: Some(1e-6),
+    };
+    let loaded = loaded_with(&body, &snap);
+    let exact = Transform::from_xyz_rpy([0.0; 3], [0.0, FRAC_PI_2, 0.0]).rotation;
+    assert_eq!(loaded.robot.joints[0].origin.rotation, exact);
+    let notes: Vec<&str> = loaded
+        .warnings
+        .items
+        .iter()
+        .map(|d| d.message.as_str())
+        .collect();
+    assert_eq!(notes.len(), 1, "{notes:?}");
+    assert!(notes[0].contains("pitch 1.570796325 snapped to π/2"), "{notes:?}");
+    // A tolerance below the distance changes nothing.
+    let tight = LoadOptions {
+        strict: false,
+        snap_angles: Some(1e-10),
+    };
+    let loaded = loaded_with(&body, &tight);
+    assert_eq!(loaded.robot.joints[0].origin.rotation, m);
+    assert!(loaded.warnings.items.is_empty());
+}
+
+#[test]
+fn mimics_that_cannot_apply_are_ignored_with_a_warning() {
+    let limit = "<limit lower=\"-1\" upper=\"1\"/>";
+    let body = format!(
+        "<link name=\"base\"/>{}{}{}{}{}{}",
+        link("a", 1.0, "0.1 0 0", "0 0 0", [0.01, 0.01, 0.01]),
+        link("b", 1.0, "0.1 0 0", "0 0 0", [0.01, 0.01, 0.01]),
+        link("c", 1.0, "0.1 0 0", "0 0 0", [0.01, 0.01, 0.01]),
+        joint("lead", "revolute", "base", "a", limit),
+        joint("welded", "fixed", "a", "b", "<mimic joint=\"lead\"/>"),
+        joint(
+            "free",
+            "revolute",
+            "b",
+            "c",
+            &format!("{limit}<mimic joint=\"welded\" multiplier=\"3\"/>")
+        ),
+    );
+    let loaded = loaded_with(&body, &LoadOptions::default());
+    let r = &loaded.robot;
+    assert!(r.couplings.is_empty());
+    assert_eq!(r.dof(), 2, "`free` is a coordinate of its own");
+    assert!(r.joints.iter().all(|j| j.actuated));
+    let warnings: Vec<&str> = loaded
+        .warnings
+        .items
+        .iter()
+        .map(|d| d.message.as_str())
+        .collect();
+    assert_eq!(warnings.len(), 2, "{warnings:?}");
+    assert!(warnings.iter().all(|w| w.contains("is ignored")), "{warnings:?}");
+}
+
+#[test]
+fn a_followers_dynamics_is_carried_onto_its_leader() {
+    // q_f = −2·q_l: viscous 0.5 + 4·0.25 = 1.5, Coulomb 1 + 2·0.5 = 2.
+    let body = format!(
+        "<link name=\"base\"/>{}{}{}{}",
+        link("l", 0.1, "0 0 0", "0 0 0", [1e-4, 1e-4, 1e-4]),
+        link("r", 0.1, "0 0 0", "0 0 0", [1e-4, 1e-4, 1e-4]),
+        joint(
+            "left",
+            "prismatic",
+            "base",
+            "l",
+            "<limit lower=\"0\" upper=\"1\"/><dynamics damping=\"0.5\" friction=\"1\"/>"
+        ),
+        joint(
+            "right",
+            "prismatic",
+            "base",
+            "r",
+            "<limit lower=\"-1\" upper=\"0\"/><mimic joint=\"left\" multiplier=\"-2\"/><dynamics damping=\"0.25\" friction=\"0.5\"/>"
+        ),
+    );
+    let loaded = loaded_with(&body, &LoadOptions::default());
+    let r = &loaded.robot;
+    let f = r.joints[0].friction.expect("leader friction");
+    assert_eq!((f.viscous, f.coulomb), (1.5, 2.0));
+    assert_eq!(r.joints[1].friction, None);
+    assert!(loaded
+        .warnings
+        .items
+        .iter()
+        .all(|d| d.severity == crate::model::Severity::Note));
 }
