@@ -109,6 +109,7 @@ pub struct Builder {
     max_terms: Option<usize>,
     parameters: Parameters,
     base: Option<std::sync::Arc<dyn BaseParameterSource>>,
+    load: model::LoadOptions,
 }
 
 impl std::fmt::Debug for Builder {
@@ -129,6 +130,7 @@ impl std::fmt::Debug for Builder {
             .field("max_terms", &self.max_terms)
             .field("parameters", &self.parameters)
             .field("base", &self.base.is_some())
+            .field("load", &self.load)
             .finish()
     }
 }
@@ -159,6 +161,7 @@ impl Builder {
             max_terms: None,
             parameters: Parameters::Constant,
             base: None,
+            load: model::LoadOptions::default(),
         }
     }
 
@@ -265,6 +268,14 @@ impl Builder {
         self
     }
 
+    /// How the description is loaded (default: the loading policy as documented, not
+    /// strict, angles as written); `strict` rejects it on any warning, `snap_angles`
+    /// snaps near-right angles (see [`model::LoadOptions`]).
+    pub fn load_options(&mut self, options: model::LoadOptions) -> &mut Self {
+        self.load = options;
+        self
+    }
+
     /// Whether to print `cargo:` directives (default true).
     pub fn cargo_metadata(&mut self, print: bool) -> &mut Self {
         self.cargo_metadata = print;
@@ -329,7 +340,9 @@ impl Builder {
         if runtime && self.model_impl {
             return Err(BuildError::ModelImplNeedsConstantParameters { path: shown });
         }
-        let robot = model::load(path).map_err(BuildError::Description)?;
+        let robot = model::load_with(path, &self.load)
+            .map_err(BuildError::Description)?
+            .robot;
         let codegen = |source: crate::Error| BuildError::Codegen {
             path: shown.clone(),
             source,

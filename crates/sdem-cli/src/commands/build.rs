@@ -28,6 +28,9 @@ use sdem_dynamics::Model;
 pub struct Args {
     /// The robot description (robot.toml).
     pub path: PathBuf,
+    /// How the description is loaded.
+    #[command(flatten)]
+    pub load: super::LoadArgs,
     /// The language to generate.
     #[arg(long, default_value = "c")]
     pub target: Target,
@@ -133,7 +136,7 @@ fn build(args: &Args) -> Result<(), String> {
         color: std::io::stderr().is_terminal() && std::env::var_os("NO_COLOR").is_none(),
         width: 100,
     };
-    let loaded = model::load_with_warnings(&args.path).map_err(|d| {
+    let loaded = model::load_with(&args.path, &args.load.options()).map_err(|d| {
         eprint!("{}", d.render(render));
         String::new()
     })?;

@@ -17,6 +17,9 @@ use sdem_dynamics::{Base, JointKind, LoopKind, Robot};
 pub struct Args {
     /// The robot description (robot.toml).
     pub path: PathBuf,
+    /// How the description is loaded.
+    #[command(flatten)]
+    pub load: super::LoadArgs,
 }
 
 /// Runs the command.
@@ -25,7 +28,7 @@ pub fn run(args: &Args) -> ExitCode {
         color: std::io::stderr().is_terminal() && std::env::var_os("NO_COLOR").is_none(),
         width: 100,
     };
-    match model::load_with_warnings(&args.path) {
+    match model::load_with(&args.path, &args.load.options()) {
         Ok(loaded) => {
             if !loaded.warnings.items.is_empty() {
                 eprint!("{}", loaded.warnings.render(options));

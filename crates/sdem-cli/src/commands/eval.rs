@@ -58,6 +58,9 @@ pub enum Format {
 pub struct Args {
     /// The robot description (robot.toml or .urdf).
     pub path: PathBuf,
+    /// How the description is loaded.
+    #[command(flatten)]
+    pub load: super::LoadArgs,
     /// inverse-dynamics, mass-matrix, coriolis, gravity, fk:FRAME, jacobian:FRAME,
     /// jacobian-body:FRAME, inverse-dynamics-derivatives, forward-dynamics-derivatives
     /// or jacobian-dot:FRAME.
@@ -680,7 +683,7 @@ pub fn run(args: &Args) -> ExitCode {
         color: std::io::stderr().is_terminal() && std::env::var_os("NO_COLOR").is_none(),
         width: 100,
     };
-    let robot = match model::load(&args.path) {
+    let robot = match model::load_with(&args.path, &args.load.options()).map(|l| l.robot) {
         Ok(r) => r,
         Err(d) => {
             eprint!("{}", d.render(options));

@@ -23,6 +23,9 @@ use sdem_num::Oracle;
 pub struct Args {
     /// The robot description (robot.toml or .urdf).
     pub path: PathBuf,
+    /// How the description is loaded.
+    #[command(flatten)]
+    pub load: super::LoadArgs,
     /// Harmonics per joint.
     #[arg(long, default_value_t = 5)]
     pub harmonics: usize,
@@ -129,7 +132,7 @@ pub fn excite(robot: &Robot, args: &Args) -> Result<(String, String), String> {
 
 /// Runs the command.
 pub fn run(args: &Args) -> ExitCode {
-    let robot = match super::load_robot(&args.path) {
+    let robot = match super::load_robot(&args.path, &args.load) {
         Ok(r) => r,
         Err(e) => {
             eprintln!("error: {e}");

@@ -38,7 +38,8 @@ use std::process::ExitCode;
 
 use nalgebra::{DVector, SymmetricEigen};
 use sdem_dynamics::model::{
-    self, toml_format, toml_writer, urdf, Description, Format, InertialDesc, Located, RenderOptions,
+    self, snap, toml_format, toml_writer, urdf, Description, Format, InertialDesc, LoadOptions,
+    Located, RenderOptions,
 };
 use sdem_dynamics::{Friction, Robot};
 use sdem_num::identify::{
@@ -53,6 +54,9 @@ use sdem_num::{Oracle, PARAMETERS_PER_BODY};
 pub struct Args {
     /// The robot description (robot.toml or .urdf); its parameters are the prior.
     pub path: PathBuf,
+    /// How the description is loaded.
+    #[command(flatten)]
+    pub load: super::LoadArgs,
     /// CSV data: header `t, q_<joint>…, qd_<joint>…, qdd_<joint>…, tau_<joint>…`.
     pub data: PathBuf,
     /// Also fit physically consistent parameters (PSD pseudo-inertias, an SDP).
@@ -516,13 +520,19 @@ fn write_identified(
     Ok(toml_writer::write(&description, None))
 }
 
-/// Reads the description behind `path` (robot.toml or URDF) for rewriting.
-fn read_description(path: &Path) -> Result<Description, String> {
+/// Reads the description behind `path` (robot.toml or URDF) for rewriting, its
+/// angles snapped as `load` asks.
+fn read_description(path: &Path, load: &LoadOptions) -> Result<Description, String> {
     let name = path.display().to_string();
     let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read `{name}`: {e}"))?;
     let description = match Format::of(path) {
-        Some(Format::Toml) => toml_format::decode(&text).description,
-        Some(Format::Urdf) => urdf::read(&text).description,
+        Some(Format::Toml) => toml_format::decode(&text).description.map(|mut d| {
+            if let Some(tolerance) = load.snap_angles {
+                snap::description(&mut d, tolerance);
+            }
+            d
+        }),
+        Some(Format::Urdf) => urdf::read_with(&text, load).description,
         None => None,
     };
     description.ok_or_else(|| format!("`{name}` gave no description"))
@@ -539,7 +549,7 @@ pub fn run(args: &Args) -> ExitCode {
         color: std::io::stderr().is_terminal() && std::env::var_os("NO_COLOR").is_none(),
         width: 100,
     };
-    let robot = match model::load(&args.path) {
+    let robot = match model::load_with(&args.path, &args.load.options()).map(|l| l.robot) {
         Ok(r) => r,
         Err(d) => {
             eprint!("{}", d.render(options));
@@ -565,7 +575,7 @@ pub fn run(args: &Args) -> ExitCode {
         Err(e) => return fail(&e),
     };
     let description = match &args.output {
-        Some(_) => match read_description(&args.path) {
+        Some(_) => match read_description(&args.path, &args.load.options()) {
             Ok(d) => Some(d),
             Err(e) => return fail(&e),
         },
@@ -594,7 +604,12 @@ pub fn run(args: &Args) -> ExitCode {
             }
         );
         let shown = path.display().to_string();
-        if let Err(d) = model::from_toml_str(&shown, &text) {
+        // What is written must be physically consistent: strict, warnings rejected.
+        let strict = LoadOptions {
+            strict: true,
+            snap_angles: None,
+        };
+        if let Err(d) = model::from_toml_str_with(&shown, &text, &strict) {
             eprint!("{}", d.render(options));
             return fail("the identified description does not validate; nothing written");
         }

@@ -16,6 +16,9 @@ use sdem_dynamics::model::{self, toml_writer, urdf, RenderOptions, SourceFile};
 pub struct Args {
     /// The URDF file to read.
     pub input: PathBuf,
+    /// How the description is loaded.
+    #[command(flatten)]
+    pub load: super::LoadArgs,
     /// Where to write robot.toml (default: the input's name with `.toml`).
     #[arg(short, long)]
     pub output: Option<PathBuf>,
@@ -35,13 +38,20 @@ pub fn run(args: &Args) -> ExitCode {
             return ExitCode::from(1);
         }
     };
-    let read = urdf::read(&text);
+    let load = args.load.options();
+    let read = urdf::read_with(&text, &load);
     let description = read.description.clone();
     let source = SourceFile {
         name: name.clone(),
         text,
     };
-    let loaded = match model::finish(source, read.description, read.diagnostics, read.complete) {
+    let loaded = match model::finish(
+        source,
+        read.description,
+        read.diagnostics,
+        read.complete,
+        &load,
+    ) {
         Ok(loaded) => loaded,
         Err(diagnostics) => {
             eprint!("{}", diagnostics.render(options));

@@ -25,6 +25,9 @@ use sdem_num::Oracle;
 pub struct Args {
     /// The robot description (robot.toml or URDF).
     pub path: PathBuf,
+    /// How the description is loaded.
+    #[command(flatten)]
+    pub load: super::LoadArgs,
     /// Number of random states.
     #[arg(long, default_value_t = 200)]
     pub states: usize,
@@ -68,7 +71,7 @@ fn verify(args: &Args) -> Result<bool, String> {
     if args.states == 0 {
         return Err("--states must be at least 1".into());
     }
-    let robot = super::load_robot(&args.path)?;
+    let robot = super::load_robot(&args.path, &args.load)?;
     let mut functions = args.functions.clone();
     if functions.is_empty() {
         if let Some((names, note)) = floating::default_selection(&robot) {

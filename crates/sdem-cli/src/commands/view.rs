@@ -19,6 +19,9 @@ use sdem_cli::view::{config, html, svg};
 pub struct Args {
     /// The robot description (robot.toml or .urdf).
     pub path: PathBuf,
+    /// How the description is loaded.
+    #[command(flatten)]
+    pub load: super::LoadArgs,
     /// The configuration: `joint=value,…` (radians, metres); joints not named are at 0.
     #[arg(long, default_value = "", allow_hyphen_values = true)]
     pub q: String,
@@ -61,7 +64,7 @@ pub fn run(args: &Args) -> ExitCode {
 
 fn view(args: &Args) -> Result<(), String> {
     let format = format_of(&args.output)?;
-    let robot = super::load_robot(&args.path)?;
+    let robot = super::load_robot(&args.path, &args.load)?;
     let configuration = config::parse(&robot, &args.q).map_err(|e| e.to_string())?;
     for w in &configuration.warnings {
         eprintln!("warning: {w}");

@@ -66,6 +66,9 @@ pub enum LoopsArg {
 pub struct Args {
     /// The robot description (robot.toml or URDF).
     pub path: PathBuf,
+    /// How the description is loaded.
+    #[command(flatten)]
+    pub load: super::LoadArgs,
     /// Simulated time, s.
     #[arg(long, default_value_t = 5.0)]
     pub duration: f64,
@@ -142,7 +145,7 @@ fn vector(
 }
 
 fn execute(args: &Args) -> Result<(), String> {
-    let robot = super::load_robot(&args.path)?;
+    let robot = super::load_robot(&args.path, &args.load)?;
     let mut model: Box<dyn DynamicsModel> = match args.engine {
         EngineArg::Compiled => Box::new(
             CompiledModel::new(&robot, OptLevel::O2)
