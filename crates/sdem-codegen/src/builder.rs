@@ -109,6 +109,7 @@ pub struct Builder {
     friction: bool,
     parameters: Parameters,
     base: Option<std::sync::Arc<dyn BaseParameterSource>>,
+    load: model::LoadOptions,
 }
 
 impl std::fmt::Debug for Builder {
@@ -130,6 +131,7 @@ impl std::fmt::Debug for Builder {
             .field("friction", &self.friction)
             .field("parameters", &self.parameters)
             .field("base", &self.base.is_some())
+            .field("load", &self.load)
             .finish()
     }
 }
@@ -161,6 +163,7 @@ impl Builder {
             friction: false,
             parameters: Parameters::Constant,
             base: None,
+            load: model::LoadOptions::default(),
         }
     }
 
@@ -276,6 +279,14 @@ impl Builder {
         self
     }
 
+    /// How the description is loaded (default: the loading policy as documented, not
+    /// strict, angles as written); `strict` rejects it on any warning, `snap_angles`
+    /// snaps near-right angles (see [`model::LoadOptions`]).
+    pub fn load_options(&mut self, options: model::LoadOptions) -> &mut Self {
+        self.load = options;
+        self
+    }
+
     /// Whether to print `cargo:` directives (default true).
     pub fn cargo_metadata(&mut self, print: bool) -> &mut Self {
         self.cargo_metadata = print;
@@ -327,7 +338,9 @@ impl Builder {
         if self.parameters != Parameters::Constant && self.model_impl {
             return Err(BuildError::ModelImplNeedsConstantParameters { path: shown });
         }
-        let robot = model::load(path).map_err(BuildError::Description)?;
+        let robot = model::load_with(path, &self.load)
+            .map_err(BuildError::Description)?
+            .robot;
         let codegen = |source: crate::Error| BuildError::Codegen {
             path: shown.clone(),
             source,

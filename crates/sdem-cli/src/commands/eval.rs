@@ -57,6 +57,9 @@ pub enum Format {
 pub struct Args {
     /// The robot description (robot.toml or .urdf).
     pub path: PathBuf,
+    /// How the description is loaded.
+    #[command(flatten)]
+    pub load: super::LoadArgs,
     /// A generated function, by its `sdem build` name (`_` or `-`; `fk:FRAME` for
     /// fk_FRAME), or jacobian-body:FRAME.
     #[arg(long)]
@@ -647,7 +650,7 @@ pub fn run(args: &Args) -> ExitCode {
         color: std::io::stderr().is_terminal() && std::env::var_os("NO_COLOR").is_none(),
         width: 100,
     };
-    let robot = match model::load(&args.path) {
+    let robot = match model::load_with(&args.path, &args.load.options()).map(|l| l.robot) {
         Ok(r) => r,
         Err(d) => {
             eprint!("{}", d.render(options));
