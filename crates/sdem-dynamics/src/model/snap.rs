@@ -55,12 +55,12 @@ pub fn angles(
         };
         notes.push(
             Diagnostic::note(format!(
-                "{what}: {name} {} snapped to {}, a change of {:.1e} rad",
+                "{what}: {name} {:?} snapped to {}, a change of {:.1e} rad",
                 *angle,
                 multiple(exact),
                 (exact - *angle).abs()
             ))
-            .at(span.clone(), format!("{name} {} → {}", *angle, multiple(exact)))
+            .at(span.clone(), format!("{name} {:?} → {}", *angle, multiple(exact)))
             .help("asked for by `--snap-angles`; without it sdem uses every angle as written"),
         );
         *angle = exact;

@@ -189,7 +189,14 @@ pub fn format_significant(x: f64) -> String {
             s
         }
     } else {
-        format!("{x:.3e}")
+        let s = format!("{x:.3e}");
+        match s.split_once('e') {
+            Some((mantissa, exponent)) if mantissa.contains('.') => {
+                let mantissa = mantissa.trim_end_matches('0').trim_end_matches('.');
+                format!("{mantissa}e{exponent}")
+            }
+            _ => s,
+        }
     }
 }
 
@@ -397,13 +404,13 @@ impl<'d> Validator<'d> {
             self.push(
                 Diagnostic::warning(format!("the inertia of link `{link}` is not positive semi-definite"))
                     .at(span.clone(), format!("principal moments {shown}"))
-                    .help(format!("not physical: principal moments cannot be negative, and this one is more than {INDEFINITE_WARN:e} of the largest link moment ({largest} kg·m²); the model is loaded as written and inverse dynamics computes, but the mass matrix may be indefinite, so forward dynamics and simulation may fail; note that `ixy`, `ixz`, `iyz` are tensor elements (−∫xy dm), as in URDF")),
+                    .help(format!("not physical: principal moments cannot be negative, and this one is more than {INDEFINITE_WARN:e} × the largest link moment ({largest} kg·m²); inverse dynamics computes, but the mass matrix may be indefinite, so forward dynamics and simulation may fail; note that `ixy`, `ixz`, `iyz` are tensor elements (−∫xy dm), as in URDF")),
             );
         } else if moments[0] < -rounding {
             self.push(
                 Diagnostic::warning(format!("the inertia of link `{link}` is slightly indefinite"))
                     .at(span.clone(), format!("principal moments {shown}"))
-                    .help(format!("a negative principal moment is not physical, but this one is within {INDEFINITE_WARN:e} of the largest link moment ({largest} kg·m²), so the model is loaded as written")),
+                    .help(format!("a negative principal moment is not physical, but its size is within {INDEFINITE_WARN:e} × the largest link moment ({largest} kg·m²): negligible")),
             );
         } else if moments[0] + moments[1] < moments[2] - rounding.max(1e-9 * moments[2]) {
             self.push(
@@ -411,7 +418,7 @@ impl<'d> Validator<'d> {
                     "the inertia of link `{link}` violates the triangle inequality"
                 ))
                 .at(span.clone(), format!("principal moments {shown}"))
-                .help("no rigid body has a principal moment larger than the sum of the other two; the model is loaded as written"),
+                .help("no rigid body has a principal moment larger than the sum of the other two"),
             );
         }
     }
@@ -425,7 +432,7 @@ impl<'d> Validator<'d> {
                 Diagnostic::warning(format!("link `{link}` has a tiny mass"))
                     .at(mass.span.clone(), format!("{} kg", format_significant(m)))
                     .help(format!(
-                        "below {TINY_MASS:e} of the heaviest link's {} kg: a placeholder? it makes the mass matrix ill-conditioned; the model is loaded as written",
+                        "below {TINY_MASS:e} × the heaviest link's {} kg: a placeholder? it makes the mass matrix ill-conditioned",
                         format_significant(self.mass_scale)
                     )),
             );
@@ -434,7 +441,7 @@ impl<'d> Validator<'d> {
                 Diagnostic::warning(format!("link `{link}` has inertia but no mass"))
                     .at(mass.span.clone(), "0 kg")
                     .also(inertia.span.clone(), "non-zero inertia")
-                    .help("a body with rotational inertia has mass; the model is loaded as written"),
+                    .help("a body with rotational inertia has mass"),
             );
         }
     }
@@ -1223,7 +1230,8 @@ mod tests {
         assert!(name_problem("a,b").is_some());
         assert!(name_problem("a\nb").is_some());
         assert_eq!(format_significant(1.23456e-8), "1.235e-8");
-        assert_eq!(format_significant(-2.5e-9), "-2.500e-9");
+        assert_eq!(format_significant(-2.5e-9), "-2.5e-9");
+        assert_eq!(format_significant(1e-6), "1e-6");
         assert_eq!(format_significant(0.5), "0.5");
         assert_eq!(format_significant(0.012346), "0.01235");
         assert_eq!(format_significant(1234.56), "1235");
