@@ -110,7 +110,10 @@ fn check_keeps_massless_joints_and_warns_about_them() {
     let all = text(&out);
     assert_eq!(out.status.code(), Some(0), "{all}");
     assert!(all.contains("3 DOF"), "{all}");
-    assert!(all.contains("joint `tip joint` moves only massless links"), "{all}");
+    assert!(
+        all.contains("joint `tip joint` moves only massless links"),
+        "{all}"
+    );
     assert!(all.contains("link `dummy` has a tiny mass"), "{all}");
 }
 
@@ -126,11 +129,15 @@ fn strict_rejects_warnings_and_snapping_lists_its_changes() {
     let all = text(&out);
     assert_eq!(out.status.code(), Some(0), "{all}");
     assert!(
-        all.contains("`rpy` of joint `0`: pitch 1.570796325 snapped to π/2, a change of 1.8e-9 rad"),
+        all.contains(
+            "`rpy` of joint `0`: pitch 1.570796325 snapped to π/2, a change of 1.8e-9 rad"
+        ),
         "{all}"
     );
     assert!(
-        all.contains("the inertial `rpy` of link `0`: yaw 1.5708 snapped to π/2, a change of 3.7e-6 rad"),
+        all.contains(
+            "the inertial `rpy` of link `0`: yaw 1.5708 snapped to π/2, a change of 3.7e-6 rad"
+        ),
         "{all}"
     );
 

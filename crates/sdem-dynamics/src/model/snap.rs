@@ -60,7 +60,10 @@ pub fn angles(
                 multiple(exact),
                 (exact - *angle).abs()
             ))
-            .at(span.clone(), format!("{name} {:?} → {}", *angle, multiple(exact)))
+            .at(
+                span.clone(),
+                format!("{name} {:?} → {}", *angle, multiple(exact)),
+            )
             .help("asked for by `--snap-angles`; without it sdem uses every angle as written"),
         );
         *angle = exact;

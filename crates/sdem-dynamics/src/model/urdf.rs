@@ -100,11 +100,7 @@ pub fn from_str(name: &str, text: &str) -> Result<Loaded, Diagnostics> {
 }
 
 /// Reads URDF text into a validated robot under `options`.
-pub fn from_str_with(
-    name: &str,
-    text: &str,
-    options: &LoadOptions,
-) -> Result<Loaded, Diagnostics> {
+pub fn from_str_with(name: &str, text: &str, options: &LoadOptions) -> Result<Loaded, Diagnostics> {
     let read = read_with(text, options);
     let source = SourceFile {
         name: name.to_string(),
@@ -377,7 +373,12 @@ impl<'a> Reader<'a> {
 
     /// Joint `j`; `parent_turn` turns its parent link's frame, `correction` its own
     /// joint frame (planar joints).
-    fn joint(&mut self, j: usize, parent_turn: &Matrix3<f64>, correction: &Matrix3<f64>) -> JointDesc {
+    fn joint(
+        &mut self,
+        j: usize,
+        parent_turn: &Matrix3<f64>,
+        correction: &Matrix3<f64>,
+    ) -> JointDesc {
         let joint = &self.joints[j];
         let spans = &self.index.joints[j];
         let kind = match joint.kind {

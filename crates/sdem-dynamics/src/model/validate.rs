@@ -531,7 +531,9 @@ impl<'d> Validator<'d> {
                 "unknown leader joint `{}`; the coupling is ignored",
                 name.value
             ))
-            .help(format!("{help}; the follower is then a coordinate of its own"))
+            .help(format!(
+                "{help}; the follower is then a coordinate of its own"
+            ))
         } else {
             Diagnostic::error(format!("unknown {role} joint `{}`", name.value)).help(help)
         };
@@ -697,7 +699,9 @@ impl<'d> Validator<'d> {
                     Diagnostic::warning(format!("{word} joint `{name}` has friction; ignored"))
                         .at(friction.span.clone(), "friction")
                         .also(joint.kind.span.clone(), format!("{word} joint"))
-                        .help("friction applies to the coordinate of a revolute or prismatic joint"),
+                        .help(
+                            "friction applies to the coordinate of a revolute or prismatic joint",
+                        ),
                 );
             }
             return;

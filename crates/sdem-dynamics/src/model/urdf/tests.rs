@@ -487,7 +487,10 @@ fn optional_parts_do_not_fail_the_load() {
     assert_eq!(r.joints[0].axis, Vector3::x(), "URDF's default axis");
     assert_eq!(r.bodies[1].inertia.com, Vector3::zeros());
     let c = &r.couplings[0];
-    assert_eq!((c.follower, c.leader, c.multiplier, c.offset), (1, 0, 1.0, 0.0));
+    assert_eq!(
+        (c.follower, c.leader, c.multiplier, c.offset),
+        (1, 0, 1.0, 0.0)
+    );
 }
 
 #[test]
@@ -543,7 +546,10 @@ fn written_angles_are_used_exactly() {
         .map(|d| d.message.as_str())
         .collect();
     assert_eq!(notes.len(), 1, "{notes:?}");
-    assert!(notes[0].contains("pitch 1.570796325 snapped to π/2"), "{notes:?}");
+    assert!(
+        notes[0].contains("pitch 1.570796325 snapped to π/2"),
+        "{notes:?}"
+    );
     // A tolerance below the distance changes nothing.
     let tight = LoadOptions {
         strict: false,
@@ -584,7 +590,10 @@ fn mimics_that_cannot_apply_are_ignored_with_a_warning() {
         .map(|d| d.message.as_str())
         .collect();
     assert_eq!(warnings.len(), 2, "{warnings:?}");
-    assert!(warnings.iter().all(|w| w.contains("is ignored")), "{warnings:?}");
+    assert!(
+        warnings.iter().all(|w| w.contains("is ignored")),
+        "{warnings:?}"
+    );
 }
 
 #[test]
