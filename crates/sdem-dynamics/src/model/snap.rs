@@ -116,6 +116,8 @@ mod tests {
     use std::f64::consts::PI;
 
     #[test]
+    // Approximations of π/2 and π, as files write them, are what is tested.
+    #[allow(clippy::approx_constant)]
     fn near_multiples_snap_and_others_stay() {
         assert_eq!(snapped(1.570796325, 1e-6), Some(FRAC_PI_2));
         assert_eq!(snapped(1.5708, 1e-4), Some(FRAC_PI_2));

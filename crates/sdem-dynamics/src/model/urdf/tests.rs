@@ -512,6 +512,8 @@ fn names_are_kept_as_written() {
 }
 
 #[test]
+// 1.570796325, as URDF files write π/2, is what is tested.
+#[allow(clippy::approx_constant)]
 fn written_angles_are_used_exactly() {
     // cos(1.570796325) = 1.7949e-9; π/2 would give 6.1e-17.
     let a: f64 = 1.570796325;
