@@ -36,8 +36,13 @@ fn multiple(value: f64) -> String {
     }
 }
 
-/// The names of the three `rpy` angles, for [`angles`].
-pub const RPY: [&str; 3] = ["roll", "pitch", "yaw"];
+/// The names of the three `rpy` angles.
+const RPY: [&str; 3] = ["roll", "pitch", "yaw"];
+
+/// Snaps roll, pitch and yaw in place (see [`angles`]).
+pub fn rpy(values: &mut [f64; 3], tol: f64, what: &str, span: Option<Span>) -> Vec<Diagnostic> {
+    angles(values, &RPY, tol, what, span)
+}
 
 /// Snaps each of `values` in place, `names` naming them; one note per changed angle,
 /// located at `span`. `what` names the place, e.g. "`rpy` of joint `elbow`".
@@ -78,12 +83,11 @@ pub fn description(desc: &mut Description, tol: f64) -> Vec<Diagnostic> {
     for joint in &mut desc.joints {
         let name = &joint.name.value;
         match &mut joint.geometry {
-            Geometry::Origin { rpy, .. } => notes.extend(angles(
-                &mut rpy.value,
-                &RPY,
+            Geometry::Origin { rpy: r, .. } => notes.extend(rpy(
+                &mut r.value,
                 tol,
                 &format!("`rpy` of joint `{name}`"),
-                rpy.span.clone(),
+                r.span.clone(),
             )),
             Geometry::Dh(p) | Geometry::ModifiedDh(p) => {
                 let mut values = [p.value.alpha, p.value.theta];
@@ -99,9 +103,8 @@ pub fn description(desc: &mut Description, tol: f64) -> Vec<Diagnostic> {
         }
     }
     for frame in &mut desc.frames {
-        notes.extend(angles(
+        notes.extend(rpy(
             &mut frame.rpy.value,
-            &RPY,
             tol,
             &format!("`rpy` of frame `{}`", frame.name.value),
             frame.rpy.span.clone(),

@@ -136,30 +136,18 @@ pub fn read_with(text: &str, options: &LoadOptions) -> Read {
     };
     let (mut links, mut joints) = document::read(&index);
     let mut diagnostics = Vec::new();
-    if let Some(tolerance) = options.snap_angles {
+    if let Some(tol) = options.snap_angles {
         for (link, spans) in links.iter_mut().zip(&index.links) {
             if let Some(inertial) = &mut link.inertial {
-                let span = spans.attribute_of("inertial/origin", "rpy");
                 let what = format!("the inertial `rpy` of link `{}`", link.name);
-                diagnostics.extend(snap::angles(
-                    &mut inertial.pose.rpy,
-                    &snap::RPY,
-                    tolerance,
-                    &what,
-                    span,
-                ));
+                let span = spans.attribute_of("inertial/origin", "rpy");
+                diagnostics.extend(snap::rpy(&mut inertial.pose.rpy, tol, &what, span));
             }
         }
         for (joint, spans) in joints.iter_mut().zip(&index.joints) {
-            let span = spans.attribute_of("origin", "rpy");
             let what = format!("`rpy` of joint `{}`", joint.name);
-            diagnostics.extend(snap::angles(
-                &mut joint.origin.rpy,
-                &snap::RPY,
-                tolerance,
-                &what,
-                span,
-            ));
+            let span = spans.attribute_of("origin", "rpy");
+            diagnostics.extend(snap::rpy(&mut joint.origin.rpy, tol, &what, span));
         }
     }
     Reader {
