@@ -64,7 +64,7 @@ fn invalid_model_renders_diagnostics_and_exits_one() {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(stderr.contains("many_errors.toml:9:8"), "{stderr}");
     assert!(
-        stderr.contains("is not a valid robot: 5 errors"),
+        stderr.contains("is not a valid robot: 4 errors, 2 warnings"),
         "{stderr}"
     );
     assert!(stderr.contains("help: did you mean `upper`?"), "{stderr}");
