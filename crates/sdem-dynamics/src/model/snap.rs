@@ -36,8 +36,13 @@ fn multiple(value: f64) -> String {
     }
 }
 
-/// The names of the three `rpy` angles, for [`angles`].
-pub const RPY: [&str; 3] = ["roll", "pitch", "yaw"];
+/// The names of the three `rpy` angles.
+const RPY: [&str; 3] = ["roll", "pitch", "yaw"];
+
+/// Snaps roll, pitch and yaw in place (see [`angles`]).
+pub fn rpy(values: &mut [f64; 3], tol: f64, what: &str, span: Option<Span>) -> Vec<Diagnostic> {
+    angles(values, &RPY, tol, what, span)
+}
 
 /// Snaps each of `values` in place, `names` naming them; one note per changed angle,
 /// located at `span`. `what` names the place, e.g. "`rpy` of joint `elbow`".
@@ -55,12 +60,15 @@ pub fn angles(
         };
         notes.push(
             Diagnostic::note(format!(
-                "{what}: {name} {} snapped to {}, a change of {:.1e} rad",
+                "{what}: {name} {:?} snapped to {}, a change of {:.1e} rad",
                 *angle,
                 multiple(exact),
                 (exact - *angle).abs()
             ))
-            .at(span.clone(), format!("{name} {} → {}", *angle, multiple(exact)))
+            .at(
+                span.clone(),
+                format!("{name} {:?} → {}", *angle, multiple(exact)),
+            )
             .help("asked for by `--snap-angles`; without it sdem uses every angle as written"),
         );
         *angle = exact;
@@ -75,12 +83,11 @@ pub fn description(desc: &mut Description, tol: f64) -> Vec<Diagnostic> {
     for joint in &mut desc.joints {
         let name = &joint.name.value;
         match &mut joint.geometry {
-            Geometry::Origin { rpy, .. } => notes.extend(angles(
-                &mut rpy.value,
-                &RPY,
+            Geometry::Origin { rpy: r, .. } => notes.extend(rpy(
+                &mut r.value,
                 tol,
                 &format!("`rpy` of joint `{name}`"),
-                rpy.span.clone(),
+                r.span.clone(),
             )),
             Geometry::Dh(p) | Geometry::ModifiedDh(p) => {
                 let mut values = [p.value.alpha, p.value.theta];
@@ -96,9 +103,8 @@ pub fn description(desc: &mut Description, tol: f64) -> Vec<Diagnostic> {
         }
     }
     for frame in &mut desc.frames {
-        notes.extend(angles(
+        notes.extend(rpy(
             &mut frame.rpy.value,
-            &RPY,
             tol,
             &format!("`rpy` of frame `{}`", frame.name.value),
             frame.rpy.span.clone(),
@@ -113,6 +119,8 @@ mod tests {
     use std::f64::consts::PI;
 
     #[test]
+    // Approximations of π/2 and π, as files write them, are what is tested.
+    #[allow(clippy::approx_constant)]
     fn near_multiples_snap_and_others_stay() {
         assert_eq!(snapped(1.570796325, 1e-6), Some(FRAC_PI_2));
         assert_eq!(snapped(1.5708, 1e-4), Some(FRAC_PI_2));
