@@ -1,0 +1,172 @@
+//! NumPy arguments in, NumPy results out.
+//!
+//! An argument is a float64 array of shape `(L,)` (one state) or `(N, L)` (N
+//! states), in any memory layout; any other Python sequence is converted with
+//! `numpy.asarray(x, dtype=float64)`, but an ndarray of another dtype is refused
+//! (converting it silently would hide a caller's mistake). Results are fresh
+//! C-ordered float64 arrays: an output of shape `S` becomes `S` or `(N, *S)`, a
+//! scalar output (the potential energy) a float or `(N,)`.
+
+use numpy::ndarray::{ArrayView2, ArrayViewD, Axis, Ix1, Ix2, IxDyn};
+use numpy::{PyArrayDyn, PyUntypedArray, PyUntypedArrayMethods};
+use pyo3::prelude::*;
+use pyo3::types::PyFloat;
+
+use crate::error::{Error, Result};
+
+/// How many states a call evaluates.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Count {
+    /// One state, arrays of shape `(L,)`.
+    Single,
+    /// `N` states, arrays of shape `(N, L)`.
+    Batch(usize),
+}
+
+impl Count {
+    /// The number of states.
+    pub fn states(self) -> usize {
+        match self {
+            Count::Single => 1,
+            Count::Batch(n) => n,
+        }
+    }
+}
+
+fn array_error(argument: &str, message: String) -> Error {
+    Error::Array {
+        argument: argument.to_string(),
+        message,
+    }
+}
+
+/// `object` as a float64 array, or an error naming `argument`.
+pub fn extract<'py>(
+    argument: &str,
+    object: &Bound<'py, PyAny>,
+) -> Result<Bound<'py, PyArrayDyn<f64>>> {
+    if let Ok(array) = object.cast::<PyArrayDyn<f64>>() {
+        return Ok(array.clone());
+    }
+    if let Ok(untyped) = object.cast::<PyUntypedArray>() {
+        return Err(array_error(
+            argument,
+            format!("expected a float64 array, got dtype {}", untyped.dtype()),
+        ));
+    }
+    let converted = object
+        .py()
+        .import("numpy")
+        .and_then(|np| np.call_method1("asarray", (object, "float64")))
+        .map_err(|e| {
+            array_error(
+                argument,
+                format!("expected a float64 array or a sequence of numbers ({e})"),
+            )
+        })?;
+    converted
+        .cast_into::<PyArrayDyn<f64>>()
+        .map_err(|_| array_error(argument, "expected a float64 array".into()))
+}
+
+/// The state count of arrays whose last axis has `lens[k]` entries, checked for
+/// agreement (every argument one state, or every one the same N states).
+pub fn count(names: &[&str], lens: &[usize], shapes: &[&[usize]]) -> Result<Count> {
+    let mut found: Option<(Count, &str)> = None;
+    for ((name, &len), shape) in names.iter().zip(lens).zip(shapes) {
+        let here = match **shape {
+            [l] if l == len => Count::Single,
+            [n, l] if l == len => Count::Batch(n),
+            _ => {
+                return Err(array_error(
+                    name,
+                    format!(
+                        "expected shape ({len},) or (N, {len}), got {}",
+                        shape_text(shape)
+                    ),
+                ))
+            }
+        };
+        match found {
+            None => found = Some((here, name)),
+            Some((first, first_name)) if first != here => {
+                return Err(array_error(
+                    name,
+                    format!(
+                        "holds {} but `{first_name}` holds {}",
+                        states_text(here),
+                        states_text(first)
+                    ),
+                ))
+            }
+            Some(_) => {}
+        }
+    }
+    Ok(found.map_or(Count::Single, |(c, _)| c))
+}
+
+fn states_text(c: Count) -> String {
+    match c {
+        Count::Single => "one state".into(),
+        Count::Batch(n) => format!("{n} states"),
+    }
+}
+
+fn shape_text(shape: &[usize]) -> String {
+    match shape {
+        [one] => format!("({one},)"),
+        _ => {
+            let parts: Vec<String> = shape.iter().map(usize::to_string).collect();
+            format!("({})", parts.join(", "))
+        }
+    }
+}
+
+/// The states of `view` (shape `(L,)` or `(N, L)`) as a 2-D view, one row per state.
+pub fn rows(view: ArrayViewD<'_, f64>) -> Result<ArrayView2<'_, f64>> {
+    let fail = |e: numpy::ndarray::ShapeError| array_error("array", e.to_string());
+    match view.ndim() {
+        1 => Ok(view
+            .into_dimensionality::<Ix1>()
+            .map_err(fail)?
+            .insert_axis(Axis(0))),
+        _ => view.into_dimensionality::<Ix2>().map_err(fail),
+    }
+}
+
+/// The layout of one result per state.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Layout {
+    /// An array of this shape (row-major).
+    Array(Vec<usize>),
+    /// One number.
+    Scalar,
+}
+
+/// A fresh C-ordered array for `count` results of `layout` (one entry for a single
+/// scalar, which [`finish`] turns into a float).
+pub fn output<'py>(py: Python<'py>, layout: &Layout, count: Count) -> Bound<'py, PyArrayDyn<f64>> {
+    let mut shape: Vec<usize> = match count {
+        Count::Single => Vec::new(),
+        Count::Batch(n) => vec![n],
+    };
+    match layout {
+        Layout::Scalar if count == Count::Single => shape.push(1),
+        Layout::Scalar => {}
+        Layout::Array(s) => shape.extend(s),
+    }
+    PyArrayDyn::zeros(py, IxDyn(&shape), false)
+}
+
+/// The Python result for an array made by [`output`].
+pub fn finish<'py>(
+    array: Bound<'py, PyArrayDyn<f64>>,
+    layout: &Layout,
+    count: Count,
+) -> PyResult<Bound<'py, PyAny>> {
+    if *layout == Layout::Scalar && count == Count::Single {
+        let value: f64 = array.get_item(0)?.extract()?;
+        return Ok(PyFloat::new(array.py(), value).into_any());
+    }
+    Ok(array.into_any())
+}

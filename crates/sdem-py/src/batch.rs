@@ -1,0 +1,57 @@
+//! Many states through an [`Engine`], read from arrays of any memory layout.
+//!
+//! An input is a 2-D view, one row per state. Row-major contiguous inputs (NumPy's
+//! C order) go to the engine as they are, in one call; any other layout (Fortran
+//! order, slices with steps) is gathered [`CHUNK`] states at a time into a small
+//! buffer, so no copy of the whole array is ever made.
+
+use numpy::ndarray::ArrayView2;
+
+use crate::engine::Engine;
+use crate::error::Result;
+
+/// States gathered per engine call for inputs that are not row-major contiguous.
+pub const CHUNK: usize = 256;
+
+/// Evaluates `count` states: `inputs[k]` is `count × len_k` (any strides), `outputs[k]`
+/// receives `count` states of output k, row-major.
+pub fn run(
+    engine: &dyn Engine,
+    count: usize,
+    inputs: &[ArrayView2<'_, f64>],
+    outputs: &mut [&mut [f64]],
+) -> Result<()> {
+    let slices: Option<Vec<&[f64]>> = inputs.iter().map(|a| a.as_slice()).collect();
+    if let Some(slices) = slices {
+        return engine.eval_batch(count, &slices, outputs);
+    }
+    let out_lens = engine.output_lens().to_vec();
+    let mut buffers: Vec<Vec<f64>> = inputs
+        .iter()
+        .map(|a| Vec::with_capacity(CHUNK.min(count) * a.ncols()))
+        .collect();
+    let mut start = 0;
+    while start < count {
+        let n = CHUNK.min(count - start);
+        let mut ins: Vec<&[f64]> = Vec::with_capacity(inputs.len());
+        for (a, buffer) in inputs.iter().zip(buffers.iter_mut()) {
+            let rows = a.slice(numpy::ndarray::s![start..start + n, ..]);
+            match rows.to_slice() {
+                Some(s) => ins.push(s),
+                None => {
+                    buffer.clear();
+                    buffer.extend(rows.iter().copied());
+                    ins.push(buffer.as_slice());
+                }
+            }
+        }
+        let mut outs: Vec<&mut [f64]> = outputs
+            .iter_mut()
+            .zip(&out_lens)
+            .map(|(o, &len)| &mut o[start * len..(start + n) * len])
+            .collect();
+        engine.eval_batch(n, &ins, &mut outs)?;
+        start += n;
+    }
+    Ok(())
+}

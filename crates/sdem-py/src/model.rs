@@ -1,0 +1,387 @@
+//! `sdem.Model` and `sdem.Function`: compiled functions, called on NumPy arrays.
+//!
+//! A model holds one [`Function`] per generated function, each an [`Engine`] and
+//! the layout of its arrays. Named methods (`inverse_dynamics`, `mass_matrix`, …)
+//! and attribute lookup (`model.fk_tool`, `model.jacobian_tool`) reach them; a
+//! function with several outputs returns a tuple in output order. Batches are
+//! evaluated with the GIL released.
+
+use std::collections::HashMap;
+use std::sync::Arc;
+
+use numpy::{PyArrayMethods, PyUntypedArrayMethods};
+use pyo3::exceptions::{PyAttributeError, PyRuntimeError, PyTypeError};
+use pyo3::prelude::*;
+use pyo3::types::{PyTuple, PyType};
+
+use crate::arrays::{self, Count, Layout};
+use crate::engine::{Engine, EngineKind};
+use crate::error::{Error, Result};
+use crate::generate::Generated;
+use sdem_codegen::robot::Kind;
+
+/// One compiled function: its engine and the layout of its arrays.
+pub struct FunctionData {
+    name: String,
+    summary: String,
+    inputs: Vec<(String, usize)>,
+    outputs: Vec<(String, Layout)>,
+    engine: Box<dyn Engine>,
+}
+
+impl FunctionData {
+    /// Evaluates at the states of `args` (one per input, in order).
+    fn call<'py>(
+        &self,
+        py: Python<'py>,
+        args: &[Bound<'py, PyAny>],
+    ) -> PyResult<Bound<'py, PyAny>> {
+        if args.len() != self.inputs.len() {
+            let names: Vec<&str> = self.inputs.iter().map(|(n, _)| n.as_str()).collect();
+            return Err(PyTypeError::new_err(format!(
+                "{}() takes {} arrays ({}), got {}",
+                self.name,
+                names.len(),
+                names.join(", "),
+                args.len()
+            )));
+        }
+        let names: Vec<&str> = self.inputs.iter().map(|(n, _)| n.as_str()).collect();
+        let lens: Vec<usize> = self.inputs.iter().map(|(_, l)| *l).collect();
+        let arrays = args
+            .iter()
+            .zip(&names)
+            .map(|(a, n)| arrays::extract(n, a))
+            .collect::<Result<Vec<_>>>()?;
+        let shapes: Vec<&[usize]> = arrays.iter().map(|a| a.shape()).collect();
+        let count = arrays::count(&names, &lens, &shapes)?;
+        let n = count.states();
+        let results: Vec<_> = self
+            .outputs
+            .iter()
+            .map(|(_, layout)| arrays::output(py, layout, count))
+            .collect();
+        // SAFETY: the result arrays were just made here and are not yet shared.
+        let mut outs = results
+            .iter()
+            .map(|r| unsafe { r.as_slice_mut() })
+            .collect::<std::result::Result<Vec<&mut [f64]>, _>>()
+            .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+        let engine = self.engine.as_ref();
+        match count {
+            Count::Single => {
+                // SAFETY: the GIL is held throughout, so no Python code writes the inputs.
+                let views = arrays
+                    .iter()
+                    .map(|a| arrays::rows(unsafe { a.as_array() }))
+                    .collect::<Result<Vec<_>>>()?;
+                crate::batch::run(engine, n, &views, &mut outs)?;
+            }
+            Count::Batch(_) => {
+                let borrowed = arrays
+                    .iter()
+                    .zip(&names)
+                    .map(|(a, name)| {
+                        a.try_readonly().map_err(|e| Error::Array {
+                            argument: name.to_string(),
+                            message: format!("cannot be read: {e}"),
+                        })
+                    })
+                    .collect::<Result<Vec<_>>>()?;
+                let views = borrowed
+                    .iter()
+                    .map(|a| arrays::rows(a.as_array()))
+                    .collect::<Result<Vec<_>>>()?;
+                py.detach(|| crate::batch::run(engine, n, &views, &mut outs))?;
+            }
+        }
+        let mut values = results
+            .into_iter()
+            .zip(&self.outputs)
+            .map(|(r, (_, layout))| arrays::finish(r, layout, count))
+            .collect::<PyResult<Vec<_>>>()?;
+        if values.len() == 1 {
+            Ok(values.remove(0))
+        } else {
+            Ok(PyTuple::new(py, values)?.into_any())
+        }
+    }
+}
+
+/// One generated function, callable on NumPy arrays.
+#[pyclass(module = "sdem", frozen)]
+pub struct Function {
+    data: Arc<FunctionData>,
+}
+
+#[pymethods]
+impl Function {
+    /// Evaluates the function: one array per input, shape `(L,)` or `(N, L)`.
+    #[pyo3(signature = (*args))]
+    fn __call__<'py>(
+        &self,
+        py: Python<'py>,
+        args: &Bound<'py, PyTuple>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let args: Vec<Bound<'py, PyAny>> = args.iter().collect();
+        self.data.call(py, &args)
+    }
+
+    /// The function's name (as in the generated code).
+    #[getter]
+    fn name(&self) -> &str {
+        &self.data.name
+    }
+
+    /// What the function computes, in one line.
+    #[getter]
+    fn summary(&self) -> &str {
+        &self.data.summary
+    }
+
+    /// The inputs: `(name, length)` in argument order.
+    #[getter]
+    fn inputs(&self) -> Vec<(String, usize)> {
+        self.data.inputs.clone()
+    }
+
+    /// The outputs: `(name, shape of one state)` in result order (`()` for a scalar).
+    #[getter]
+    fn outputs(&self) -> Vec<(String, Vec<usize>)> {
+        self.data
+            .outputs
+            .iter()
+            .map(|(n, l)| match l {
+                Layout::Array(s) => (n.clone(), s.clone()),
+                Layout::Scalar => (n.clone(), Vec::new()),
+            })
+            .collect()
+    }
+
+    fn __repr__(&self) -> String {
+        let inputs: Vec<&str> = self.data.inputs.iter().map(|(n, _)| n.as_str()).collect();
+        format!("<sdem.Function {}({})>", self.data.name, inputs.join(", "))
+    }
+}
+
+/// A robot's compiled functions.
+#[pyclass(module = "sdem", frozen)]
+pub struct Model {
+    robot: String,
+    joint_names: Vec<String>,
+    engine: &'static str,
+    order: Vec<String>,
+    functions: HashMap<String, Arc<FunctionData>>,
+}
+
+impl Model {
+    /// Prepares an engine of `kind` for every program of `generated`.
+    pub fn new(generated: &Generated, kind: EngineKind) -> Result<Model> {
+        let mut order = Vec::new();
+        let mut functions = HashMap::new();
+        for (f, k) in generated.unit.functions.iter().zip(&generated.kinds) {
+            let p = &f.program;
+            let outputs = p
+                .outputs
+                .iter()
+                .map(|o| {
+                    let layout = if *k == Kind::PotentialEnergy && o.len() == 1 {
+                        Layout::Scalar
+                    } else {
+                        Layout::Array(o.shape.clone())
+                    };
+                    (o.name.clone(), layout)
+                })
+                .collect();
+            let data = FunctionData {
+                name: p.name.clone(),
+                summary: f.summary.clone(),
+                inputs: p.inputs.iter().map(|i| (i.name.clone(), i.len)).collect(),
+                outputs,
+                engine: kind.build(p)?,
+            };
+            order.push(p.name.clone());
+            functions.insert(p.name.clone(), Arc::new(data));
+        }
+        Ok(Model {
+            robot: generated.unit.robot.clone(),
+            joint_names: generated
+                .unit
+                .joints
+                .iter()
+                .map(|j| j.name.clone())
+                .collect(),
+            engine: kind.name(),
+            order,
+            functions,
+        })
+    }
+
+    fn get(&self, name: &str) -> PyResult<&Arc<FunctionData>> {
+        self.functions.get(name).ok_or_else(|| {
+            PyAttributeError::new_err(format!(
+                "this model has no function `{name}`; it has {} (robot.compile(functions=[...]) \
+                 selects others)",
+                self.order.join(", ")
+            ))
+        })
+    }
+
+    fn call<'py>(
+        &self,
+        py: Python<'py>,
+        name: &str,
+        args: &[&Bound<'py, PyAny>],
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let args: Vec<Bound<'py, PyAny>> = args.iter().map(|a| (*a).clone()).collect();
+        self.get(name)?.call(py, &args)
+    }
+}
+
+#[pymethods]
+impl Model {
+    /// τ = M(q) q̈ + c(q, q̇) + g(q).
+    fn inverse_dynamics<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+        qdd: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        self.call(py, "inverse_dynamics", &[q, qd, qdd])
+    }
+
+    /// M(q), shape (n, n) or (N, n, n).
+    fn mass_matrix<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        self.call(py, "mass_matrix", &[q])
+    }
+
+    /// c(q, q̇), the Coriolis and centrifugal terms.
+    fn coriolis<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        self.call(py, "coriolis", &[q, qd])
+    }
+
+    /// g(q).
+    fn gravity<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        self.call(py, "gravity", &[q])
+    }
+
+    /// q̈ = M(q)⁻¹ (τ − c − g).
+    fn forward_dynamics<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+        tau: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        self.call(py, "forward_dynamics", &[q, qd, tau])
+    }
+
+    /// Y(q, q̇, q̈) with τ = Y π.
+    fn regressor<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+        qdd: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        self.call(py, "regressor", &[q, qd, qdd])
+    }
+
+    /// V(q), the potential energy of gravity.
+    fn potential_energy<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        self.call(py, "potential_energy", &[q])
+    }
+
+    /// (τ, ∂τ/∂q, ∂τ/∂q̇).
+    fn inverse_dynamics_derivatives<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+        qdd: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        self.call(py, "inverse_dynamics_derivatives", &[q, qd, qdd])
+    }
+
+    /// (q̈, ∂q̈/∂q, ∂q̈/∂q̇, ∂q̈/∂τ).
+    fn forward_dynamics_derivatives<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+        tau: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        self.call(py, "forward_dynamics_derivatives", &[q, qd, tau])
+    }
+
+    /// The function `name` (also reachable as `model.NAME`).
+    fn function(&self, name: &str) -> PyResult<Function> {
+        Ok(Function {
+            data: self.get(name)?.clone(),
+        })
+    }
+
+    fn __getattr__(&self, name: &str) -> PyResult<Function> {
+        self.function(name)
+    }
+
+    /// The compiled functions' names, in the generated code's order.
+    #[getter]
+    fn functions(&self) -> Vec<String> {
+        self.order.clone()
+    }
+
+    /// The coordinates, in the order of every array's entries.
+    #[getter]
+    fn joint_names(&self) -> Vec<String> {
+        self.joint_names.clone()
+    }
+
+    /// Degrees of freedom.
+    #[getter]
+    fn dof(&self) -> usize {
+        self.joint_names.len()
+    }
+
+    /// The engine that evaluates the functions (`"interp"`: the IR interpreter).
+    #[getter]
+    fn engine(&self) -> &'static str {
+        self.engine
+    }
+
+    fn __dir__<'py>(slf: &Bound<'py, Self>) -> PyResult<Vec<String>> {
+        let py = slf.py();
+        let mut names: Vec<String> = PyType::new::<Model>(py)
+            .dir()?
+            .iter()
+            .map(|n| n.extract::<String>())
+            .collect::<PyResult<_>>()?;
+        names.extend(slf.get().order.iter().cloned());
+        names.sort();
+        names.dedup();
+        Ok(names)
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "<sdem.Model {}: {} functions, engine {}>",
+            self.robot,
+            self.order.len(),
+            self.engine
+        )
+    }
+}

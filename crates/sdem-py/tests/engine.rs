@@ -1,0 +1,132 @@
+//! The engine seam without Python: the interpreter on one state, on a batch, from
+//! arrays of any layout, and from two threads at once, against the IR evaluator.
+
+use numpy::ndarray::{Array2, ShapeBuilder};
+use sdem::engine::{Engine, EngineKind};
+use sdem::generate::{generate, Options};
+use sdem_codegen::ir::eval::Evaluator;
+
+fn puma() -> sdem::generate::Generated {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/puma560.toml");
+    let robot = sdem_dynamics::model::load(path).expect("the PUMA 560 loads");
+    let options = Options {
+        functions: vec!["inverse_dynamics".into(), "mass_matrix".into()],
+        ..Options::default()
+    };
+    generate(&robot, &options).expect("generates")
+}
+
+/// Deterministic states: `count × n`, row-major.
+fn states(count: usize, n: usize, seed: f64) -> Vec<f64> {
+    (0..count * n)
+        .map(|i| ((i as f64 + 1.0) * seed).sin() * 2.5)
+        .collect()
+}
+
+#[test]
+fn batch_and_single_calls_give_the_evaluators_values() {
+    let g = puma();
+    let program = &g.unit.functions[0].program;
+    assert_eq!(program.name, "inverse_dynamics");
+    let engine = EngineKind::Auto.build(program).unwrap();
+    let n = 6;
+    let count = 300;
+    let (q, qd, qdd) = (
+        states(count, n, 0.7),
+        states(count, n, 1.3),
+        states(count, n, 2.1),
+    );
+    let mut tau = vec![0.0; count * n];
+    engine
+        .eval_batch(count, &[&q, &qd, &qdd], &mut [&mut tau])
+        .unwrap();
+    let mut reference = Evaluator::new(program).unwrap();
+    for i in 0..count {
+        let s = i * n..(i + 1) * n;
+        let want = reference
+            .eval_to_vecs(&[&q[s.clone()], &qd[s.clone()], &qdd[s.clone()]])
+            .unwrap();
+        assert_eq!(tau[s.clone()], want[0][..]);
+        let mut one = vec![0.0; n];
+        engine
+            .eval(
+                &[&q[s.clone()], &qd[s.clone()], &qdd[s.clone()]],
+                &mut [&mut one],
+            )
+            .unwrap();
+        assert_eq!(one, want[0]);
+    }
+}
+
+#[test]
+fn wrong_buffers_are_an_error_not_a_panic() {
+    let g = puma();
+    let engine = EngineKind::Interpreter
+        .build(&g.unit.functions[1].program)
+        .unwrap();
+    let q = vec![0.0; 12];
+    let mut m = vec![0.0; 36];
+    assert!(engine.eval_batch(2, &[&q], &mut [&mut m]).is_err());
+    assert!(engine.eval_batch(3, &[&q], &mut [&mut m]).is_err());
+    assert!(engine.eval(&[&q[..5]], &mut [&mut m[..36]]).is_err());
+}
+
+#[test]
+fn any_layout_gives_the_row_major_values() {
+    let g = puma();
+    let engine = EngineKind::Auto
+        .build(&g.unit.functions[1].program)
+        .unwrap();
+    let (count, n) = (600, 6);
+    let q = states(count, n, 0.37);
+    let c_order = Array2::from_shape_vec((count, n), q.clone()).unwrap();
+    let mut f_order = Array2::<f64>::zeros((count, n).f());
+    f_order.assign(&c_order);
+    assert!(f_order.as_slice().is_none());
+    let mut want = vec![0.0; count * n * n];
+    sdem::batch::run(engine.as_ref(), count, &[c_order.view()], &mut [&mut want]).unwrap();
+    let mut got = vec![0.0; count * n * n];
+    sdem::batch::run(engine.as_ref(), count, &[f_order.view()], &mut [&mut got]).unwrap();
+    assert_eq!(got, want);
+    let mut direct = vec![0.0; count * n * n];
+    engine.eval_batch(count, &[&q], &mut [&mut direct]).unwrap();
+    assert_eq!(direct, want);
+}
+
+#[test]
+fn two_threads_share_one_engine() {
+    let g = puma();
+    let engine: Box<dyn Engine> = EngineKind::Auto
+        .build(&g.unit.functions[1].program)
+        .unwrap();
+    let (count, n) = (400, 6);
+    let inputs = [states(count, n, 0.11), states(count, n, 0.57)];
+    let serial: Vec<Vec<f64>> = inputs
+        .iter()
+        .map(|q| {
+            let mut m = vec![0.0; count * n * n];
+            engine.eval_batch(count, &[q], &mut [&mut m]).unwrap();
+            m
+        })
+        .collect();
+    std::thread::scope(|s| {
+        let handles: Vec<_> = inputs
+            .iter()
+            .map(|q| {
+                let engine = engine.as_ref();
+                s.spawn(move || {
+                    let mut last = Vec::new();
+                    for _ in 0..20 {
+                        let mut m = vec![0.0; count * n * n];
+                        engine.eval_batch(count, &[q], &mut [&mut m]).unwrap();
+                        last = m;
+                    }
+                    last
+                })
+            })
+            .collect();
+        for (h, want) in handles.into_iter().zip(&serial) {
+            assert_eq!(&h.join().unwrap(), want);
+        }
+    });
+}
