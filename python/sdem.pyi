@@ -11,6 +11,7 @@ argument. Batches are evaluated with the GIL released.
 """
 
 from os import PathLike
+from pathlib import Path
 from typing import Any, Callable, Optional, Sequence, Union
 
 import numpy as np
@@ -53,7 +54,7 @@ class Robot:
     @property
     def name(self) -> str: ...
     @property
-    def path(self) -> str: ...
+    def path(self) -> Path: ...
     @property
     def dof(self) -> int:
         """Degrees of freedom (independent coordinates)."""
@@ -80,7 +81,7 @@ class Robot:
         ``engine``: ``auto`` (the fastest available) or ``interp`` (the IR
         interpreter). ``level``: optimisation level 0, 1 or 2.
         """
-    def build(self, out_dir: Union[str, PathLike[str]], target: str = "c", **options: Any) -> list[str]:
+    def build(self, out_dir: Union[str, PathLike[str]], target: str = "c", **options: Any) -> list[Path]:
         """Writes what ``sdem build`` writes (``target``: ``c``, ``rust``, ``wgsl``);
         returns the paths written. Options: ``functions``, ``level``, ``method``,
         ``params`` (``constant``, ``runtime``, ``runtime-base``), ``precision``,

@@ -238,150 +238,102 @@ impl Model {
     }
 }
 
-#[pymethods]
-impl Model {
+/// The `#[pymethods]` block of [`Model`]: one method per fixed function name (each
+/// calls the function of that name with its arrays), then the methods given as `rest`.
+macro_rules! model_methods {
+    ($($(#[doc = $doc:literal])* fn $name:ident($($arg:ident),+);)+ rest: { $($rest:tt)* }) => {
+        #[pymethods]
+        impl Model {
+            $(
+                $(#[doc = $doc])*
+                fn $name<'py>(
+                    &self,
+                    py: Python<'py>,
+                    $($arg: &Bound<'py, PyAny>),+
+                ) -> PyResult<Bound<'py, PyAny>> {
+                    self.call(py, stringify!($name), &[$($arg),+])
+                }
+            )+
+            $($rest)*
+        }
+    };
+}
+
+model_methods! {
     /// τ = M(q) q̈ + c(q, q̇) + g(q).
-    fn inverse_dynamics<'py>(
-        &self,
-        py: Python<'py>,
-        q: &Bound<'py, PyAny>,
-        qd: &Bound<'py, PyAny>,
-        qdd: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyAny>> {
-        self.call(py, "inverse_dynamics", &[q, qd, qdd])
-    }
-
+    fn inverse_dynamics(q, qd, qdd);
     /// M(q), shape (n, n) or (N, n, n).
-    fn mass_matrix<'py>(
-        &self,
-        py: Python<'py>,
-        q: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyAny>> {
-        self.call(py, "mass_matrix", &[q])
-    }
-
+    fn mass_matrix(q);
     /// c(q, q̇), the Coriolis and centrifugal terms.
-    fn coriolis<'py>(
-        &self,
-        py: Python<'py>,
-        q: &Bound<'py, PyAny>,
-        qd: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyAny>> {
-        self.call(py, "coriolis", &[q, qd])
-    }
-
+    fn coriolis(q, qd);
     /// g(q).
-    fn gravity<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
-        self.call(py, "gravity", &[q])
-    }
-
+    fn gravity(q);
     /// q̈ = M(q)⁻¹ (τ − c − g).
-    fn forward_dynamics<'py>(
-        &self,
-        py: Python<'py>,
-        q: &Bound<'py, PyAny>,
-        qd: &Bound<'py, PyAny>,
-        tau: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyAny>> {
-        self.call(py, "forward_dynamics", &[q, qd, tau])
-    }
-
+    fn forward_dynamics(q, qd, tau);
     /// Y(q, q̇, q̈) with τ = Y π.
-    fn regressor<'py>(
-        &self,
-        py: Python<'py>,
-        q: &Bound<'py, PyAny>,
-        qd: &Bound<'py, PyAny>,
-        qdd: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyAny>> {
-        self.call(py, "regressor", &[q, qd, qdd])
-    }
-
+    fn regressor(q, qd, qdd);
     /// V(q), the potential energy of gravity.
-    fn potential_energy<'py>(
-        &self,
-        py: Python<'py>,
-        q: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyAny>> {
-        self.call(py, "potential_energy", &[q])
-    }
-
+    fn potential_energy(q);
     /// (τ, ∂τ/∂q, ∂τ/∂q̇).
-    fn inverse_dynamics_derivatives<'py>(
-        &self,
-        py: Python<'py>,
-        q: &Bound<'py, PyAny>,
-        qd: &Bound<'py, PyAny>,
-        qdd: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyAny>> {
-        self.call(py, "inverse_dynamics_derivatives", &[q, qd, qdd])
-    }
-
+    fn inverse_dynamics_derivatives(q, qd, qdd);
     /// (q̈, ∂q̈/∂q, ∂q̈/∂q̇, ∂q̈/∂τ).
-    fn forward_dynamics_derivatives<'py>(
-        &self,
-        py: Python<'py>,
-        q: &Bound<'py, PyAny>,
-        qd: &Bound<'py, PyAny>,
-        tau: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyAny>> {
-        self.call(py, "forward_dynamics_derivatives", &[q, qd, tau])
-    }
+    fn forward_dynamics_derivatives(q, qd, tau);
+    rest: {
+        /// The function `name` (also reachable as `model.NAME`).
+        fn function(&self, name: &str) -> PyResult<Function> {
+            Ok(Function {
+                data: self.get(name)?.clone(),
+            })
+        }
 
-    /// The function `name` (also reachable as `model.NAME`).
-    fn function(&self, name: &str) -> PyResult<Function> {
-        Ok(Function {
-            data: self.get(name)?.clone(),
-        })
-    }
+        fn __getattr__(&self, name: &str) -> PyResult<Function> {
+            self.function(name)
+        }
 
-    fn __getattr__(&self, name: &str) -> PyResult<Function> {
-        self.function(name)
-    }
+        /// The compiled functions' names, in the generated code's order.
+        #[getter]
+        fn functions(&self) -> Vec<String> {
+            self.order.clone()
+        }
 
-    /// The compiled functions' names, in the generated code's order.
-    #[getter]
-    fn functions(&self) -> Vec<String> {
-        self.order.clone()
-    }
+        /// The coordinates, in the order of every array's entries.
+        #[getter]
+        fn joint_names(&self) -> Vec<String> {
+            self.joint_names.clone()
+        }
 
-    /// The coordinates, in the order of every array's entries.
-    #[getter]
-    fn joint_names(&self) -> Vec<String> {
-        self.joint_names.clone()
-    }
+        /// Degrees of freedom.
+        #[getter]
+        fn dof(&self) -> usize {
+            self.joint_names.len()
+        }
 
-    /// Degrees of freedom.
-    #[getter]
-    fn dof(&self) -> usize {
-        self.joint_names.len()
-    }
-
-    /// The engine that evaluates the functions (`"interp"`: the IR interpreter).
-    #[getter]
-    fn engine(&self) -> &'static str {
-        self.engine
-    }
-
-    fn __dir__<'py>(slf: &Bound<'py, Self>) -> PyResult<Vec<String>> {
-        let py = slf.py();
-        let mut names: Vec<String> = PyType::new::<Model>(py)
-            .dir()?
-            .iter()
-            .map(|n| n.extract::<String>())
-            .collect::<PyResult<_>>()?;
-        names.extend(slf.get().order.iter().cloned());
-        names.sort();
-        names.dedup();
-        Ok(names)
-    }
-
-    fn __repr__(&self) -> String {
-        format!(
-            "<sdem.Model {}: {} functions, engine {}>",
-            self.robot,
-            self.order.len(),
+        /// The engine that evaluates the functions (`"interp"`: the IR interpreter).
+        #[getter]
+        fn engine(&self) -> &'static str {
             self.engine
-        )
+        }
+
+        fn __dir__<'py>(slf: &Bound<'py, Self>) -> PyResult<Vec<String>> {
+            let py = slf.py();
+            let mut names: Vec<String> = PyType::new::<Model>(py)
+                .dir()?
+                .iter()
+                .map(|n| n.extract::<String>())
+                .collect::<PyResult<_>>()?;
+            names.extend(slf.get().order.iter().cloned());
+            names.sort();
+            names.dedup();
+            Ok(names)
+        }
+
+        fn __repr__(&self) -> String {
+            format!(
+                "<sdem.Model {}: {} functions, engine {}>",
+                self.robot,
+                self.order.len(),
+                self.engine
+            )
+        }
     }
 }
