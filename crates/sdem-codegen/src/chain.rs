@@ -103,6 +103,8 @@ pub(crate) struct Link {
     pub translation: Vector3<f64>,
     /// The link's (regrouped) inertial parameters in its frame.
     pub params: Params,
+    /// The frame of the body the joint carries, in the link frame (constant).
+    pub body: sdem_dynamics::Transform,
 }
 
 /// A tree of [`Link`]s in joint order.
@@ -194,6 +196,10 @@ impl Chain {
                         mass: body.mass,
                         moment: com * body.mass,
                         inertia,
+                    },
+                    body: sdem_dynamics::Transform {
+                        rotation: rp,
+                        translation: tp,
                     },
                 }
             })
@@ -298,6 +304,9 @@ impl Sym {
     }
     pub fn add_vec(&mut self, x: &V, y: &V) -> V {
         [0, 1, 2].map(|i| self.add(x[i], y[i]))
+    }
+    pub fn sub_vec(&mut self, x: &V, y: &V) -> V {
+        [0, 1, 2].map(|i| self.sub(x[i], y[i]))
     }
     pub fn scale_vec(&mut self, x: &V, k: H) -> V {
         [0, 1, 2].map(|i| self.mul(x[i], k))

@@ -165,22 +165,20 @@ pub(crate) fn body_wrench(s: &mut Sym, par: &Params, st: &State) -> (V, V) {
     (force, s.add_vec(&mo, &ha))
 }
 
-/// The Newton–Euler recursion over `chain` from the root's motion `root`, with
-/// the joint velocities and accelerations from `arrays`: τ of every joint, and
-/// the force and moment (about the root origin, root frame) that the links
-/// exert on the root.
-pub(crate) fn newton_euler(
+/// The forward pass of the recursion: every link's motion ([`State`], in its
+/// frame) from the root's motion `root` and the joint velocities and
+/// accelerations from `arrays`; `each` sees every link's state as soon as it is
+/// built (link index, state).
+pub(crate) fn link_states(
     s: &mut Sym,
     chain: &Chain,
     motions: &[Motion],
     root: &State,
     arrays: Arrays,
-) -> (Vec<H>, (V, V)) {
-    let n = chain.links.len();
+    mut each: impl FnMut(&mut Sym, usize, &State),
+) -> Vec<State> {
     let zero = s.zero();
-    let mut states: Vec<State> = Vec::with_capacity(n);
-    let mut force: Vec<V> = Vec::with_capacity(n);
-    let mut moment: Vec<V> = Vec::with_capacity(n);
+    let mut states: Vec<State> = Vec::with_capacity(chain.links.len());
     for (k, link) in chain.links.iter().enumerate() {
         let p = link.parent.map_or(*root, |p| states[p]);
         let m = &motions[k];
@@ -213,11 +211,32 @@ pub(crate) fn newton_euler(
             acc,
             u,
         };
-        let (f, nm) = body_wrench(s, &link.params, &st);
-        force.push(f);
-        moment.push(nm);
+        each(s, k, &st);
         states.push(st);
     }
+    states
+}
+
+/// The Newton–Euler recursion over `chain` from the root's motion `root`, with
+/// the joint velocities and accelerations from `arrays`: τ of every joint, and
+/// the force and moment (about the root origin, root frame) that the links
+/// exert on the root.
+pub(crate) fn newton_euler(
+    s: &mut Sym,
+    chain: &Chain,
+    motions: &[Motion],
+    root: &State,
+    arrays: Arrays,
+) -> (Vec<H>, (V, V)) {
+    let n = chain.links.len();
+    let zero = s.zero();
+    let mut force: Vec<V> = Vec::with_capacity(n);
+    let mut moment: Vec<V> = Vec::with_capacity(n);
+    link_states(s, chain, motions, root, arrays, |s, k, st| {
+        let (f, nm) = body_wrench(s, &chain.links[k].params, st);
+        force.push(f);
+        moment.push(nm);
+    });
     let mut tau = vec![zero; n];
     let mut root_force = [zero; 3];
     let mut root_moment = [zero; 3];

@@ -905,6 +905,7 @@ impl RobotOutputs {
         let Some(tree) = self.tree.as_ref() else {
             return Ok(None);
         };
+        let name = self.function_name(kind);
         let (program, info) = match kind {
             Kind::InverseDynamics => (
                 crate::rnea::recursion(tree, Terms::InverseDynamics),
@@ -923,6 +924,27 @@ impl RobotOutputs {
             Kind::ForwardDynamics => (
                 self.forward_dynamics_recursive(pipeline)?,
                 crate::rnea::INFO,
+            ),
+            Kind::Fk(f) => (
+                crate::lower::kinematics::fk(tree, &self.frames[*f].name, &name),
+                crate::lower::kinematics::INFO,
+            ),
+            Kind::Jacobian(f) => (
+                crate::lower::kinematics::jacobian(tree, &self.frames[*f].name, &name),
+                crate::lower::kinematics::INFO,
+            ),
+            Kind::JacobianDot(f) => (
+                crate::lower::kinematics::jacobian_dot(tree, &self.frames[*f].name, &name)
+                    .transpose()?,
+                crate::lower::kinematics::INFO,
+            ),
+            Kind::PotentialEnergy => (
+                crate::lower::potential::potential_energy(tree),
+                crate::lower::potential::INFO,
+            ),
+            Kind::Regressor => (
+                crate::lower::regressor::regressor(tree, &self.friction),
+                crate::lower::regressor::INFO,
             ),
             _ => (None, crate::rnea::INFO),
         };

@@ -5,6 +5,7 @@
 #![deny(missing_docs)]
 
 pub mod derive;
+pub mod estimate;
 pub mod kinematics;
 pub mod model;
 pub mod poly_matrix;
@@ -16,6 +17,7 @@ pub use derive::{
     Christoffel, CoriolisMethod, DeriveError, DeriveOptions, FrameKinematics, FrameSelection,
     LoopEquations, Model, PARAMETERS_PER_BODY,
 };
+pub use estimate::{estimate_terms, Estimate, FrameEstimate};
 pub use poly_matrix::PolyMatrix;
 pub use report::{DeriveReport, GroupReport, OutputGroup, Progress};
 pub use robot::{

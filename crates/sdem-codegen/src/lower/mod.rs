@@ -7,6 +7,9 @@
 //! Horner factoring (the `factor` pass, [`crate::passes::factor`]). An optional
 //! [`crate::sop::Solve`] is lowered last ([`solve`]).
 
+pub mod kinematics;
+pub mod potential;
+pub mod regressor;
 pub mod solve;
 
 use crate::ir::{Builder, Expr, Handle, OutputArray, Program};
