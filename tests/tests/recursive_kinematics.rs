@@ -255,3 +255,102 @@ fn methods_agree_and_auto_keeps_the_cheaper_for_kinematics() {
         }
     }
 }
+
+/// The corpus arms of `/work/shared/CORPUS.md` found under the corpus prefix given by
+/// `SDEM_CORPUS` (the `robots/` folder of example-robot-data), if set.
+fn corpus_arms() -> Vec<std::path::PathBuf> {
+    let Some(root) = std::env::var_os("SDEM_CORPUS") else {
+        return Vec::new();
+    };
+    let root = std::path::PathBuf::from(root);
+    [
+        "xarm_description/urdf/xarm7.urdf",
+        "panda_description/urdf/panda.urdf",
+        "ur_description/urdf/ur5_robot.urdf",
+        "z1_description/urdf/z1.urdf",
+    ]
+    .iter()
+    .map(|p| root.join(p))
+    .filter(|p| p.exists())
+    .collect()
+}
+
+/// The actual term counts of the Lagrange–Euler outputs that
+/// `sdem_dynamics::estimate_terms` predicts, by name.
+fn actual_terms(model: &Model) -> Vec<(String, f64)> {
+    let len = |v: &[sdem_poly::Poly]| v.iter().map(|p| p.len()).sum::<usize>() as f64;
+    let mut out = vec![
+        (
+            "mass_matrix".to_string(),
+            model.mass_matrix.as_ref().unwrap().term_count() as f64,
+        ),
+        ("coriolis".into(), len(model.coriolis.as_ref().unwrap())),
+        ("gravity".into(), len(model.gravity.as_ref().unwrap())),
+        (
+            "inverse_dynamics".into(),
+            len(model.inverse_dynamics.as_ref().unwrap()),
+        ),
+        (
+            "potential_energy".into(),
+            model.potential_energy.as_ref().unwrap().len() as f64,
+        ),
+        (
+            "regressor".into(),
+            model.regressor.as_ref().unwrap().term_count() as f64,
+        ),
+    ];
+    for f in &model.frames {
+        out.push((format!("fk_{}", f.name), f.pose.term_count() as f64));
+        out.push((
+            format!("jacobian_{}", f.name),
+            f.jacobian_world.as_ref().unwrap().term_count() as f64,
+        ));
+    }
+    out
+}
+
+/// The size estimate bounds every Lagrange–Euler output it predicts and is within
+/// the documented factor of it (`sdem_dynamics::estimate`): on every example robot
+/// without couplings up to 7 joints, random chains and trees, and the corpus arms
+/// when `SDEM_CORPUS` names the corpus.
+#[test]
+fn estimate_bounds_and_predicts_the_lagrange_euler_sizes() {
+    let mut robots: Vec<Robot> = sdem_tests::description_paths()
+        .iter()
+        .chain(&corpus_arms())
+        // Corpus files this version cannot load yet are left out.
+        .filter_map(|p| sdem_dynamics::model::load(p).ok())
+        .filter(|r| r.couplings.is_empty() && r.dof() <= 7)
+        .collect();
+    robots.extend((0..3).map(|s| random_chain(s, 5)));
+    robots.extend((0..2).map(|s| random_tree(s, 6)));
+    let mut worst = 0.0f64;
+    for robot in &robots {
+        let options = DeriveOptions {
+            loops: false,
+            ..DeriveOptions::default()
+        };
+        let model = Model::derive(robot, &options).unwrap();
+        let estimate = sdem_dynamics::estimate_terms(robot).unwrap();
+        for (name, actual) in actual_terms(&model) {
+            let predicted = estimate.function_terms(&name).unwrap();
+            let ratio = predicted / actual.max(1.0);
+            println!(
+                "{:24} {:28} actual {:>9} estimate {:>9} ratio {ratio:.2}",
+                robot.name, name, actual, predicted
+            );
+            assert!(
+                predicted >= actual,
+                "{} {name}: estimate {predicted} below the actual {actual}",
+                robot.name
+            );
+            if actual >= 100.0 {
+                worst = worst.max(ratio);
+            }
+        }
+    }
+    assert!(worst <= ESTIMATE_FACTOR, "worst ratio {worst}");
+}
+
+/// The documented bound on estimate / actual for outputs of at least 100 terms.
+const ESTIMATE_FACTOR: f64 = 100.0;

@@ -476,9 +476,10 @@ pub fn derive_options(functions: &[String]) -> DeriveOptions {
 /// [`derive_options`] for a derivation route: with [`Method::Recursive`] (or
 /// [`Method::Articulated`]) on a robot
 /// the recursions apply to ([`RobotOutputs::recursion_applies`]), the
-/// Lagrange–Euler polynomials of M, h, g and τ are not derived at all (the
-/// recursions make the dynamics functions and their derivatives, with operation
-/// counts linear in the tree's size); `potential_energy` is then not generated.
+/// Lagrange–Euler polynomials of M, h, g, τ and the regressor are not derived at
+/// all (the recursions make the dynamics functions, their derivatives, the
+/// regressor and `potential_energy`, with operation counts polynomial in the
+/// tree's size, [`crate::lower`]).
 /// `sdem build --method ne` and [`Builder::method`] use it.
 pub fn derive_options_for(functions: &[String], method: Method, robot: &Robot) -> DeriveOptions {
     let mut options = derive_options(functions);
@@ -488,6 +489,7 @@ pub fn derive_options_for(functions: &[String], method: Method, robot: &Robot) -
         options.coriolis = false;
         options.gravity = false;
         options.inverse_dynamics = false;
+        options.regressor = false;
     }
     options
 }

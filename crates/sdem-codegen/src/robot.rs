@@ -255,13 +255,13 @@ impl RobotOutputs {
                 .filter(|&f| self.frames[f].jacobian.is_some())
                 .map(Kind::Jacobian),
         );
-        if self.regressor.is_some() {
+        if self.regressor.is_some() || self.tree.is_some() {
             k.push(Kind::Regressor);
         }
         if self.base.is_some() {
             k.push(Kind::BaseRegressor);
         }
-        if self.potential_energy.is_some() {
+        if self.potential_energy.is_some() || self.tree.is_some() {
             k.push(Kind::PotentialEnergy);
         }
         if self.loops.is_some() {
@@ -609,16 +609,19 @@ impl RobotOutputs {
                 )
             }
             Kind::Regressor => {
-                let (y, p) = self
-                    .regressor
-                    .as_ref()
-                    .ok_or_else(|| Error::Function("no regressor was derived".into()))?;
-                check("the regressor", y, n * p)?;
+                // Without the polynomials, the recursive route alone makes it.
+                let (y, p) = match &self.regressor {
+                    Some((y, p)) => (y.clone(), *p),
+                    None if self.tree.is_some() => {
+                        (Vec::new(), 10 * n + self.friction.parameters())
+                    }
+                    None => return Err(Error::Function("no regressor was derived".into())),
+                };
+                if self.regressor.is_some() {
+                    check("the regressor", &y, n * p)?;
+                }
                 (
-                    f(
-                        vec![q(), qd(), qdd()],
-                        vec![Output::matrix("Y", n, *p, y.clone())],
-                    ),
+                    f(vec![q(), qd(), qdd()], vec![Output::matrix("Y", n, p, y)]),
                     "Identification regressor Y(q, qd, qdd): tau = Y pi.".into(),
                 )
             }
@@ -652,12 +655,13 @@ impl RobotOutputs {
                     .into(),
             ),
             Kind::PotentialEnergy => {
-                let v = self
-                    .potential_energy
-                    .clone()
-                    .ok_or_else(|| Error::Function("no potential energy was derived".into()))?;
+                let v = match &self.potential_energy {
+                    Some(v) => vec![v.clone()],
+                    None if self.tree.is_some() => Vec::new(),
+                    None => return Err(Error::Function("no potential energy was derived".into())),
+                };
                 (
-                    f(vec![q()], vec![Output::vector("V", vec![v])]),
+                    f(vec![q()], vec![Output::vector("V", v)]),
                     "Potential energy of gravity V(q) (g = dV/dq).".into(),
                 )
             }
@@ -757,7 +761,9 @@ impl RobotOutputs {
                     continue;
                 }
             }
-            let only_recursive = !self.has_lagrange_euler_dynamics() && is_dynamics(kind);
+            let only_recursive = (!self.has_lagrange_euler_dynamics() && is_dynamics(kind))
+                || (*kind == Kind::Regressor && self.regressor.is_none())
+                || (*kind == Kind::PotentialEnergy && self.potential_energy.is_none());
             let forced = matches!(self.method, Method::Recursive | Method::Articulated);
             let recursive = match self.method {
                 _ if only_recursive => Some(self.recursive(kind, pipeline)?.ok_or_else(|| {

@@ -23,10 +23,20 @@
 //! make O(n²) of them (O(n³) small sums for the Coriolis vector), so the estimate
 //! takes microseconds to milliseconds where the expansion takes seconds to hours.
 //! Couplings are not projected: the estimate is that of the full-coordinate tree.
-//! The measured ratio estimate / actual is in the tests (`estimate` in
-//! `tests/tests/recursive_kinematics.rs` of the workspace): between 1 and 4 on the
-//! dense-angle arms, up to about 30 on exact-angle DH robots whose polynomials are
-//! small anyway.
+//!
+//! Two facts the products cannot see are applied to the outputs: a joint's
+//! `(cos, sin)` pair enters world poses, Jacobians, gravity and the potential
+//! energy with degree at most 1, and the mass matrix, Coriolis vector and
+//! regressor with degree at most 2 (as `R · Rᵀ`); and velocities and
+//! accelerations enter as `1`, `q̈_x`, `q̇_x q̇_y` only.
+//!
+//! Measured (the test `estimate_bounds_and_predicts_the_lagrange_euler_sizes` of
+//! `tests/tests/recursive_kinematics.rs`, every example up to 7 joints, random
+//! chains and trees, and the corpus arms xarm7, UR5, Z1): the estimate is never
+//! below the actual count; for outputs of 100 terms or more it is at most 100
+//! times it (the test's bound). On the dense-angle xarm7: D, h, g, τ, V and fk
+//! within 1.5×, the Jacobian 3.6×, the regressor 30×; on exact-angle DH robots
+//! (PUMA 560, Stanford arm) up to 25×, where the polynomials are small anyway.
 
 use std::collections::HashMap;
 
@@ -34,7 +44,7 @@ use nalgebra::Vector3;
 use sdem_poly::{Poly, Var};
 
 use crate::kinematics::{joint_axis_twists, PolyTransform};
-use crate::robot::{Robot, Transform};
+use crate::robot::{JointKind, Robot, Transform};
 use crate::symbols::{SymbolError, Symbols};
 
 /// Predicted term counts of one frame's outputs.
@@ -117,15 +127,16 @@ pub fn estimate_terms(robot: &Robot) -> Result<Estimate, SymbolError> {
             let own = kin.twists[b].last().expect("own joint on the path");
             let c = &comps[b];
             let m = add3(&cross(&own.0, &c.first), &scale3(&own.1, c.mass));
-            dot(&g_body[b], &m).count()
+            dot(&g_body[b], &m).output(1, robot.joints.len())
         })
         .collect();
-    let potential_energy = dot(&constant3(&robot.gravity), &comps[0].first).count();
+    let potential_energy =
+        dot(&constant3(&robot.gravity), &comps[0].first).output(1, robot.joints.len());
     let coriolis_terms = kin.coriolis(robot, &symbols, &d);
     let n = robot.joints.len();
     let inverse_dynamics = (0..n)
         .map(|i| {
-            (0..n).map(|k| d[i][k].count()).sum::<f64>() + coriolis_terms[i] + gravity_terms[i]
+            (0..n).map(|k| d[i][k].output(2, n)).sum::<f64>() + coriolis_terms[i] + gravity_terms[i]
         })
         .sum();
     let frames = robot
@@ -159,6 +170,15 @@ fn slot_of(v: Var) -> (Slot, u8) {
         Var::Cos(i) => (2 * i as u32, 0),
         Var::Sin(i) => (2 * i as u32, 1),
         Var::Plain(i) => (2 * i as u32 + 1, 2),
+    }
+}
+
+/// The slot of joint `j`'s position: its trig pair (revolute) or its plain
+/// variable (prismatic).
+fn position_slot(robot: &Robot, symbols: &Symbols, j: usize) -> Slot {
+    match robot.joints[j].kind {
+        JointKind::Revolute => slot_of(Var::Cos(j as u16)).0,
+        JointKind::Prismatic => slot_of(symbols.q(j)).0,
     }
 }
 
@@ -277,6 +297,38 @@ impl Terms {
     }
     fn is_zero(&self) -> bool {
         self.bound == 0.0
+    }
+    /// The size bound of an output whose entries have degree at most `degree` in each
+    /// joint's `(cos, sin)` pair (1 for world poses, Jacobians, gravity and the
+    /// potential energy, which a joint's rotation enters once; 2 for the mass matrix,
+    /// the Coriolis vector and the regressor, which it enters as `R · Rᵀ`): the box
+    /// keeps only the monomials `c^a s^b` with `a + b ≤ degree`, which the
+    /// intermediate products cannot see (they do not know `R Rᵀ = 1`).
+    ///
+    /// The joint velocities and accelerations (plain variables `N..3N` of the ring, for
+    /// `N = joints`) enter the dynamics as `1`, `q̈_x` or `q̇_x q̇_y`, never as a product
+    /// set: they count as those monomials, not as the product of their exponent sets.
+    fn output(&self, degree: u32, joints: usize) -> f64 {
+        let allowed: u8 = (0..8)
+            .filter(|i| i % 4 + i / 4 <= degree)
+            .fold(0, |acc, i| acc | 1 << i);
+        let (first_qd, first_qdd) = (2 * joints as u32 + 1, 4 * joints as u32 + 1);
+        let (mut qd1, mut qd2, mut qdd1) = (0.0, 0.0, 0.0);
+        let mut boxed = 1.0;
+        for &(s, m) in &self.slots {
+            if s % 2 == 0 {
+                boxed *= (m & allowed).count_ones().max(1) as f64;
+            } else if s >= first_qdd {
+                qdd1 += f64::from(m >> 1 & 1);
+            } else if s >= first_qd {
+                qd1 += f64::from(m >> 1 & 1);
+                qd2 += f64::from(m >> 2 & 1);
+            } else {
+                boxed *= m.count_ones() as f64;
+            }
+        }
+        let velocities = 1.0 + qdd1 + qd1 * (qd1 - 1.0) / 2.0 + qd2;
+        self.bound.min(boxed * velocities)
     }
     fn count(&self) -> f64 {
         let boxed: f64 = self
@@ -571,14 +623,14 @@ impl Tree {
                 d[i][k] = e;
             }
         }
-        let total = d.iter().flatten().map(Terms::count).sum();
+        let total = d.iter().flatten().map(|t| t.output(2, n)).sum();
         (d, total)
     }
 
     /// The Coriolis vector's count per row, from the Christoffel symbols of `d`.
     fn coriolis(&self, robot: &Robot, symbols: &Symbols, d: &[Vec<Terms>]) -> Vec<f64> {
         let n = robot.joints.len();
-        let slot = |j: usize| slot_of(symbols.q(j)).0;
+        let slot = |j: usize| position_slot(robot, symbols, j);
         let mut derivs: HashMap<(usize, usize, usize), Terms> = HashMap::new();
         for a in 0..n {
             for b in a..n {
@@ -600,7 +652,7 @@ impl Tree {
                             .into_iter()
                             .flatten()
                             .fold(Terms::zero(), |acc, t| acc.add(t));
-                        total += c.count();
+                        total += c.output(2, n);
                     }
                 }
                 total
@@ -630,14 +682,18 @@ impl Tree {
             .iter()
             .flatten()
             .chain(&pose.translation)
-            .map(Terms::count)
+            .map(|t| t.output(1, robot.joints.len()))
             .sum::<f64>()
             + 1.0;
         let mut jacobian = 0.0;
         for &k in &self.paths[body] {
             let (w, v) = poses[robot.joints[k].parent].to_parent(&self.parent_twists[k]);
             let lin = add3(&cross(&w, &pose.translation), &v);
-            jacobian += lin.iter().chain(&w).map(Terms::count).sum::<f64>();
+            jacobian += lin
+                .iter()
+                .chain(&w)
+                .map(|t| t.output(1, robot.joints.len()))
+                .sum::<f64>();
         }
         (transform, jacobian)
     }
@@ -664,7 +720,7 @@ impl Tree {
             let (mut alpha, mut accel) = (zero3(), zero3());
             for (pos, &x) in path.iter().enumerate() {
                 let (qd, qdd) = (plain(symbols.qd(x)), plain(symbols.qdd(x)));
-                let s = slot_of(symbols.q(x)).0;
+                let s = position_slot(robot, symbols, x);
                 alpha = add3(&alpha, &tw[pos].0.each_ref().map(|t| t.mul(&qdd)));
                 accel = add3(&accel, &tw[pos].1.each_ref().map(|t| t.mul(&qdd)));
                 alpha = add3(&alpha, &w.each_ref().map(|t| t.diff(s).mul(&qd)));
@@ -684,7 +740,9 @@ impl Tree {
         for (step, &k) in path.iter().rev().enumerate() {
             let child = robot.joints[k].child;
             let (sw, sv) = self.twists[child].last().expect("own joint");
-            total += dot(sw, &moment).add(&dot(sv, &force)).count();
+            total += dot(sw, &moment)
+                .add(&dot(sv, &force))
+                .output(2, robot.joints.len());
             if step + 1 < path.len() {
                 let x = &self.joints[k];
                 let f = rotate(&x.rotation, &force);
