@@ -34,7 +34,9 @@ fn main() {
          cos), sqrt. `-O0` is the literal sum of products, `-O1` adds cleanups, `-O2` \
          everything (Horner factoring, CSE, trig sharing, and the recursive lowerings where \
          cheaper: Newton–Euler for inverse dynamics, Coriolis, gravity and the \
-         forward-dynamics bias, composite rigid body for the mass matrix). `route` says which \
+         forward-dynamics bias, composite rigid body for the mass matrix, frame products for \
+         fk and Jacobians, composite first moments for the potential energy, the body-frame \
+         Newton–Euler construction for the regressor). `route` says which \
          derivation each function took (`sdem build --method le|ne|aba|auto`; `auto` keeps \
          the cheapest).\n"
     );
