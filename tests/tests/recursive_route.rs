@@ -235,7 +235,9 @@ fn recursive_only(robot: &Robot) -> Vec<Program> {
     assert!(!outputs.has_lagrange_euler_dynamics());
     let kinds = outputs.kinds();
     assert_eq!(kinds[..DYNAMICS.len()], DYNAMICS);
-    assert!(!kinds.contains(&Kind::PotentialEnergy));
+    // The regressor and the potential energy come from their recursive lowerings.
+    assert!(model.regressor.is_none() && model.potential_energy.is_none());
+    assert!(kinds.contains(&Kind::PotentialEnergy) && kinds.contains(&Kind::Regressor));
     let (unit, reports) = outputs
         .compile(&DYNAMICS, &Pipeline::new(OptLevel::O2))
         .unwrap();
