@@ -194,7 +194,7 @@ fn recursive_kinematics_match_oracle_on_random_trees() {
 /// polynomials, and `auto` never costs more than either; the routes agree.
 #[test]
 fn methods_agree_and_auto_keeps_the_cheaper_for_kinematics() {
-    let robot = sdem_dynamics::model::load(&sdem_tests::examples_dir().join("arm7.urdf")).unwrap();
+    let robot = sdem_dynamics::model::load(sdem_tests::examples_dir().join("arm7.urdf")).unwrap();
     let model = Model::derive(&robot, &DeriveOptions::default()).unwrap();
     let outputs = RobotOutputs::from_model(&model)
         .unwrap()

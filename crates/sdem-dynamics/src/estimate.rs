@@ -38,6 +38,9 @@
 //! within 1.5×, the Jacobian 3.6×, the regressor 30×; on exact-angle DH robots
 //! (PUMA 560, Stanford arm) up to 25×, where the polynomials are small anyway.
 
+// Index loops mirror the deriver's component formulas.
+#![allow(clippy::needless_range_loop)]
+
 use std::collections::HashMap;
 
 use nalgebra::Vector3;
@@ -316,7 +319,7 @@ impl Terms {
         let (mut qd1, mut qd2, mut qdd1) = (0.0, 0.0, 0.0);
         let mut boxed = 1.0;
         for &(s, m) in &self.slots {
-            if s % 2 == 0 {
+            if s.is_multiple_of(2) {
                 boxed *= (m & allowed).count_ones().max(1) as f64;
             } else if s >= first_qdd {
                 qdd1 += f64::from(m >> 1 & 1);
@@ -386,7 +389,7 @@ impl Terms {
             return Terms::zero();
         }
         let product = |s: Slot, m: u8, k: u8| {
-            if s % 2 == 0 {
+            if s.is_multiple_of(2) {
                 trig_mul(m, k)
             } else {
                 plain_mul(m, k)
@@ -403,7 +406,7 @@ impl Terms {
             return Terms::zero();
         };
         let m = self.slots[k].1;
-        let (dm, growth) = if slot % 2 == 0 {
+        let (dm, growth) = if slot.is_multiple_of(2) {
             (trig_diff(m), 2.0)
         } else {
             (
