@@ -281,6 +281,19 @@ pub(crate) struct Motion {
 }
 
 impl Sym {
+    /// The algebra of a program named `name` reading the arrays `arrays`, `n` each.
+    pub fn program(name: &str, arrays: &[&str], n: usize) -> Sym {
+        let inputs = arrays
+            .iter()
+            .map(|a| crate::ir::InputArray {
+                name: (*a).into(),
+                len: n,
+            })
+            .collect();
+        Sym {
+            b: Builder::new(name, inputs),
+        }
+    }
     pub fn c(&mut self, x: f64) -> H {
         self.b.constant(clean(x))
     }

@@ -31,7 +31,7 @@ use sdem_dynamics::{JointKind, Robot};
 
 use crate::chain::{Chain, Motion, Params, Sym, H, M3, V};
 use crate::crba::force_to_parent;
-use crate::ir::{Builder, InputArray, OutputArray, Program};
+use crate::ir::{OutputArray, Program};
 
 /// The table entry of this lowering in the pass statistics.
 pub const INFO: crate::passes::PassInfo = crate::passes::PassInfo {
@@ -112,16 +112,7 @@ pub fn recursion(robot: &Robot, terms: Terms) -> Option<Program> {
         Terms::Gravity => ("gravity", &["q"], "g"),
         Terms::Bias => ("bias", &["q", "qd"], "bias"),
     };
-    let inputs = arrays
-        .iter()
-        .map(|name| InputArray {
-            name: (*name).into(),
-            len: n,
-        })
-        .collect();
-    let mut s = Sym {
-        b: Builder::new(name, inputs),
-    };
+    let mut s = Sym::program(name, arrays, n);
     let zero = s.zero();
     let root = State {
         omega: [zero; 3],

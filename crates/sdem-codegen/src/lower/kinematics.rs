@@ -37,7 +37,7 @@
 use sdem_dynamics::{BodyId, Robot, Transform};
 
 use crate::chain::{Chain, Motion, Sym, M3, V};
-use crate::ir::{Builder, InputArray, OutputArray, Program};
+use crate::ir::{OutputArray, Program};
 use crate::Result;
 
 /// The table entry of these lowerings in the pass statistics.
@@ -136,19 +136,6 @@ fn in_link(chain: &Chain, body: BodyId, local: &Transform) -> Option<Transform> 
     Some(chain.links[k].body.compose(local))
 }
 
-/// A program reading `q` (n) named `name`.
-fn sym(name: &str, n: usize) -> Sym {
-    Sym {
-        b: Builder::new(
-            name,
-            vec![InputArray {
-                name: "q".into(),
-                len: n,
-            }],
-        ),
-    }
-}
-
 fn rows(m: &Transform) -> [[f64; 3]; 3] {
     [0, 1, 2].map(|i| [0, 1, 2].map(|j| m.rotation[(i, j)]))
 }
@@ -158,7 +145,7 @@ fn rows(m: &Transform) -> [[f64; 3]; 3] {
 pub fn fk(robot: &Robot, frame: &str, name: &str) -> Option<Program> {
     let chain = Chain::with_root(robot)?;
     let (body, local) = frame_of(robot, frame)?;
-    let mut s = sym(name, chain.links.len());
+    let mut s = Sym::program(name, &["q"], chain.links.len());
     let poses = poses_to(&mut s, &chain, robot, body);
     let (rotation, origin) = match (poses.last(), in_link(&chain, body, &local)) {
         (Some(p), Some(g)) => {
@@ -194,7 +181,7 @@ pub fn jacobian(robot: &Robot, frame: &str, name: &str) -> Option<Program> {
     let chain = Chain::with_root(robot)?;
     let (body, local) = frame_of(robot, frame)?;
     let n = chain.links.len();
-    let mut s = sym(name, n);
+    let mut s = Sym::program(name, &["q"], n);
     let zero = s.zero();
     let mut values = vec![zero; 6 * n];
     let poses = poses_to(&mut s, &chain, robot, body);

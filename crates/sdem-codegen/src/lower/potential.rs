@@ -19,7 +19,7 @@
 use sdem_dynamics::Robot;
 
 use crate::chain::{Chain, Motion, Sym, V};
-use crate::ir::{Builder, InputArray, OutputArray, Program};
+use crate::ir::{OutputArray, Program};
 
 /// The table entry of this lowering in the pass statistics.
 pub const INFO: crate::passes::PassInfo = crate::passes::PassInfo {
@@ -33,15 +33,7 @@ pub const INFO: crate::passes::PassInfo = crate::passes::PassInfo {
 pub fn potential_energy(robot: &Robot) -> Option<Program> {
     let chain = Chain::with_root(robot)?;
     let n = chain.links.len();
-    let mut s = Sym {
-        b: Builder::new(
-            "potential_energy",
-            vec![InputArray {
-                name: "q".into(),
-                len: n,
-            }],
-        ),
-    };
+    let mut s = Sym::program("potential_energy", &["q"], n);
     let motions: Vec<Motion> = (0..n).map(|k| s.motion(&chain, k)).collect();
     let mut mass: Vec<f64> = chain.links.iter().map(|l| l.params.mass).collect();
     let mut first: Vec<V> = chain

@@ -37,7 +37,7 @@ use sdem_dynamics::{JointKind, Robot, PARAMETERS_PER_BODY};
 
 use crate::chain::{Chain, Motion, Sym, H, V};
 use crate::friction::FrictionOutputs;
-use crate::ir::{Builder, Expr, InputArray, OutputArray, Program};
+use crate::ir::{Expr, OutputArray, Program};
 use crate::rnea::{link_states, Arrays, State};
 
 /// The table entry of this lowering in the pass statistics.
@@ -139,16 +139,7 @@ fn state_in_body(s: &mut Sym, t: &sdem_dynamics::Transform, st: &State) -> [V; 3
 pub fn regressor(robot: &Robot, friction: &FrictionOutputs) -> Option<Program> {
     let chain = Chain::new(robot)?;
     let n = chain.links.len();
-    let inputs = ["q", "qd", "qdd"]
-        .iter()
-        .map(|name| InputArray {
-            name: (*name).into(),
-            len: n,
-        })
-        .collect();
-    let mut s = Sym {
-        b: Builder::new("regressor", inputs),
-    };
+    let mut s = Sym::program("regressor", &["q", "qd", "qdd"], n);
     let zero = s.zero();
     let root = State {
         omega: [zero; 3],
