@@ -98,19 +98,26 @@ pub fn select(robot: &Robot, options: &Options) -> Result<(Catalogue, Vec<Kind>,
 /// route is a candidate ([`routes::lagrange_euler_dynamics`]).
 pub fn plan(robot: &Robot, kinds: &[Kind], options: &Options) -> DeriveOptions {
     let any = |p: &dyn Fn(&Kind) -> bool| kinds.iter().any(p);
-    let dynamics = any(&Kind::is_dynamics) && routes::lagrange_euler_dynamics(robot, options);
+    let le_fits = routes::lagrange_euler_dynamics(robot, options);
+    let dynamics = any(&Kind::is_dynamics) && le_fits;
+    // The regressor and the potential energy have recursive lowerings: their
+    // polynomials are derived only where the Lagrange–Euler route is in play.
+    let polynomial = |kind: Kind| {
+        any(&|k| *k == kind) && (le_fits || !routes::has_recursive_route(&kind, robot))
+    };
     let frames = any(&|k| k.frame().is_some());
     DeriveOptions {
         mass_matrix: dynamics,
         coriolis: dynamics,
-        gravity: dynamics || any(&|k| *k == Kind::PotentialEnergy),
+        gravity: dynamics || polynomial(Kind::PotentialEnergy),
         frames: if frames {
             FrameSelection::All
         } else {
             FrameSelection::Named(Vec::new())
         },
         jacobians: any(&|k| matches!(k, Kind::Jacobian(_) | Kind::JacobianDot(_))),
-        regressor: any(&|k| matches!(k, Kind::Regressor | Kind::BaseRegressor))
+        regressor: polynomial(Kind::Regressor)
+            || any(&|k| *k == Kind::BaseRegressor)
             || options.parameters != Parameters::Constant
             || options.base.is_some(),
         loops: any(&|k| matches!(k, Kind::LoopResidual | Kind::LoopJacobian | Kind::LoopGamma)),

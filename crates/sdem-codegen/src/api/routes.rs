@@ -28,6 +28,7 @@ use super::options::{Method, Options, Parameters};
 use crate::backend::UnitFunction;
 use crate::ir::Program;
 use crate::passes::{keep_cheapest, Made, OptLevel, PassInfo, Pipeline, Report, Route};
+use crate::lower::kinematics;
 use crate::rnea::Terms;
 use crate::robot::RobotOutputs;
 use crate::{Error, Result};
@@ -69,6 +70,11 @@ pub const LAGRANGE_EULER: PassInfo = PassInfo {
 pub fn has_recursive_route(kind: &Kind, robot: &Robot) -> bool {
     match kind {
         Kind::Floating(_) | Kind::Friction => true,
+        Kind::Fk(_)
+        | Kind::Jacobian(_)
+        | Kind::JacobianDot(_)
+        | Kind::PotentialEnergy
+        | Kind::Regressor => RobotOutputs::recursion_applies(robot),
         k => k.is_dynamics() && RobotOutputs::recursion_applies(robot),
     }
 }
@@ -116,7 +122,12 @@ pub fn candidates<'a>(
     pipeline: &'a Pipeline,
 ) -> Vec<Candidate<'a>> {
     let le = Candidate::new(Route::LagrangeEuler, LAGRANGE_EULER, move || {
-        if kind.is_dynamics() && !outputs.has_lagrange_euler_dynamics() {
+        let underived = match kind {
+            Kind::Regressor => outputs.regressor.is_none(),
+            Kind::PotentialEnergy => outputs.potential_energy.is_none(),
+            k => k.is_dynamics() && !outputs.has_lagrange_euler_dynamics(),
+        };
+        if underived {
             return Ok(None);
         }
         let (f, _) = outputs.function(kind)?;
@@ -179,6 +190,43 @@ pub fn candidates<'a>(
             le,
             Candidate::new(Route::LagrangeEuler, crate::tangent::JDOT_INFO, move || {
                 jacobian_dot_on_the_dag(outputs, *frame, pipeline)
+            }),
+            Candidate::new(Route::Recursive, kinematics::INFO, move || {
+                let name = outputs.function_name(kind);
+                let frame = &outputs.frames[*frame].name;
+                match tree.and_then(|t| kinematics::jacobian_dot(t, frame, &name)) {
+                    Some(p) => pipeline.run_program(p?).map(Some),
+                    None => Ok(None),
+                }
+            }),
+        ],
+        Kind::Fk(frame) | Kind::Jacobian(frame) => vec![
+            le,
+            Candidate::new(Route::Recursive, kinematics::INFO, move || {
+                let name = outputs.function_name(kind);
+                let frame = &outputs.frames[*frame].name;
+                let make = if matches!(kind, Kind::Fk(_)) {
+                    kinematics::fk
+                } else {
+                    kinematics::jacobian
+                };
+                match tree.and_then(|t| make(t, frame, &name)) {
+                    Some(p) => pipeline.run_program(p).map(Some),
+                    None => Ok(None),
+                }
+            }),
+        ],
+        Kind::PotentialEnergy => vec![
+            le,
+            recursive(crate::lower::potential::INFO, crate::lower::potential::potential_energy),
+        ],
+        Kind::Regressor => vec![
+            le,
+            Candidate::new(Route::Recursive, crate::lower::regressor::INFO, move || {
+                match tree.and_then(|t| crate::lower::regressor::regressor(t, outputs.dynamics_friction())) {
+                    Some(p) => pipeline.run_program(p).map(Some),
+                    None => Ok(None),
+                }
             }),
         ],
         _ => vec![le],

@@ -103,6 +103,8 @@ pub(crate) struct Link {
     pub translation: Vector3<f64>,
     /// The link's (regrouped) inertial parameters in its frame.
     pub params: Params,
+    /// The frame of the body the joint carries, in the link frame (constant).
+    pub body: sdem_dynamics::Transform,
 }
 
 /// A tree of [`Link`]s in joint order.
@@ -195,6 +197,10 @@ impl Chain {
                         moment: com * body.mass,
                         inertia,
                     },
+                    body: sdem_dynamics::Transform {
+                        rotation: rp,
+                        translation: tp,
+                    },
                 }
             })
             .collect();
@@ -275,6 +281,19 @@ pub(crate) struct Motion {
 }
 
 impl Sym {
+    /// The algebra of a program named `name` reading the arrays `arrays`, `n` each.
+    pub fn program(name: &str, arrays: &[&str], n: usize) -> Sym {
+        let inputs = arrays
+            .iter()
+            .map(|a| crate::ir::InputArray {
+                name: (*a).into(),
+                len: n,
+            })
+            .collect();
+        Sym {
+            b: Builder::new(name, inputs),
+        }
+    }
     pub fn c(&mut self, x: f64) -> H {
         self.b.constant(clean(x))
     }
@@ -298,6 +317,9 @@ impl Sym {
     }
     pub fn add_vec(&mut self, x: &V, y: &V) -> V {
         [0, 1, 2].map(|i| self.add(x[i], y[i]))
+    }
+    pub fn sub_vec(&mut self, x: &V, y: &V) -> V {
+        [0, 1, 2].map(|i| self.sub(x[i], y[i]))
     }
     pub fn scale_vec(&mut self, x: &V, k: H) -> V {
         [0, 1, 2].map(|i| self.mul(x[i], k))

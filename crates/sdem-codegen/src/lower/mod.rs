@@ -12,6 +12,9 @@ pub(crate) mod chain;
 pub mod crba;
 pub mod factor;
 pub mod floating;
+pub mod kinematics;
+pub mod potential;
+pub mod regressor;
 pub mod rnea;
 pub mod solve;
 

@@ -54,7 +54,7 @@ pub const PASSES: [PassInfo; 9] = [
 /// Every row a report can hold: the pipeline's passes, then the comparisons
 /// between a function's candidate routes and forms ([`crate::api::routes`]).
 /// Reports, `sdem build --print-pass-stats` ([`legend`]) and the docs read it.
-pub const TABLE: [PassInfo; 17] = [
+pub const TABLE: [PassInfo; 20] = [
     merge::INFO,
     structure::INFO,
     trig::INFO,
@@ -72,6 +72,9 @@ pub const TABLE: [PassInfo; 17] = [
     crate::tangent::INFO,
     crate::adjoint::INFO,
     crate::tangent::JDOT_INFO,
+    crate::lower::kinematics::INFO,
+    crate::lower::potential::INFO,
+    crate::lower::regressor::INFO,
 ];
 
 /// The rows of [`TABLE`] that `reports` use, one line each (`name: purpose`).
