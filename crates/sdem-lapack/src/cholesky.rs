@@ -1,10 +1,12 @@
-//! `?potrf` (Cholesky factorisation) and `?potrs` (solving with it), on faer's blocked
-//! Cholesky and triangular solves.
+//! `?potrf` (Cholesky factorisation) as LAPACK's unblocked column algorithm in plain
+//! loops, and `?potrs` (solving with it) on faer's triangular solves.
+//!
+//! faer's blocked `cholesky_in_place` passed the same random tests, but with it clarabel
+//! stopped with a numerical error on the PUMA 560 consistent identification (10,000
+//! samples) that OpenBLAS solves in 28 iterations; with these loops it solves it in 30,
+//! to the same residual (the cause inside faer is not pinned down). The cones' matrices
+//! are 4 × 4.
 
-use faer::dyn_stack::{MemBuffer, MemStack};
-use faer::linalg::cholesky::llt::factor::{
-    cholesky_in_place, cholesky_in_place_scratch, LltError, LltRegularization,
-};
 use faer::linalg::triangular_solve::{
     solve_lower_triangular_in_place, solve_upper_triangular_in_place,
 };
@@ -38,22 +40,31 @@ pub(crate) unsafe fn potrf<T: Real>(uplo: u8, n: i32, a: *mut T, lda: i32) -> Ou
         return Ok(());
     }
     // SAFETY: the caller's contract.
-    let a = as_lower(unsafe { mat_mut(a, n, n, lda) }, uplo);
-    let mut scratch = MemBuffer::new(cholesky_in_place_scratch::<T>(
-        n,
-        Par::Seq,
-        Default::default(),
-    ));
-    match cholesky_in_place(
-        a,
-        LltRegularization::default(),
-        Par::Seq,
-        MemStack::new(&mut scratch),
-        Default::default(),
-    ) {
-        Ok(_) => Ok(()),
-        Err(LltError::NonPositivePivot { index }) => Err(Stop::Numerical(index as i32 + 1)),
+    let mut a = as_lower(unsafe { mat_mut(a, n, n, lda) }, uplo);
+    // Column by column (LAPACK's unblocked order): L[j][j] = sqrt(A[j][j] − Σ L[j][l]²),
+    // then L[i][j] = (A[i][j] − Σ L[i][l] L[j][l]) / L[j][j] below it.
+    for j in 0..n {
+        let mut d = a[(j, j)];
+        for l in 0..j {
+            d -= a[(j, l)] * a[(j, l)];
+        }
+        if !(d > T::ZERO) {
+            return Err(Stop::Numerical(j as i32 + 1));
+        }
+        let d = d.root();
+        a[(j, j)] = d;
+        for l in 0..j {
+            let t = a[(j, l)];
+            for i in j + 1..n {
+                let v = a[(i, l)];
+                a[(i, j)] -= v * t;
+            }
+        }
+        for i in j + 1..n {
+            a[(i, j)] /= d;
+        }
     }
+    Ok(())
 }
 
 /// Solves `A X = B` for the `n × nrhs` matrix `B` in place, with `A` factored by

@@ -14,6 +14,8 @@ pub trait Real: RealField + Copy + core::fmt::Debug {
     fn magnitude(self) -> Self;
     /// Whether the value is neither infinite nor NaN.
     fn finite(self) -> bool;
+    /// The square root.
+    fn root(self) -> Self;
 }
 
 impl Real for f64 {
@@ -27,5 +29,8 @@ impl Real for f64 {
     }
     fn finite(self) -> bool {
         self.is_finite()
+    }
+    fn root(self) -> Self {
+        self.sqrt()
     }
 }

@@ -9,8 +9,11 @@
 
 mod common;
 
-use common::routines::{ch, Routines};
-use common::{max_diff, tolerance, Float, Padded, Rng};
+use sdem_lapack::ffi::{dgemm_, dgemv_, dsymv_, dsyr2k_, dsyrk_};
+/// The element type of the exported routines.
+type T = f64;
+
+use common::{ch, max_diff, tolerance, Float, Padded, Rng};
 
 /// `(α, β)` for case `i`: the special values BLAS treats apart, then random ones.
 fn scalars(choice: usize, rng: &mut Rng) -> (f64, f64) {
@@ -57,7 +60,7 @@ fn update<T: Float>(p: &[Vec<f64>], alpha: f64, beta: f64, c0: &Padded<T>) -> Ve
         .collect()
 }
 
-fn gemm_case<T: Routines>() {
+fn gemm_case() {
     let mut rng = Rng::new(11);
     for case in 0..400 {
         let (m, n, k) = (rng.int(0, 9), rng.int(0, 9), rng.int(0, 9));
@@ -81,7 +84,7 @@ fn gemm_case<T: Routines>() {
         let (mi, ni, ki) = (m as i32, n as i32, k as i32);
         let (al, be) = (T::of(alpha), T::of(beta));
         unsafe {
-            T::gemm(
+            dgemm_(
                 &ch(ta),
                 &ch(tb),
                 &mi,
@@ -110,7 +113,7 @@ fn gemm_case<T: Routines>() {
 
 #[test]
 fn gemm_against_direct_computation() {
-    gemm_case::<f64>();
+    gemm_case();
 }
 
 /// A random `n × n` output with NaN outside the `uplo` triangle (and inside it when
@@ -146,7 +149,7 @@ fn check_triangle<T: Float>(c: &Padded<T>, want: &[Vec<f64>], upper: bool, tol: 
     assert!(c.padding_intact(), "{what}: wrote outside C");
 }
 
-fn syrk_case<T: Routines>() {
+fn syrk_case() {
     let mut rng = Rng::new(12);
     for case in 0..300 {
         let (n, k) = (rng.int(0, 9), rng.int(0, 9));
@@ -165,7 +168,7 @@ fn syrk_case<T: Routines>() {
         let (ni, ki) = (n as i32, k as i32);
         let (al, be) = (T::of(alpha), T::of(beta));
         unsafe {
-            T::syrk(
+            dsyrk_(
                 &ch(uplo),
                 &ch(trans),
                 &ni,
@@ -188,10 +191,10 @@ fn syrk_case<T: Routines>() {
 
 #[test]
 fn syrk_against_direct_computation() {
-    syrk_case::<f64>();
+    syrk_case();
 }
 
-fn syr2k_case<T: Routines>() {
+fn syr2k_case() {
     let mut rng = Rng::new(13);
     for case in 0..300 {
         let (n, k) = (rng.int(0, 9), rng.int(0, 9));
@@ -215,7 +218,7 @@ fn syr2k_case<T: Routines>() {
         let (ni, ki) = (n as i32, k as i32);
         let (al, be) = (T::of(alpha), T::of(beta));
         unsafe {
-            T::syr2k(
+            dsyr2k_(
                 &ch(uplo),
                 &ch(trans),
                 &ni,
@@ -240,7 +243,7 @@ fn syr2k_case<T: Routines>() {
 
 #[test]
 fn syr2k_against_direct_computation() {
-    syr2k_case::<f64>();
+    syr2k_case();
 }
 
 /// A BLAS vector of `len` elements `inc` apart, NaN between them; element `i` at BLAS's
@@ -294,7 +297,7 @@ fn random_values(len: usize, nan: bool, rng: &mut Rng) -> Vec<f64> {
         .collect()
 }
 
-fn gemv_case<T: Routines>() {
+fn gemv_case() {
     let mut rng = Rng::new(14);
     let increments = [1, 2, -1, -3];
     for case in 0..400 {
@@ -321,7 +324,7 @@ fn gemv_case<T: Routines>() {
         let (mi, ni) = (m as i32, n as i32);
         let (al, be) = (T::of(alpha), T::of(beta));
         unsafe {
-            T::gemv(
+            dgemv_(
                 &ch(trans),
                 &mi,
                 &ni,
@@ -359,10 +362,10 @@ fn gemv_case<T: Routines>() {
 
 #[test]
 fn gemv_against_direct_computation() {
-    gemv_case::<f64>();
+    gemv_case();
 }
 
-fn symv_case<T: Routines>() {
+fn symv_case() {
     let mut rng = Rng::new(15);
     let increments = [1, 3, -1, -2];
     for case in 0..300 {
@@ -394,7 +397,7 @@ fn symv_case<T: Routines>() {
         let ni = n as i32;
         let (al, be) = (T::of(alpha), T::of(beta));
         unsafe {
-            T::symv(
+            dsymv_(
                 &ch(uplo),
                 &ni,
                 &al,
@@ -421,7 +424,7 @@ fn symv_case<T: Routines>() {
 
 #[test]
 fn symv_against_direct_computation() {
-    symv_case::<f64>();
+    symv_case();
 }
 
 /// An illegal argument leaves the output untouched (the routine reports it on standard
@@ -437,7 +440,7 @@ fn illegal_arguments_compute_nothing() {
         (
             "gemm transa",
             Box::new(|c| unsafe {
-                f64::gemm(
+                dgemm_(
                     &ch(b'X'),
                     &ch(b'N'),
                     &three,
@@ -457,7 +460,7 @@ fn illegal_arguments_compute_nothing() {
         (
             "gemm ldc",
             Box::new(|c| unsafe {
-                f64::gemm(
+                dgemm_(
                     &ch(b'N'),
                     &ch(b'N'),
                     &three,
@@ -477,7 +480,7 @@ fn illegal_arguments_compute_nothing() {
         (
             "gemm k",
             Box::new(|c| unsafe {
-                f64::gemm(
+                dgemm_(
                     &ch(b'N'),
                     &ch(b'N'),
                     &three,
@@ -497,7 +500,7 @@ fn illegal_arguments_compute_nothing() {
         (
             "syrk trans",
             Box::new(|c| unsafe {
-                f64::syrk(
+                dsyrk_(
                     &ch(b'U'),
                     &ch(b'X'),
                     &three,
@@ -514,7 +517,7 @@ fn illegal_arguments_compute_nothing() {
         (
             "syr2k lda",
             Box::new(|c| unsafe {
-                f64::syr2k(
+                dsyr2k_(
                     &ch(b'L'),
                     &ch(b'N'),
                     &three,
@@ -534,7 +537,7 @@ fn illegal_arguments_compute_nothing() {
             "symv incx",
             Box::new(|c| unsafe {
                 let zero_inc = 0;
-                f64::symv(
+                dsymv_(
                     &ch(b'U'),
                     &three,
                     &one,

@@ -10,8 +10,11 @@
 
 mod common;
 
-use common::routines::{ch, Routines};
-use common::{orthogonal, tolerance, Float, Padded, Rng};
+use sdem_lapack::ffi::{dgesdd_, dgesv_, dgesvd_, dpotrf_, dpotrs_, dsyevr_};
+/// The element type of the exported routines.
+type T = f64;
+
+use common::{ch, orthogonal, tolerance, Float, Padded, Rng};
 
 /// `B Bᵀ / n + I`: symmetric positive definite, eigenvalues in `[1, n + 1]`.
 fn spd(n: usize, rng: &mut Rng) -> Vec<Vec<f64>> {
@@ -58,7 +61,7 @@ fn other_triangle_intact<T: Float>(a: &Padded<T>, upper: bool) -> bool {
 
 const UPLOS: [u8; 4] = [b'U', b'L', b'u', b'l'];
 
-fn potrf_case<T: Routines>() {
+fn potrf_case() {
     let mut rng = Rng::new(21);
     let sizes = [0, 1, 2, 3, 4, 5, 8, 13, 40, 97];
     for (case, &n) in sizes.iter().cycle().take(40).enumerate() {
@@ -67,7 +70,7 @@ fn potrf_case<T: Routines>() {
         let full = spd(n, &mut rng);
         let mut a = triangle::<T>(&full, upper, rng.int(0, 2));
         let (ni, mut info) = (n as i32, -99);
-        unsafe { T::potrf(&ch(uplo), &ni, a.ptr_mut(), &a.ld(), &mut info) };
+        unsafe { dpotrf_(&ch(uplo), &ni, a.ptr_mut(), &a.ld(), &mut info) };
         assert_eq!(info, 0, "potrf {} n={n}", uplo as char);
         // The factor F with A = Fᵀ F (upper) or F Fᵀ (lower), read from its triangle.
         let f = |i: usize, j: usize| {
@@ -101,17 +104,17 @@ fn potrf_case<T: Routines>() {
 
 #[test]
 fn potrf_against_direct_computation() {
-    potrf_case::<f64>();
+    potrf_case();
 }
 
-fn potrf_failure_case<T: Routines>() {
+fn potrf_failure_case() {
     let mut rng = Rng::new(22);
     for (uplo, p) in [(b'U', 0), (b'L', 0), (b'U', 3), (b'L', 5)] {
         let mut full = spd(6, &mut rng);
         full[p][p] = -1.0;
         let mut a = triangle::<T>(&full, uplo == b'U', 0);
         let mut info = 0;
-        unsafe { T::potrf(&ch(uplo), &6, a.ptr_mut(), &a.ld(), &mut info) };
+        unsafe { dpotrf_(&ch(uplo), &6, a.ptr_mut(), &a.ld(), &mut info) };
         assert_eq!(
             info,
             p as i32 + 1,
@@ -123,21 +126,21 @@ fn potrf_failure_case<T: Routines>() {
     full[2][2] = f64::NAN;
     let mut a = triangle::<T>(&full, false, 0);
     let mut info = 0;
-    unsafe { T::potrf(&ch(b'L'), &4, a.ptr_mut(), &a.ld(), &mut info) };
+    unsafe { dpotrf_(&ch(b'L'), &4, a.ptr_mut(), &a.ld(), &mut info) };
     assert_eq!(info, 3, "a NaN pivot stops the factorisation");
     let mut a = triangle::<T>(&spd(4, &mut rng), false, 0);
     for (uplo, n, lda, want) in [(b'X', 4, 4, -1), (b'L', -1, 4, -2), (b'U', 4, 3, -4)] {
-        unsafe { T::potrf(&ch(uplo), &n, a.ptr_mut(), &lda, &mut info) };
+        unsafe { dpotrf_(&ch(uplo), &n, a.ptr_mut(), &lda, &mut info) };
         assert_eq!(info, want);
     }
 }
 
 #[test]
 fn potrf_reports_failures() {
-    potrf_failure_case::<f64>();
+    potrf_failure_case();
 }
 
-fn potrs_case<T: Routines>() {
+fn potrs_case() {
     let mut rng = Rng::new(23);
     for (case, &n) in [1, 2, 4, 5, 9, 30].iter().cycle().take(24).enumerate() {
         let uplo = UPLOS[case % 4];
@@ -149,9 +152,9 @@ fn potrs_case<T: Routines>() {
         let mut x = b0.clone();
         let (ni, nr, mut info) = (n as i32, nrhs as i32, -99);
         unsafe {
-            T::potrf(&ch(uplo), &ni, a.ptr_mut(), &a.ld(), &mut info);
+            dpotrf_(&ch(uplo), &ni, a.ptr_mut(), &a.ld(), &mut info);
             assert_eq!(info, 0);
-            T::potrs(
+            dpotrs_(
                 &ch(uplo),
                 &ni,
                 &nr,
@@ -187,7 +190,7 @@ fn potrs_case<T: Routines>() {
         (b'L', 3, 1, 3, 2, -7),
     ] {
         unsafe {
-            T::potrs(
+            dpotrs_(
                 &ch(uplo),
                 &n,
                 &nrhs,
@@ -204,10 +207,10 @@ fn potrs_case<T: Routines>() {
 
 #[test]
 fn potrs_against_direct_computation() {
-    potrs_case::<f64>();
+    potrs_case();
 }
 
-fn gesv_case<T: Routines>() {
+fn gesv_case() {
     let mut rng = Rng::new(24);
     for &n in &[0, 1, 2, 3, 5, 8, 12, 40] {
         let nrhs = rng.int(0, 3);
@@ -217,7 +220,7 @@ fn gesv_case<T: Routines>() {
         let mut ipiv = vec![0i32; n.max(1)];
         let (ni, nr, mut info) = (n as i32, nrhs as i32, -99);
         unsafe {
-            T::gesv(
+            dgesv_(
                 &ni,
                 &nr,
                 a.ptr_mut(),
@@ -282,10 +285,10 @@ fn gesv_case<T: Routines>() {
 
 #[test]
 fn gesv_against_direct_computation() {
-    gesv_case::<f64>();
+    gesv_case();
 }
 
-fn gesv_failure_case<T: Routines>() {
+fn gesv_failure_case() {
     let mut rng = Rng::new(25);
     for zero_column in [0, 2, 4] {
         let mut a = Padded::<T>::random(5, 5, 0, &mut rng);
@@ -297,7 +300,7 @@ fn gesv_failure_case<T: Routines>() {
         let mut ipiv = [0i32; 5];
         let mut info = 0;
         unsafe {
-            T::gesv(
+            dgesv_(
                 &5,
                 &2,
                 a.ptr_mut(),
@@ -326,7 +329,7 @@ fn gesv_failure_case<T: Routines>() {
         (3, 1, 3, 2, -7),
     ] {
         unsafe {
-            T::gesv(
+            dgesv_(
                 &n,
                 &nrhs,
                 a.ptr_mut(),
@@ -343,7 +346,7 @@ fn gesv_failure_case<T: Routines>() {
 
 #[test]
 fn gesv_reports_failures() {
-    gesv_failure_case::<f64>();
+    gesv_failure_case();
 }
 
 /// `Q diag(λ) Qᵀ` for a random orthogonal `Q`.
@@ -372,7 +375,7 @@ struct Eigen<T> {
 /// the call with the sizes it returned; `Z` is a one-element placeholder when
 /// `jobz = 'N'`.
 #[allow(clippy::too_many_arguments)]
-fn syevr<T: Routines>(
+fn eigen_by_query(
     jobz: u8,
     range: u8,
     uplo: u8,
@@ -398,7 +401,7 @@ fn syevr<T: Routines>(
     let (mut lwork, mut liwork) = (-1, -1);
     for pass in 0..2 {
         unsafe {
-            T::syevr(
+            dsyevr_(
                 &ch(jobz),
                 &ch(range),
                 &ch(uplo),
@@ -504,7 +507,7 @@ fn check_eigen<T: Float>(
     }
 }
 
-fn syevr_case<T: Routines>() {
+fn syevr_case() {
     let mut rng = Rng::new(26);
     let mut case = 0;
     for &n in &[0, 1, 2, 3, 4, 5, 9, 16] {
@@ -556,7 +559,7 @@ fn syevr_case<T: Routines>() {
                     if repeated && n >= 4 && range.eq_ignore_ascii_case(&b'V') {
                         continue;
                     }
-                    let got = syevr::<T>(jobz, range, uplo, &mut a, vl, vu, il, iu);
+                    let got = eigen_by_query(jobz, range, uplo, &mut a, vl, vu, il, iu);
                     let what = format!(
                         "syevr {} {} {} n={n} repeated={repeated}",
                         jobz as char, range as char, uplo as char
@@ -574,10 +577,10 @@ fn syevr_case<T: Routines>() {
 
 #[test]
 fn syevr_against_direct_computation() {
-    syevr_case::<f64>();
+    syevr_case();
 }
 
-fn syevr_argument_case<T: Routines>() {
+fn syevr_argument_case() {
     let n = 4;
     let mut rng = Rng::new(27);
     let full = spd(n, &mut rng);
@@ -599,7 +602,7 @@ fn syevr_argument_case<T: Routines>() {
         let (mut work, mut iwork) = (vec![T::of(0.0); 200], vec![0i32; 50]);
         let (mut m, mut info) = (0, 0);
         unsafe {
-            T::syevr(
+            dsyevr_(
                 &ch(jobz),
                 &ch(range),
                 &ch(uplo),
@@ -670,7 +673,7 @@ fn syevr_argument_case<T: Routines>() {
 
 #[test]
 fn syevr_reports_illegal_arguments() {
-    syevr_argument_case::<f64>();
+    syevr_argument_case();
 }
 
 /// `U₀ diag(σ) V₀ᵀ` (`m × n`) for random orthogonal `U₀`, `V₀`, with the singular values
@@ -817,7 +820,7 @@ fn with_query<T: Float>(
     call(&mut work, lwork as i32)
 }
 
-fn gesdd_case<T: Routines>() {
+fn gesdd_case() {
     let mut rng = Rng::new(28);
     for (case, &(m, n)) in SHAPES.iter().enumerate() {
         let k = m.min(n);
@@ -840,7 +843,7 @@ fn gesdd_case<T: Routines>() {
             let info = with_query::<T>(k, 12, |work, lwork| {
                 let mut info = -99;
                 unsafe {
-                    T::gesdd(
+                    dgesdd_(
                         &ch(jobz),
                         &mi,
                         &ni,
@@ -868,10 +871,10 @@ fn gesdd_case<T: Routines>() {
 
 #[test]
 fn gesdd_against_direct_computation() {
-    gesdd_case::<f64>();
+    gesdd_case();
 }
 
-fn gesvd_case<T: Routines>() {
+fn gesvd_case() {
     let mut rng = Rng::new(29);
     for (case, &(m, n)) in SHAPES.iter().enumerate() {
         let k = m.min(n);
@@ -897,7 +900,7 @@ fn gesvd_case<T: Routines>() {
                 let info = with_query::<T>(k, 13, |work, lwork| {
                     let mut info = -99;
                     unsafe {
-                        T::gesvd(
+                        dgesvd_(
                             &ch(jobu),
                             &ch(jobvt),
                             &mi,
@@ -926,10 +929,10 @@ fn gesvd_case<T: Routines>() {
 
 #[test]
 fn gesvd_against_direct_computation() {
-    gesvd_case::<f64>();
+    gesvd_case();
 }
 
-fn svd_argument_case<T: Routines>() {
+fn svd_argument_case() {
     let mut rng = Rng::new(30);
     let mut work = vec![T::of(0.0); 500];
     let mut iwork = vec![0i32; 40];
@@ -943,7 +946,7 @@ fn svd_argument_case<T: Routines>() {
         }
         let mut info = 0;
         unsafe {
-            T::gesdd(
+            dgesdd_(
                 &ch(jobz),
                 &m,
                 &n,
@@ -982,7 +985,7 @@ fn svd_argument_case<T: Routines>() {
         let mut a = Padded::<T>::random(5, 4, 0, &mut rng);
         let mut info = 0;
         unsafe {
-            T::gesvd(
+            dgesvd_(
                 &ch(jobu),
                 &ch(jobvt),
                 &m,
@@ -1018,5 +1021,5 @@ fn svd_argument_case<T: Routines>() {
 
 #[test]
 fn svd_drivers_report_illegal_arguments() {
-    svd_argument_case::<f64>();
+    svd_argument_case();
 }

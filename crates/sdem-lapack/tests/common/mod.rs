@@ -3,8 +3,6 @@
 //! direct computations the routines are compared with.
 #![allow(dead_code)]
 
-pub mod routines;
-
 /// The element types under test.
 pub trait Float:
     Copy
@@ -183,4 +181,9 @@ pub fn orthogonal(n: usize, rng: &mut Rng) -> Vec<Vec<f64>> {
     }
     // The vectors are columns of Q: return Q by rows.
     (0..n).map(|i| (0..n).map(|j| q[j][i]).collect()).collect()
+}
+
+/// An option character as the routines take it.
+pub fn ch(c: u8) -> core::ffi::c_char {
+    c as core::ffi::c_char
 }
