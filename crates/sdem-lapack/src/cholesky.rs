@@ -48,7 +48,8 @@ pub(crate) unsafe fn potrf<T: Real>(uplo: u8, n: i32, a: *mut T, lda: i32) -> Ou
         for l in 0..j {
             d -= a[(j, l)] * a[(j, l)];
         }
-        if !(d > T::ZERO) {
+        // Not positive, or NaN.
+        if d.partial_cmp(&T::ZERO) != Some(core::cmp::Ordering::Greater) {
             return Err(Stop::Numerical(j as i32 + 1));
         }
         let d = d.root();
