@@ -142,6 +142,7 @@ fn hostile_robot() -> RobotOutputs {
         max_terms: None,
         runtime_parameters: None,
         friction: Default::default(),
+        friction_in_dynamics: false,
         base: None,
         runtime_base: false,
     }

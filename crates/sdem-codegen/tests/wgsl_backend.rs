@@ -251,6 +251,7 @@ fn hostile() -> RobotOutputs {
         max_terms: None,
         runtime_parameters: None,
         friction: Default::default(),
+        friction_in_dynamics: false,
         base: None,
         runtime_base: false,
     }

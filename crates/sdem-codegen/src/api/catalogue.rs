@@ -301,8 +301,8 @@ impl Kind {
 pub struct Catalogue {
     /// The frames' names, in the robot's order (`fk_`, `jacobian_`, `jacobian_dot_`).
     pub frames: Vec<String>,
-    /// Whether the frames have Jacobians.
-    pub jacobians: bool,
+    /// Whether each frame has a Jacobian (and a Jacobian derivative).
+    pub jacobians: Vec<bool>,
     /// Whether the regressor exists.
     pub regressor: bool,
     /// Whether the base regressor exists (a base map was given).
@@ -324,7 +324,7 @@ impl Catalogue {
     pub fn of_robot(robot: &Robot, base: bool, constant: bool) -> Catalogue {
         Catalogue {
             frames: robot.frames.iter().map(|f| f.name.clone()).collect(),
-            jacobians: true,
+            jacobians: vec![true; robot.frames.len()],
             regressor: true,
             base,
             potential_energy: constant,
@@ -353,7 +353,10 @@ impl Catalogue {
     /// Every kind, in API order.
     pub fn all(&self) -> Vec<Kind> {
         let frames = 0..self.frames.len();
-        let jacobians = if self.jacobians { frames.clone() } else { 0..0 };
+        let jacobians: Vec<usize> = frames
+            .clone()
+            .filter(|&f| self.jacobians.get(f) == Some(&true))
+            .collect();
         let mut k = vec![
             Kind::InverseDynamics,
             Kind::MassMatrix,
@@ -362,7 +365,7 @@ impl Catalogue {
             Kind::ForwardDynamics,
         ];
         k.extend(frames.map(Kind::Fk));
-        k.extend(jacobians.clone().map(Kind::Jacobian));
+        k.extend(jacobians.iter().copied().map(Kind::Jacobian));
         let flags = [
             (self.regressor, Kind::Regressor),
             (self.base, Kind::BaseRegressor),
@@ -385,7 +388,7 @@ impl Catalogue {
             Kind::InverseDynamicsDerivatives,
             Kind::ForwardDynamicsDerivatives,
         ]);
-        k.extend(jacobians.map(Kind::JacobianDot));
+        k.extend(jacobians.into_iter().map(Kind::JacobianDot));
         k
     }
 

@@ -23,7 +23,9 @@ use std::fmt;
 use std::time::{Duration, Instant};
 
 use crate::ir::{verify::verify, OpCounts, Program};
-use crate::lower::{factor, lower, Strategy};
+/// The `factor` pass is the Horner lowering, which lives with the lowerings.
+pub use crate::lower::factor;
+use crate::lower::{lower, Strategy};
 use crate::sop::SopFunction;
 use crate::Result;
 

@@ -133,7 +133,7 @@ impl RobotOutputs {
     pub fn catalogue(&self) -> Catalogue {
         Catalogue {
             frames: self.frames.iter().map(|f| f.name.clone()).collect(),
-            jacobians: !self.frames.is_empty() && self.frames.iter().all(|f| f.jacobian.is_some()),
+            jacobians: self.frames.iter().map(|f| f.jacobian.is_some()).collect(),
             regressor: self.regressor.is_some(),
             base: self.base.is_some(),
             potential_energy: self.potential_energy.is_some(),
