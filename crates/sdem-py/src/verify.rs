@@ -45,11 +45,10 @@ pub fn verify(
         .map(|f| kind.build(&f.program))
         .collect::<Result<Vec<_>>>()?;
     let mut oracle = Oracle::new(robot).map_err(|e| Error::Numeric(e.to_string()))?;
-    let states = random_states(generated.outputs.dof(), count, seed);
+    let states = random_states(robot.dof(), count, seed);
     let rows = compare(
         &mut oracle,
-        &generated.outputs,
-        &generated.kinds,
+        &generated.driver,
         unit,
         &states,
         |si, k| {

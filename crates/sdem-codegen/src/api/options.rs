@@ -77,11 +77,13 @@ impl std::str::FromStr for Parameters {
 /// Two limits. `max_terms` (`--max-terms`) is the user's: a function whose
 /// Lagrange–Euler form has more polynomial terms is not lowered that way (the
 /// recursive route is taken where one exists, otherwise generation fails with
-/// [`crate::Error::Budget`]). `lagrange_euler_coordinates` decides *before
-/// deriving* whether the Lagrange–Euler candidate is tried at all under
-/// [`Method::Auto`] ([`Budget::lagrange_euler_fits`]); until the deriver offers
-/// a term-count estimate, the rule is the robot's number of coordinates.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+/// [`crate::Error::Budget`]). `lagrange_euler_coordinates` and
+/// `lagrange_euler_terms` decide *before deriving* whether the Lagrange–Euler
+/// candidate is tried at all under [`Method::Auto`]
+/// ([`Budget::lagrange_euler_fits`]): the robot's number of coordinates, and the
+/// deriver's cheap term-count estimate ([`sdem_dynamics::estimate_terms`], which
+/// expands nothing) of the mass matrix and the gravity terms.
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Budget {
     /// The most polynomial terms one function's Lagrange–Euler form may have
     /// (`None`: no limit).
@@ -90,6 +92,18 @@ pub struct Budget {
     /// where another route exists, and functions with no other route are left
     /// out of the default selection (default 30).
     pub lagrange_euler_coordinates: usize,
+    /// Above this many estimated terms (mass matrix plus gravity terms) the
+    /// Lagrange–Euler candidate is not derived where another route exists
+    /// (default [`Budget::LAGRANGE_EULER_TERMS`]).
+    pub lagrange_euler_terms: f64,
+}
+
+impl Budget {
+    /// The default of [`Budget::lagrange_euler_terms`]: above it the polynomial
+    /// route has not been measured cheaper on any robot (the PUMA 560, whose exact
+    /// DH angles keep its polynomials small, is far below it; a 7-joint arm with
+    /// rounded right angles far above).
+    pub const LAGRANGE_EULER_TERMS: f64 = 20_000.0;
 }
 
 impl Default for Budget {
@@ -97,15 +111,20 @@ impl Default for Budget {
         Budget {
             max_terms: None,
             lagrange_euler_coordinates: 30,
+            lagrange_euler_terms: Budget::LAGRANGE_EULER_TERMS,
         }
     }
 }
 
 impl Budget {
     /// Whether the Lagrange–Euler polynomials of `robot` are expected to fit this
-    /// budget, decided before anything is expanded.
+    /// budget, decided before anything is expanded: no more coordinates than
+    /// `lagrange_euler_coordinates`, and an estimate within `lagrange_euler_terms`
+    /// (a robot the estimator cannot read is taken as over budget).
     pub fn lagrange_euler_fits(&self, robot: &sdem_dynamics::Robot) -> bool {
         robot.dof() <= self.lagrange_euler_coordinates
+            && sdem_dynamics::estimate_terms(robot)
+                .is_ok_and(|e| e.mass_matrix + e.gravity <= self.lagrange_euler_terms)
     }
 }
 
