@@ -124,7 +124,10 @@ fn check_robot(robot: &Robot, seed: u64, states: usize, clang: bool) {
     // The oracle's values, once.
     let wants: Vec<Vec<f64>> = calls
         .iter()
-        .map(|&(si, k)| expected(&mut oracle, &outputs, &kinds[k], &states[si]).unwrap())
+        .map(|&(si, k)| {
+            let generated = sdem_codegen::api::Generated::of(&outputs, Vec::new());
+            expected(&mut oracle, &generated, &kinds[k], &states[si]).unwrap()
+        })
         .collect();
     let mut runs: Vec<(Precision, f64, &str)> =
         vec![(Precision::F64, 1e-9, "cc"), (Precision::F32, 1e-4, "cc")];

@@ -59,7 +59,8 @@ fn check_some_in_process(robot: &Robot, seed: u64, count: usize, names: &[&str])
     let mut oracle = Oracle::new(robot).unwrap();
     let states = random_states(robot.joints.len(), count, seed);
     let values = evaluate_in_process(&unit, &states).unwrap();
-    let rows = compare(&mut oracle, &outputs, &kinds, &unit, &states, |si, k| {
+    let generated = sdem_codegen::api::Generated::of(&outputs, kinds.clone());
+    let rows = compare(&mut oracle, &generated, &unit, &states, |si, k| {
         Ok(values[si][k].clone())
     })
     .unwrap();
@@ -141,7 +142,8 @@ fn quadruped_generated_c_matches_the_reference() {
     let values = evaluate_generated_c(&dir, &unit, &options, "cc", &states).unwrap();
     let _ = std::fs::remove_dir_all(&dir);
     let mut oracle = Oracle::new(&robot).unwrap();
-    let rows = compare(&mut oracle, &outputs, &kinds, &unit, &states, |si, k| {
+    let generated = sdem_codegen::api::Generated::of(&outputs, kinds.clone());
+    let rows = compare(&mut oracle, &generated, &unit, &states, |si, k| {
         Ok(values[si][k].clone())
     })
     .unwrap();
