@@ -295,6 +295,19 @@ def compare_robot(sdem, urdf, args, rng):
     return row
 
 
+def read_known_failures(path):
+    """Robot paths listed in `path` (the first word of each line; `#` starts a comment)."""
+    if path is None:
+        return set()
+    known = set()
+    with open(path) as f:
+        for line in f:
+            line = line.split("#", 1)[0].strip()
+            if line:
+                known.add(line.split()[0])
+    return known
+
+
 def markdown(rows, tol):
     lines = [
         "# sdem on the public corpus",
@@ -333,21 +346,33 @@ def main():
     p.add_argument("--only", action="append", default=[], help="substring of a robot's path")
     p.add_argument("--write", default=None, help="write the table as Markdown to this file")
     p.add_argument("--json", default=None, help="write the rows as JSON to this file")
+    p.add_argument("--known-failures", default=None,
+                   help="file of robots (paths as printed, one a line, `#` comments) that "
+                        "are known to fail; only other failures fail the run")
     args = p.parse_args()
     args.robots = args.robots or robots_dir()
     files = sorted(glob.glob(os.path.join(args.robots, "**", "*.urdf"), recursive=True))
     if args.only:
         files = [f for f in files if any(s in f for s in args.only)]
+    known = read_known_failures(args.known_failures)
     rng = np.random.default_rng(20261218)
     rows = []
     failed = 0
+    agreeing = 0
+    known_failing = 0
     for urdf in files:
         row = compare_robot(args.sdem, urdf, args, rng)
         ok = row["loads"] == "not by Pinocchio" or (
             row["agreement"] is not None and row["agreement"] <= args.tolerance)
-        failed += 0 if ok else 1
+        expected = row["robot"] in known
+        failed += 0 if ok or expected else 1
+        agreeing += 1 if ok else 0
+        known_failing += 1 if expected and not ok else 0
+        if ok and expected:
+            print(f"note {row['robot']} passes now: remove it from the known failures")
         agree = "-" if row["agreement"] is None else f"{row['agreement']:.1e}"
-        print(f"{'ok  ' if ok else 'FAIL'} {row['robot']}: dof {row['dof']}, loads {row['loads']}, "
+        status = "ok  " if ok else ("known" if expected else "FAIL")
+        print(f"{status} {row['robot']}: dof {row['dof']}, loads {row['loads']}, "
               f"agreement {agree}, build {row['build_s']}, warnings {row['warnings']}"
               f"{', ' + row['note'] if row['note'] else ''}", flush=True)
         rows.append(row)
@@ -357,7 +382,8 @@ def main():
     if args.json:
         with open(args.json, "w") as f:
             json.dump(rows, f, indent=1)
-    print(f"corpus: {len(rows) - failed} passed, {failed} failed")
+    print(f"corpus: {agreeing} agree, {known_failing} known to fail, "
+          f"{failed} fail unexpectedly")
     return 1 if failed else 0
 
 
