@@ -18,8 +18,14 @@ fn example(name: &str) -> PathBuf {
 fn load(name: &str) -> Robot {
     match model::load_with_warnings(example(name)) {
         Ok(loaded) => {
+            // The PUMA 560's published table gives link 1 a rotational inertia and
+            // no mass (its mass never enters the dynamics): the loading policy
+            // warns, rightly, and nothing else may.
+            let text = loaded.warnings.to_string();
+            let expected = usize::from(name == "puma560.toml");
             assert!(
-                loaded.warnings.items.is_empty(),
+                loaded.warnings.items.len() == expected
+                    && (expected == 0 || text.contains("has inertia but no mass")),
                 "{name} loads with warnings:\n{}",
                 loaded.warnings
             );

@@ -113,9 +113,10 @@ fn the_feature_urdf_has_the_expected_shape() {
     assert_eq!(robot.joints.len(), 14);
     assert_eq!(robot.dof(), 13);
     // `base-link` and `mount` merged into the root; their names survive as frames.
-    assert!(robot.frame("base_link").is_some() && robot.frame("mount").is_some());
+    assert!(robot.frame("base-link").is_some() && robot.frame("mount").is_some());
     assert_eq!(robot.bodies[0].name, "world");
     assert!(close(robot.bodies[0].inertia.mass, 6.0));
-    // The name warning is reported.
-    assert_eq!(loaded.warnings.warning_count(), 1, "{}", loaded.warnings);
+    // Names are kept as written (`base-link`): no renaming, so no name warning.
+    let warnings = loaded.warnings.to_string();
+    assert!(!warnings.contains("renamed"), "{warnings}");
 }

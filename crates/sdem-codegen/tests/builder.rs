@@ -186,9 +186,8 @@ fn the_model_impl_of_a_closed_chain_needs_its_loop_functions() {
 }
 
 /// A floating-base robot over the Lagrange–Euler budget gets its dynamics by the
-/// recursions (the floating functions and the Euler-coordinate ones) by default,
-/// and the functions with no other route are left out with a cargo warning saying
-/// so, as `sdem build` notes it.
+/// recursions (the floating functions, the Euler-coordinate ones, the regressor)
+/// by default; nothing is left out, so no cargo warning is printed.
 #[test]
 fn a_large_floating_robot_gets_its_recursive_functions_by_default() {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/humanoid.toml");
@@ -208,11 +207,6 @@ fn a_large_floating_robot_gets_its_recursive_functions_by_default() {
     ] {
         assert!(text.contains(&format!("pub fn {f}(")), "{f} missing");
     }
-    assert!(!text.contains("pub fn regressor("));
-    assert!(
-        metadata.lines().any(|l| l.starts_with("cargo:warning=")
-            && l.contains("over the Lagrange-Euler budget")
-            && l.contains("regressor")),
-        "{metadata}"
-    );
+    assert!(text.contains("pub fn regressor("));
+    assert!(!metadata.contains("cargo:warning="), "{metadata}");
 }

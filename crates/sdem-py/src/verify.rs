@@ -46,25 +46,19 @@ pub fn verify(
         .collect::<Result<Vec<_>>>()?;
     let mut oracle = Oracle::new(robot).map_err(|e| Error::Numeric(e.to_string()))?;
     let states = random_states(robot.dof(), count, seed);
-    let rows = compare(
-        &mut oracle,
-        &generated.driver,
-        unit,
-        &states,
-        |si, k| {
-            let ins = inputs(unit, k, &states[si])?;
-            let mut values: Vec<Vec<f64>> = engines[k]
-                .output_lens()
-                .iter()
-                .map(|&n| vec![0.0; n])
-                .collect();
-            let mut outs: Vec<&mut [f64]> = values.iter_mut().map(|v| v.as_mut_slice()).collect();
-            engines[k]
-                .eval(&ins, &mut outs)
-                .map_err(|e| e.to_string())?;
-            Ok(values.concat())
-        },
-    )
+    let rows = compare(&mut oracle, &generated.driver, unit, &states, |si, k| {
+        let ins = inputs(unit, k, &states[si])?;
+        let mut values: Vec<Vec<f64>> = engines[k]
+            .output_lens()
+            .iter()
+            .map(|&n| vec![0.0; n])
+            .collect();
+        let mut outs: Vec<&mut [f64]> = values.iter_mut().map(|v| v.as_mut_slice()).collect();
+        engines[k]
+            .eval(&ins, &mut outs)
+            .map_err(|e| e.to_string())?;
+        Ok(values.concat())
+    })
     .map_err(Error::Numeric)?;
     Ok(Verification {
         rows,

@@ -2,9 +2,9 @@
 //! arrays of any layout, and from two threads at once, against the IR evaluator.
 
 use numpy::ndarray::{Array2, ShapeBuilder};
+use sdem_codegen::ir::eval::Evaluator;
 use sdem_py::engine::{Engine, EngineKind};
 use sdem_py::generate::{generate, Options};
-use sdem_codegen::ir::eval::Evaluator;
 
 fn puma() -> sdem_py::generate::Generated {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/puma560.toml");

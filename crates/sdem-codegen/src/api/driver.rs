@@ -78,11 +78,13 @@ pub fn select(robot: &Robot, options: &Options) -> Result<(Catalogue, Vec<Kind>,
         if !left.is_empty() {
             let names: Vec<String> = left.iter().map(|k| catalogue.function_name(k)).collect();
             notes.push(format!(
-                "{}: {} coordinates, over the Lagrange-Euler budget of {}: leaving out {} (they \
-                 have no other route; select them with --functions to try)",
+                "{}: {} coordinates, over the Lagrange-Euler budget (at most {} coordinates \
+                 and {} estimated terms): leaving out {} (they have no other route; select \
+                 them with --functions to try)",
                 robot.name,
                 robot.dof(),
                 options.budget.lagrange_euler_coordinates,
+                options.budget.lagrange_euler_terms,
                 names.join(", ")
             ));
         }

@@ -99,11 +99,13 @@ pub struct Budget {
 }
 
 impl Budget {
-    /// The default of [`Budget::lagrange_euler_terms`]: above it the polynomial
-    /// route has not been measured cheaper on any robot (the PUMA 560, whose exact
-    /// DH angles keep its polynomials small, is far below it; a 7-joint arm with
-    /// rounded right angles far above).
-    pub const LAGRANGE_EULER_TERMS: f64 = 20_000.0;
+    /// The default of [`Budget::lagrange_euler_terms`]. Estimates of mass matrix
+    /// plus gravity (`sdem_dynamics::estimate_terms`): PUMA 560 1,097, the
+    /// quadruped 9,826, the 7-joint arm (exact right angles) 12,238 — all kept;
+    /// public arms with rounded angles: xArm7 73,566, Kinova 17,331, Z1 15,226,
+    /// SO-101 12,706 — their polynomial route took 6–180 s to optimise and lost
+    /// to the recursions on every function.
+    pub const LAGRANGE_EULER_TERMS: f64 = 12_500.0;
 }
 
 impl Default for Budget {

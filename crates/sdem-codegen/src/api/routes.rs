@@ -27,8 +27,8 @@ use super::compose::{
 use super::options::{Method, Options, Parameters};
 use crate::backend::UnitFunction;
 use crate::ir::Program;
-use crate::passes::{keep_cheapest, Made, OptLevel, PassInfo, Pipeline, Report, Route};
 use crate::lower::kinematics;
+use crate::passes::{keep_cheapest, Made, OptLevel, PassInfo, Pipeline, Report, Route};
 use crate::rnea::Terms;
 use crate::robot::RobotOutputs;
 use crate::{Error, Result};
@@ -218,16 +218,23 @@ pub fn candidates<'a>(
         ],
         Kind::PotentialEnergy => vec![
             le,
-            recursive(crate::lower::potential::INFO, crate::lower::potential::potential_energy),
+            recursive(
+                crate::lower::potential::INFO,
+                crate::lower::potential::potential_energy,
+            ),
         ],
         Kind::Regressor => vec![
             le,
-            Candidate::new(Route::Recursive, crate::lower::regressor::INFO, move || {
-                match tree.and_then(|t| crate::lower::regressor::regressor(t, outputs.dynamics_friction())) {
+            Candidate::new(
+                Route::Recursive,
+                crate::lower::regressor::INFO,
+                move || match tree.and_then(|t| {
+                    crate::lower::regressor::regressor(t, outputs.dynamics_friction())
+                }) {
                     Some(p) => pipeline.run_program(p).map(Some),
                     None => Ok(None),
-                }
-            }),
+                },
+            ),
         ],
         _ => vec![le],
     }

@@ -134,9 +134,11 @@ impl RobotOutputs {
         Catalogue {
             frames: self.frames.iter().map(|f| f.name.clone()).collect(),
             jacobians: self.frames.iter().map(|f| f.jacobian.is_some()).collect(),
-            regressor: self.regressor.is_some(),
+            // The recursive lowerings make these without their polynomials.
+            regressor: self.regressor.is_some() || self.tree.is_some(),
             base: self.base.is_some(),
-            potential_energy: self.potential_energy.is_some(),
+            potential_energy: self.potential_energy.is_some()
+                || (self.tree.is_some() && self.runtime_parameters.is_none()),
             loops: self.loops.is_some(),
             friction: !self.friction.is_empty(),
             floating: self.tree.as_ref().is_some_and(crate::floating::applies),
