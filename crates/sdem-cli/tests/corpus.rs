@@ -28,7 +28,11 @@ fn python() -> Result<PathBuf, String> {
         ));
     }
     let probe = Command::new(&candidate)
-        .args(["-c", "import pinocchio, example_robot_data"])
+        .args([
+            "-c",
+            "import glob, sysconfig, pinocchio; p = sysconfig.get_paths()['purelib']; \
+             assert glob.glob(p + '/cmeel.prefix/share/example-robot-data/robots')",
+        ])
         .output()
         .map_err(|e| format!("cannot run {}: {e}", candidate.display()))?;
     if !probe.status.success() {
