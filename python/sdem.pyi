@@ -44,8 +44,10 @@ def load(
     Warnings are issued as ``DescriptionWarning``; ``strict=True`` raises them as a
     ``DescriptionError`` instead. ``friction=True`` keeps the joint friction of the
     description (URDF ``<dynamics>``, robot.toml ``friction``) in every dynamics
-    function; by default the dynamics are rigid-body, as Pinocchio's. ``snap_angles``
-    is reserved for rounding near-right angles; only ``None`` is accepted so far.
+    function; by default the dynamics are rigid-body, as Pinocchio's.
+    ``snap_angles=TOL`` rounds every rotation angle of the file within ``TOL``
+    radians of a multiple of π/2 to that multiple (each change is reported as a
+    ``DescriptionWarning`` note); by default every angle is kept as written.
     """
 
 class Robot:
@@ -71,6 +73,7 @@ class Robot:
         precision: str = "f64",
         engine: str = "auto",
         level: int = 2,
+        threads: Optional[int] = None,
     ) -> Model:
         """Generates the functions and prepares them for evaluation in process.
 
@@ -78,8 +81,12 @@ class Robot:
         every frame, ``inverse_dynamics_derivatives``, ``jacobian_dot``, …); default
         the set ``sdem build`` generates. ``method``: ``le``, ``ne``, ``aba`` or
         ``auto``. ``precision``: ``f64`` (the engines evaluate in f64 only).
-        ``engine``: ``auto`` (the fastest available) or ``interp`` (the IR
-        interpreter). ``level``: optimisation level 0, 1 or 2.
+        ``engine``: ``auto`` (the JIT, or the interpreter where this machine has no
+        native code generator), ``jit`` (native code compiled in process, the
+        arithmetic of the generated C) or ``interp`` (the IR interpreter).
+        ``level``: optimisation level 0, 1 or 2. ``threads``: the most threads a
+        JIT batch is spread over (``None``: the machine's, for batches large
+        enough to pay for them).
         """
     def build(self, out_dir: Union[str, PathLike[str]], target: str = "c", **options: Any) -> list[Path]:
         """Writes what ``sdem build`` writes (``target``: ``c``, ``rust``, ``wgsl``);
@@ -136,7 +143,7 @@ class Model:
     def dof(self) -> int: ...
     @property
     def engine(self) -> str:
-        """``interp``: the IR interpreter."""
+        """``jit`` (native code compiled in process) or ``interp`` (the IR interpreter)."""
     def inverse_dynamics(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> Array:
         """τ = M(q) q̈ + c(q, q̇) + g(q): ``(n,)`` or ``(N, n)``."""
     def mass_matrix(self, q: ArrayLike) -> Array:

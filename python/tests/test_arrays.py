@@ -94,4 +94,4 @@ def test_function_objects_describe_themselves(arm):
     assert f.inputs == [("q", robot.dof)]
     assert f.outputs == [("M", [robot.dof, robot.dof])]
     assert "mass_matrix" in dir(model)
-    assert model.engine == "interp"
+    assert model.engine in ("jit", "interp")

@@ -4,14 +4,16 @@ one thread gets."""
 import threading
 
 import numpy as np
+import pytest
 
 import sdem
 from conftest import EXAMPLES, states
 
 
-def test_two_threads_evaluate_at_once():
+@pytest.mark.parametrize("engine", ["jit", "interp"])
+def test_two_threads_evaluate_at_once(engine):
     robot = sdem.load(EXAMPLES / "arm7.urdf")
-    model = robot.compile(functions=["inverse_dynamics", "mass_matrix"])
+    model = robot.compile(functions=["inverse_dynamics", "mass_matrix"], engine=engine)
     inputs = [states(robot.dof, 2000, seed=s) for s in (11, 12)]
     want = [
         (model.inverse_dynamics(q, qd, qdd), model.mass_matrix(q)) for q, qd, qdd, _ in inputs

@@ -1,11 +1,11 @@
 //! Engines: what runs one optimised program in process, on one state or on many.
 //!
-//! **Seam for the JIT issue.** [`Engine`] is the whole contract the Python layer
+//! [`Engine`] is the whole contract the Python layer
 //! relies on: a program's arrays as the generated C API lays them out (flat,
 //! row-major), one state per call or `count` states stored contiguously (state `i`
 //! of input `k` at `inputs[k][i * len_k ..]`, likewise for outputs). [`Interpreter`]
-//! implements it with the IR evaluator; a compiled engine is a second
-//! implementation, chosen in [`EngineKind::build`].
+//! implements it with the IR evaluator, [`Jit`] with native code compiled in
+//! process by sdem-jit; [`EngineKind::build_all`] chooses.
 //!
 //! Engines are shared between Python threads, so they evaluate through `&self`.
 
@@ -13,6 +13,7 @@ use std::sync::Mutex;
 
 use sdem_codegen::ir::eval::Evaluator;
 use sdem_codegen::Program;
+pub use sdem_jit::Threads;
 
 use crate::error::{Error, Result};
 
@@ -33,8 +34,11 @@ pub trait Engine: Send + Sync {
 /// The engines there are.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum EngineKind {
-    /// The fastest engine available here (today the interpreter).
+    /// The fastest engine this machine has: the JIT, or the interpreter where
+    /// Cranelift has no backend for the host.
     Auto,
+    /// Native code compiled in process by sdem-jit (Cranelift).
+    Jit,
     /// The IR interpreter, the reference.
     Interpreter,
 }
@@ -44,28 +48,112 @@ impl std::str::FromStr for EngineKind {
     fn from_str(s: &str) -> Result<EngineKind> {
         match s {
             "auto" => Ok(EngineKind::Auto),
+            "jit" => Ok(EngineKind::Jit),
             "interp" => Ok(EngineKind::Interpreter),
             other => Err(Error::Option {
                 name: "engine".into(),
-                message: format!("unknown engine {other:?} (auto, interp)"),
+                message: format!("unknown engine {other:?} (auto, jit, interp)"),
             }),
         }
     }
 }
 
+/// Engines for a set of programs, and the kind that made them.
+pub struct Engines {
+    /// One engine per program, in the programs' order.
+    pub engines: Vec<Box<dyn Engine>>,
+    /// The kind used ([`EngineKind::Auto`] resolved).
+    pub kind: EngineKind,
+}
+
 impl EngineKind {
-    /// An engine of this kind for `program`.
-    pub fn build(self, program: &Program) -> Result<Box<dyn Engine>> {
+    /// Engines of this kind for `programs` (one block of native code for the JIT);
+    /// `threads` bounds how many threads a JIT batch uses. [`EngineKind::Auto`]
+    /// falls back to the interpreter only when the JIT reports
+    /// [`sdem_jit::Error::Unsupported`]; any other JIT error is returned.
+    pub fn build_all(self, programs: &[&Program], threads: Threads) -> Result<Engines> {
+        let interpreted = || -> Result<Engines> {
+            Ok(Engines {
+                engines: programs
+                    .iter()
+                    .map(|p| Ok(Box::new(Interpreter::new(p)?) as Box<dyn Engine>))
+                    .collect::<Result<_>>()?,
+                kind: EngineKind::Interpreter,
+            })
+        };
         match self {
-            EngineKind::Auto | EngineKind::Interpreter => Ok(Box::new(Interpreter::new(program)?)),
+            EngineKind::Interpreter => interpreted(),
+            EngineKind::Jit | EngineKind::Auto => match Jit::compile(programs, threads) {
+                Ok(engines) => Ok(Engines {
+                    engines,
+                    kind: EngineKind::Jit,
+                }),
+                Err(sdem_jit::Error::Unsupported(_)) if self == EngineKind::Auto => interpreted(),
+                Err(e) => Err(e.into()),
+            },
         }
+    }
+
+    /// An engine of this kind for one program (batches on one thread).
+    pub fn build(self, program: &Program) -> Result<Box<dyn Engine>> {
+        let mut all = self.build_all(&[program], Threads::Fixed(1))?;
+        Ok(all.engines.remove(0))
     }
 
     /// The engine's name, as `Model.engine` reports it.
     pub fn name(self) -> &'static str {
         match self {
-            EngineKind::Auto | EngineKind::Interpreter => "interp",
+            EngineKind::Auto => "auto",
+            EngineKind::Jit => "jit",
+            EngineKind::Interpreter => "interp",
         }
+    }
+}
+
+/// A program compiled to native code by sdem-jit: the arithmetic of the generated
+/// C, no allocation per call; batches may be spread over threads.
+#[derive(Debug)]
+pub struct Jit {
+    function: sdem_jit::Function<f64>,
+    threads: Threads,
+}
+
+impl Jit {
+    /// Compiles `programs` into one block of native code, one engine per program.
+    pub fn compile(
+        programs: &[&Program],
+        threads: Threads,
+    ) -> std::result::Result<Vec<Box<dyn Engine>>, sdem_jit::Error> {
+        let functions = sdem_jit::compile::<f64>(programs, &sdem_jit::Options::default())?;
+        Ok(functions
+            .into_iter()
+            .map(|function| Box::new(Jit { function, threads }) as Box<dyn Engine>)
+            .collect())
+    }
+}
+
+impl Engine for Jit {
+    fn input_lens(&self) -> &[usize] {
+        self.function.input_lens()
+    }
+
+    fn output_lens(&self) -> &[usize] {
+        self.function.output_lens()
+    }
+
+    fn eval(&self, inputs: &[&[f64]], outputs: &mut [&mut [f64]]) -> Result<()> {
+        Ok(self.function.eval(inputs, outputs)?)
+    }
+
+    fn eval_batch(
+        &self,
+        count: usize,
+        inputs: &[&[f64]],
+        outputs: &mut [&mut [f64]],
+    ) -> Result<()> {
+        Ok(self
+            .function
+            .eval_batch_threads(count, inputs, outputs, self.threads)?)
     }
 }
 

@@ -12,6 +12,9 @@ pub enum Error {
     /// Lowering, optimising, evaluating or writing the programs failed.
     #[error(transparent)]
     Codegen(#[from] sdem_codegen::Error),
+    /// Compiling the programs to native code (the JIT engine), or calling them, failed.
+    #[error("native code: {0}")]
+    Jit(#[from] sdem_jit::Error),
     /// The numeric side (base parameters, the reference of `verify`) failed.
     #[error("{0}")]
     Numeric(String),

@@ -15,7 +15,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyTuple, PyType};
 
 use crate::arrays::{self, Count, Layout};
-use crate::engine::{Engine, EngineKind};
+use crate::engine::{Engine, EngineKind, Engines, Threads};
 use crate::error::{Error, Result};
 use crate::generate::Generated;
 use sdem_codegen::robot::Kind;
@@ -175,11 +175,20 @@ pub struct Model {
 }
 
 impl Model {
-    /// Prepares an engine of `kind` for every program of `generated`.
-    pub fn new(generated: &Generated, kind: EngineKind) -> Result<Model> {
+    /// Prepares engines of `kind` for every program of `generated` (JIT batches use
+    /// at most `threads` threads).
+    pub fn new(generated: &Generated, kind: EngineKind, threads: Threads) -> Result<Model> {
+        let programs: Vec<&sdem_codegen::Program> = generated
+            .unit
+            .functions
+            .iter()
+            .map(|f| &f.program)
+            .collect();
+        let Engines { engines, kind } = kind.build_all(&programs, threads)?;
         let mut order = Vec::new();
         let mut functions = HashMap::new();
-        for (f, k) in generated.unit.functions.iter().zip(&generated.kinds) {
+        let made = generated.unit.functions.iter().zip(&generated.kinds);
+        for ((f, k), engine) in made.zip(engines) {
             let p = &f.program;
             let outputs = p
                 .outputs
@@ -198,7 +207,7 @@ impl Model {
                 summary: f.summary.clone(),
                 inputs: p.inputs.iter().map(|i| (i.name.clone(), i.len)).collect(),
                 outputs,
-                engine: kind.build(p)?,
+                engine,
             };
             order.push(p.name.clone());
             functions.insert(p.name.clone(), Arc::new(data));
@@ -308,7 +317,8 @@ model_methods! {
             self.joint_names.len()
         }
 
-        /// The engine that evaluates the functions (`"interp"`: the IR interpreter).
+        /// The engine that evaluates the functions: `"jit"` (native code compiled in
+        /// process) or `"interp"` (the IR interpreter).
         #[getter]
         fn engine(&self) -> &'static str {
             self.engine

@@ -6,9 +6,9 @@ use std::str::FromStr;
 use pyo3::prelude::*;
 use sdem_codegen::backend::Precision;
 use sdem_codegen::robot::Method;
-use sdem_dynamics::model::{self, Diagnostics, RenderOptions};
+use sdem_dynamics::model::{self, Diagnostics, LoadOptions, RenderOptions};
 
-use crate::engine::EngineKind;
+use crate::engine::{EngineKind, Threads};
 use crate::error::{Error, Result};
 use crate::generate::{generate, Options};
 use crate::model::Model;
@@ -52,25 +52,20 @@ pub fn load(
     friction: bool,
 ) -> PyResult<Robot> {
     if let Some(tol) = snap_angles {
-        return Err(Error::Option {
-            name: "snap_angles".into(),
-            message: format!(
-                "snapping angles (to within {tol}) is not available yet: the loaders keep every \
-                 angle exactly as written; pass snap_angles=None"
-            ),
+        if !(tol.is_finite() && tol > 0.0) {
+            return Err(Error::Option {
+                name: "snap_angles".into(),
+                message: format!("a tolerance in radians greater than zero, got {tol}"),
+            }
+            .into());
         }
-        .into());
     }
-    let loaded = model::load_with_warnings(&path)
+    let options = LoadOptions {
+        strict,
+        snap_angles,
+    };
+    let loaded = model::load_with(&path, &options)
         .map_err(|d| Error::Description(d.render(RenderOptions::default())))?;
-    if strict && !loaded.warnings.items.is_empty() {
-        let text = loaded.warnings.render(RenderOptions::default());
-        return Err(Error::Description(format!(
-            "{text}strict: {} warning(s) treated as errors",
-            loaded.warnings.items.len()
-        ))
-        .into());
-    }
     for text in rendered_items(&loaded.warnings) {
         warn::<DescriptionWarning>(py, &text)?;
     }
@@ -120,7 +115,8 @@ impl Robot {
     }
 
     /// Generates the functions and prepares them for evaluation in process.
-    #[pyo3(signature = (functions = None, method = "auto", precision = "f64", engine = "auto", level = 2))]
+    #[pyo3(signature = (functions = None, method = "auto", precision = "f64", engine = "auto", level = 2, threads = None))]
+    #[allow(clippy::too_many_arguments)]
     fn compile(
         &self,
         py: Python<'_>,
@@ -129,6 +125,7 @@ impl Robot {
         precision: &str,
         engine: &str,
         level: u8,
+        threads: Option<usize>,
     ) -> PyResult<Model> {
         let precision: Precision = parse("precision", precision)?;
         if precision != Precision::F64 {
@@ -141,6 +138,17 @@ impl Robot {
             .into());
         }
         let kind: EngineKind = engine.parse()?;
+        let threads = match threads {
+            None => Threads::Auto,
+            Some(0) => {
+                return Err(Error::Option {
+                    name: "threads".into(),
+                    message: "must be at least 1 (None: as many as pay off)".into(),
+                }
+                .into())
+            }
+            Some(n) => Threads::Fixed(n),
+        };
         let options = Options {
             functions: functions.unwrap_or_default(),
             level: crate::build::level(level)?,
@@ -153,7 +161,8 @@ impl Robot {
         for note in &generated.notes {
             warn::<pyo3::exceptions::PyUserWarning>(py, note)?;
         }
-        Ok(Model::new(&generated, kind)?)
+        let model = py.detach(|| Model::new(&generated, kind, threads))?;
+        Ok(model)
     }
 
     /// Writes what `sdem build` writes into `out_dir`; returns the paths written.

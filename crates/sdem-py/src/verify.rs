@@ -8,7 +8,7 @@ use sdem_cli::verify::{compare, inputs, random_states, Row};
 use sdem_dynamics::Robot;
 use sdem_num::Oracle;
 
-use crate::engine::EngineKind;
+use crate::engine::{EngineKind, Threads};
 use crate::error::{Error, Result};
 use crate::generate::{generate, Options};
 
@@ -39,11 +39,8 @@ pub fn verify(
     }
     let generated = generate(robot, options)?;
     let unit = &generated.unit;
-    let engines = unit
-        .functions
-        .iter()
-        .map(|f| kind.build(&f.program))
-        .collect::<Result<Vec<_>>>()?;
+    let programs: Vec<&sdem_codegen::Program> = unit.functions.iter().map(|f| &f.program).collect();
+    let engines = kind.build_all(&programs, Threads::Fixed(1))?.engines;
     let mut oracle = Oracle::new(robot).map_err(|e| Error::Numeric(e.to_string()))?;
     let states = random_states(robot.dof(), count, seed);
     let rows = compare(&mut oracle, &generated.driver, unit, &states, |si, k| {
