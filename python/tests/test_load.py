@@ -85,7 +85,7 @@ def test_warnings_are_python_warnings(tmp_path):
 
 def test_strict_turns_warnings_into_errors(tmp_path):
     path = write(tmp_path, "warn.urdf", massless_tip=True)
-    with pytest.raises(sdem.DescriptionError, match=r"massless links(.|\n)*strict: 1 warning"):
+    with pytest.raises(sdem.DescriptionError, match=r"joint `j2` moves only massless(.|\n)*rejected because loading is strict"):
         sdem.load(path, strict=True)
     with warnings.catch_warnings():
         warnings.simplefilter("error")
@@ -102,6 +102,33 @@ def test_friction_is_rigid_body_unless_asked(tmp_path):
     assert "friction" not in sdem.load(path).compile().functions
 
 
-def test_snap_angles_is_refused_until_the_loaders_offer_it():
-    with pytest.raises(ValueError, match="snap_angles: snapping angles .* is not available yet"):
-        sdem.load(EXAMPLES / "arm7.urdf", snap_angles=1e-6)
+def test_snap_angles_rounds_near_right_angles_with_a_note(tmp_path):
+    path = write(tmp_path, "near.urdf")
+    text = path.read_text().replace(
+        "<axis xyz=\"0 0 1\"/>", "<origin rpy=\"0 1.570796325 0\"/>\n    <axis xyz=\"0 0 1\"/>"
+    )
+    tool = """  <link name="tool"/>
+  <joint name="mount" type="fixed">
+    <parent link="arm"/>
+    <child link="tool"/>
+  </joint>
+</robot>
+"""
+    path.write_text(text.replace("</robot>\n", tool))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        as_written = sdem.load(path)
+    with pytest.warns(sdem.DescriptionWarning, match=r"pitch 1.570796325 snapped to π/2"):
+        snapped = sdem.load(path, snap_angles=1e-6)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        untouched = sdem.load(path, snap_angles=1e-12)
+    fk = lambda r: r.compile(functions=["fk_tool"]).fk_tool(np.zeros(1))  # noqa: E731
+    pitch = np.pi / 2
+    exact = np.array([[np.cos(pitch), 0, np.sin(pitch)], [0, 1, 0], [-np.sin(pitch), 0, np.cos(pitch)]])
+    assert np.abs(fk(snapped)[:3, :3] - exact).max() <= 1e-15
+    assert np.abs(fk(as_written)[:3, :3] - exact).max() > 1e-10
+    assert np.array_equal(fk(untouched), fk(as_written))
+    for bad in (0.0, -1e-6, float("nan")):
+        with pytest.raises(ValueError, match="snap_angles: a tolerance in radians"):
+            sdem.load(path, snap_angles=bad)
