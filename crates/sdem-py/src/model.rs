@@ -6,6 +6,7 @@
 //! function with several outputs returns a tuple in output order. Batches are
 //! evaluated with the GIL released.
 
+use std::borrow::Cow;
 use std::collections::HashMap;
 use std::sync::Arc;
 
@@ -70,12 +71,19 @@ impl FunctionData {
         let engine = self.engine.as_ref();
         match count {
             Count::Single => {
+                // One state straight to `Engine::eval` (no batch, no threads); a
+                // strided 1-D input is copied, L numbers.
                 // SAFETY: the GIL is held throughout, so no Python code writes the inputs.
-                let views = arrays
+                let views: Vec<_> = arrays.iter().map(|a| unsafe { a.as_array() }).collect();
+                let held: Vec<Cow<'_, [f64]>> = views
                     .iter()
-                    .map(|a| arrays::rows(unsafe { a.as_array() }))
-                    .collect::<Result<Vec<_>>>()?;
-                crate::batch::run(engine, n, &views, &mut outs)?;
+                    .map(|v| {
+                        v.as_slice()
+                            .map_or_else(|| Cow::Owned(v.iter().copied().collect()), Cow::Borrowed)
+                    })
+                    .collect();
+                let ins: Vec<&[f64]> = held.iter().map(|c| c.as_ref()).collect();
+                engine.eval(&ins, &mut outs)?;
             }
             Count::Batch(_) => {
                 let borrowed = arrays
