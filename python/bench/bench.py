@@ -15,7 +15,8 @@ matrix and forward dynamics, over N states (default 10,000):
   over the batch's time per state.
 
 The goals (issue "A Python package"): batch ≥ 20× the Python loop, ≥ 5× the C++
-cost, single-state overhead ≤ 1 µs. Usage: bench.py [--states N] [--engine E].
+cost, single-state overhead ≤ 1 µs. Usage: bench.py [--states N] [--engine E]
+[--threads T] (T: the most threads a JIT batch uses; default the machine's).
 """
 
 import argparse
@@ -47,6 +48,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--states", type=int, default=10_000)
     ap.add_argument("--engine", default="auto")
+    ap.add_argument("--threads", type=int, default=None)
     ap.add_argument("--repeats", type=int, default=5)
     args = ap.parse_args()
     n_states = args.states
@@ -55,7 +57,9 @@ def main():
     robot = sdem.load(path)
     t = time.perf_counter()
     model = robot.compile(
-        functions=["inverse_dynamics", "mass_matrix", "forward_dynamics"], engine=args.engine
+        functions=["inverse_dynamics", "mass_matrix", "forward_dynamics"],
+        engine=args.engine,
+        threads=args.threads,
     )
     compile_s = time.perf_counter() - t
 
@@ -96,7 +100,8 @@ def main():
     ]
 
     print(
-        f"sdem {sdem.__version__}, engine {model.engine}, Pinocchio {pin.__version__}; "
+        f"sdem {sdem.__version__}, engine {model.engine} (threads "
+        f"{'auto' if args.threads is None else args.threads}), Pinocchio {pin.__version__}; "
         f"{robot.name} ({n} joints), {n_states} states; compile {compile_s:.2f} s"
     )
     header = (
