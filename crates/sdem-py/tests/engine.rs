@@ -1,5 +1,7 @@
-//! The engine seam without Python: the interpreter on one state, on a batch, from
-//! arrays of any layout, and from two threads at once, against the IR evaluator.
+//! The engine seam without Python: the interpreter and the JIT on one state, on a
+//! batch, from arrays of any layout, and from two threads at once, against the IR
+//! evaluator (the interpreter exactly, the JIT to the rounding of its fused
+//! multiply-adds and inline sin/cos).
 
 use numpy::ndarray::{Array2, ShapeBuilder};
 use sdem_codegen::ir::eval::Evaluator;
@@ -23,39 +25,68 @@ fn states(count: usize, n: usize, seed: f64) -> Vec<f64> {
         .collect()
 }
 
+/// `got` equals `want` exactly for the interpreter, within 1e-12 relative for the JIT.
+fn agrees(kind: EngineKind, got: &[f64], want: &[f64]) {
+    assert_eq!(got.len(), want.len());
+    if kind == EngineKind::Interpreter {
+        assert_eq!(got, want);
+        return;
+    }
+    let scale = want.iter().fold(1.0f64, |m, w| m.max(w.abs()));
+    for (g, w) in got.iter().zip(want) {
+        assert!((g - w).abs() <= 1e-12 * scale, "{g} vs {w}");
+    }
+}
+
 #[test]
 fn batch_and_single_calls_give_the_evaluators_values() {
     let g = puma();
     let program = &g.unit.functions[0].program;
     assert_eq!(program.name, "inverse_dynamics");
-    let engine = EngineKind::Auto.build(program).unwrap();
-    let n = 6;
-    let count = 300;
-    let (q, qd, qdd) = (
-        states(count, n, 0.7),
-        states(count, n, 1.3),
-        states(count, n, 2.1),
-    );
-    let mut tau = vec![0.0; count * n];
-    engine
-        .eval_batch(count, &[&q, &qd, &qdd], &mut [&mut tau])
-        .unwrap();
-    let mut reference = Evaluator::new(program).unwrap();
-    for i in 0..count {
-        let s = i * n..(i + 1) * n;
-        let want = reference
-            .eval_to_vecs(&[&q[s.clone()], &qd[s.clone()], &qdd[s.clone()]])
-            .unwrap();
-        assert_eq!(tau[s.clone()], want[0][..]);
-        let mut one = vec![0.0; n];
+    for kind in [EngineKind::Interpreter, EngineKind::Jit] {
+        let engine = kind.build(program).unwrap();
+        let n = 6;
+        let count = 300;
+        let (q, qd, qdd) = (
+            states(count, n, 0.7),
+            states(count, n, 1.3),
+            states(count, n, 2.1),
+        );
+        let mut tau = vec![0.0; count * n];
         engine
-            .eval(
-                &[&q[s.clone()], &qd[s.clone()], &qdd[s.clone()]],
-                &mut [&mut one],
-            )
+            .eval_batch(count, &[&q, &qd, &qdd], &mut [&mut tau])
             .unwrap();
-        assert_eq!(one, want[0]);
+        let mut reference = Evaluator::new(program).unwrap();
+        for i in 0..count {
+            let s = i * n..(i + 1) * n;
+            let want = reference
+                .eval_to_vecs(&[&q[s.clone()], &qd[s.clone()], &qdd[s.clone()]])
+                .unwrap();
+            agrees(kind, &tau[s.clone()], &want[0]);
+            let mut one = vec![0.0; n];
+            engine
+                .eval(
+                    &[&q[s.clone()], &qd[s.clone()], &qdd[s.clone()]],
+                    &mut [&mut one],
+                )
+                .unwrap();
+            agrees(kind, &one, &want[0]);
+            assert_eq!(one, tau[s.clone()], "one state as in the batch");
+        }
     }
+}
+
+/// Cranelift has a backend for these hosts.
+#[cfg(any(target_arch = "x86_64", target_arch = "aarch64"))]
+#[test]
+fn auto_is_the_jit_here() {
+    let g = puma();
+    let programs: Vec<_> = g.unit.functions.iter().map(|f| &f.program).collect();
+    let built = EngineKind::Auto
+        .build_all(&programs, sdem_py::engine::Threads::Auto)
+        .unwrap();
+    assert_eq!(built.kind, EngineKind::Jit);
+    assert_eq!(built.engines.len(), programs.len());
 }
 
 #[test]
