@@ -7,7 +7,7 @@
 //! evaluated with the GIL released.
 
 use std::borrow::Cow;
-use std::collections::HashMap;
+use std::collections::BTreeMap;
 use std::sync::Arc;
 
 use numpy::{PyArrayMethods, PyUntypedArrayMethods};
@@ -74,12 +74,11 @@ impl FunctionData {
                 // One state straight to `Engine::eval` (no batch, no threads); a
                 // strided 1-D input is copied, L numbers.
                 // SAFETY: the GIL is held throughout, so no Python code writes the inputs.
-                let views: Vec<_> = arrays.iter().map(|a| unsafe { a.as_array() }).collect();
-                let held: Vec<Cow<'_, [f64]>> = views
+                let held: Vec<Cow<'_, [f64]>> = arrays
                     .iter()
-                    .map(|v| {
-                        v.as_slice()
-                            .map_or_else(|| Cow::Owned(v.iter().copied().collect()), Cow::Borrowed)
+                    .map(|a| match unsafe { a.as_slice() } {
+                        Ok(s) => Cow::Borrowed(s),
+                        Err(_) => Cow::Owned(unsafe { a.as_array() }.iter().copied().collect()),
                     })
                     .collect();
                 let ins: Vec<&[f64]> = held.iter().map(|c| c.as_ref()).collect();
@@ -179,7 +178,9 @@ pub struct Model {
     joint_names: Vec<String>,
     engine: &'static str,
     order: Vec<String>,
-    functions: HashMap<String, Arc<FunctionData>>,
+    /// By name; a B-tree, whose lookup by a short name costs less than hashing it on
+    /// every call.
+    functions: BTreeMap<String, Arc<FunctionData>>,
 }
 
 impl Model {
@@ -194,7 +195,7 @@ impl Model {
             .collect();
         let Engines { engines, kind } = kind.build_all(&programs, threads)?;
         let mut order = Vec::new();
-        let mut functions = HashMap::new();
+        let mut functions = BTreeMap::new();
         let made = generated.unit.functions.iter().zip(&generated.kinds);
         for ((f, k), engine) in made.zip(engines) {
             let p = &f.program;
