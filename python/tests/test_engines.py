@@ -4,6 +4,7 @@ the PUMA 560; the engine names; batches release the GIL. (The JIT against
 Pinocchio: test_pinocchio.py, whose models are compiled with the default engine.)"""
 
 import platform
+import sys
 import threading
 import time
 
@@ -101,14 +102,14 @@ def test_jit_batches_split_over_threads_give_one_threads_values(arm):
 
 @pytest.mark.parametrize("engine", ["jit", "interp"])
 def test_a_batch_releases_the_gil(engine):
-    """A Python thread runs while a batch is evaluated. It stamps the time in a loop;
-    had the batch held the GIL, no stamp could fall in the second half of the call
-    (at most one switch interval before the call starts)."""
+    """A Python thread runs while a batch is evaluated. It stamps the time in a loop.
+    Had the batch held the GIL, the thread could run only around the call: before it
+    starts and after it returns (until this thread takes the GIL back, one switch
+    interval), so no stamp could fall in the middle half of a call of 100 ms or more."""
     robot = load()
     model = robot.compile(functions=["gravity"], engine=engine, threads=1)
     count = 20_000
     q = states(robot.dof, count, seed=23)[0]
-    # Long enough to span many switch intervals (5 ms by default).
     while True:
         t = time.perf_counter()
         model.gravity(q)
@@ -123,14 +124,20 @@ def test_a_batch_releases_the_gil(engine):
         while not stop.is_set():
             stamps.append(time.perf_counter())
 
-    thread = threading.Thread(target=stamp)
-    thread.start()
-    while not stamps:
-        time.sleep(0.001)
-    start = time.perf_counter()
-    model.gravity(q)
-    end = time.perf_counter()
-    stop.set()
-    thread.join()
-    middle = (start + end) / 2
-    assert any(middle < s < end for s in stamps), "no Python code ran during the batch"
+    interval = sys.getswitchinterval()
+    sys.setswitchinterval(0.001)
+    try:
+        thread = threading.Thread(target=stamp)
+        thread.start()
+        while not stamps:
+            time.sleep(0.001)
+        start = time.perf_counter()
+        model.gravity(q)
+        end = time.perf_counter()
+        stop.set()
+        thread.join()
+    finally:
+        sys.setswitchinterval(interval)
+    quarter = (end - start) / 4
+    during = [s for s in stamps if start + quarter < s < end - quarter]
+    assert during, "no Python code ran during the batch"
