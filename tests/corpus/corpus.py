@@ -112,6 +112,14 @@ def deepest_link(joints):
     return max(links, key=lambda l: (depth(l), l)) if links else None
 
 
+def root_link(path):
+    """The first link of the file that is no joint's child (for a robot without joints)."""
+    root = ET.parse(path).getroot()
+    children = {c.get("link") for j in root.iter("joint") for c in j.iter("child")}
+    links = [l.get("name") for l in root.iter("link") if l.get("name") not in children]
+    return links[0] if links else None
+
+
 def run(cmd, timeout):
     """Runs a command; (exit status, stdout, stderr, seconds). Status None on timeout."""
     start = time.perf_counter()
@@ -178,11 +186,14 @@ class Reference:
 
 
 def write_states(path, coords, states):
+    """The states as CSV; a first column `state` (ignored by sdem) numbers them, so
+    that a robot without coordinates still has one non-blank line per state."""
     with open(path, "w") as f:
-        cols = [f"{p}_{n}" for p in ("q", "qd", "qdd") for n in coords]
+        cols = ["state"] + [f"{p}_{n}" for p in ("q", "qd", "qdd") for n in coords]
         f.write(",".join(cols) + "\n")
-        for q, qd, qdd in states:
-            f.write(",".join(repr(float(x)) for x in np.concatenate([q, qd, qdd])) + "\n")
+        for i, (q, qd, qdd) in enumerate(states):
+            values = [str(i)] + [repr(float(x)) for x in np.concatenate([q, qd, qdd])]
+            f.write(",".join(values) + "\n")
 
 
 def sdem_eval(sdem, urdf, function, states_csv, timeout):
@@ -223,6 +234,10 @@ def relative_error(ours, theirs):
     """max |ours - theirs| over max(|theirs|), both flattened; joint order already matched."""
     ours = np.asarray(ours, dtype=float)
     theirs = np.asarray(theirs, dtype=float)
+    if ours.shape != theirs.shape:
+        raise ValueError(f"{ours.size} values where Pinocchio has {theirs.size}")
+    if theirs.size == 0:
+        return 0.0
     scale = max(np.max(np.abs(theirs)), 1e-300)
     return float(np.max(np.abs(ours - theirs)) / scale)
 
@@ -267,13 +282,15 @@ def compare_robot(sdem, urdf, args, rng):
         ]
         csv_path = os.path.join(tmp, "states.csv")
         write_states(csv_path, coords, states)
-        frame = deepest_link(joints)
+        frame = deepest_link(joints) or root_link(urdf)
         worst = 0.0
         per_function = {}
         try:
             order = None
-            for key, function in (("g", "gravity"), ("tau", "inverse-dynamics"),
-                                  ("M", "mass-matrix"), ("fk", f"fk:{frame}")):
+            # Without coordinates sdem generates only the frames' poses (constants).
+            dynamics = (("g", "gravity"), ("tau", "inverse-dynamics"),
+                        ("M", "mass-matrix")) if coords else ()
+            for key, function in dynamics + (("fk", f"fk:{frame}"),):
                 result, _ = sdem_eval(sdem, urdf, function, csv_path, args.timeout)
                 if order is None:
                     order = matching_order(result["joints"], coords)

@@ -152,6 +152,29 @@ pub enum Error {
          (Options::base, Builder::base_parameters)"
     )]
     NeedsBaseMap,
+    /// A function other than a frame's pose was asked of a robot without degrees
+    /// of freedom (its values would be empty).
+    #[error(
+        "{function}: the robot has no degrees of freedom, so this function has no values; \
+         only the frames' forward kinematics (fk_FRAME, constant) are generated"
+    )]
+    NoDegreesOfFreedom {
+        /// The function's name.
+        function: String,
+    },
+    /// A function that inverts the mass matrix was asked of a robot whose mass
+    /// matrix is singular ([`api::driver::massless_coordinates`]).
+    #[error(
+        "{function}: the mass matrix is singular: {} move only massless links (give a link \
+         below them mass and inertia, or make the joints fixed)",
+        joints.join(", ")
+    )]
+    SingularMassMatrix {
+        /// The function's name.
+        function: String,
+        /// The coordinates whose rows and columns of the mass matrix are zero.
+        joints: Vec<String>,
+    },
     /// The symbolic derivation failed.
     #[error("deriving the model: {0}")]
     Derive(#[from] sdem_dynamics::DeriveError),

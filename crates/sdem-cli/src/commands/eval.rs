@@ -302,6 +302,15 @@ pub fn evaluate(
         Function::BodyFk(f) => (f, false),
         Function::BodyJacobian(f) | Function::JacobianBody(f) => (f, true),
     };
+    // The chain's program grows linearly with the depth, the polynomials do not.
+    if let Some(program) = chain_program(robot, function) {
+        let joints: Vec<String> = robot
+            .independent_joints()
+            .iter()
+            .map(|&j| robot.joints[j].name.clone())
+            .collect();
+        return evaluate_program(robot, &program, &joints, states_text, file, format);
+    }
     let options = DeriveOptions {
         frames: FrameSelection::Named(vec![frame.clone()]),
         jacobians,
@@ -353,6 +362,35 @@ fn evaluate_generated(
         return evaluate_floating(robot, program, states_text, file, format);
     }
     let joints: Vec<String> = unit.joints.iter().map(|j| j.name.clone()).collect();
+    evaluate_program(robot, program, &joints, states_text, file, format)
+}
+
+/// A body's pose or world-aligned Jacobian by the chain of frame products
+/// (`sdem_codegen::lower::kinematics`, couplings through `lower::coupled`), named
+/// as the table calls it; `None` where the chain does not apply.
+fn chain_program(robot: &Robot, function: &Function) -> Option<Program> {
+    use sdem_codegen::lower::{coupled, kinematics};
+    if !sdem_codegen::robot::RobotOutputs::recursion_applies(robot) {
+        return None;
+    }
+    match function {
+        Function::BodyFk(f) => coupled::lower(robot, |r| kinematics::fk(r, f, &format!("fk:{f}"))),
+        Function::BodyJacobian(f) => coupled::lower(robot, |r| {
+            kinematics::jacobian(r, f, &format!("jacobian:{f}"))
+        }),
+        _ => None,
+    }
+}
+
+/// `program` (inputs among `q`, `qd`, `qdd`, over `joints`) at every state.
+fn evaluate_program(
+    robot: &Robot,
+    program: &Program,
+    joints: &[String],
+    states_text: &str,
+    file: &str,
+    format: Format,
+) -> Result<String, String> {
     let arrays: Vec<&str> = program.inputs.iter().map(|i| i.name.as_str()).collect();
     if arrays.len() > 3 || arrays.contains(&"pi") {
         return Err(format!(
@@ -361,7 +399,7 @@ fn evaluate_generated(
             arrays.join(", ")
         ));
     }
-    let names = column_names(program, &joints)?;
+    let names = column_names(program, joints)?;
     let joint_refs: Vec<&str> = joints.iter().map(String::as_str).collect();
     let states = parse_states(states_text, file, &joint_refs, &arrays)?;
     let keep = kept_values(program);
@@ -376,7 +414,7 @@ fn evaluate_generated(
             .concat();
         rows.push(keep.iter().map(|&k| out[k]).collect());
     }
-    Ok(render(robot, &program.name, &joints, &names, &rows, format))
+    Ok(render(robot, &program.name, joints, &names, &rows, format))
 }
 
 /// The indices of the program's output values shown (all but the transform's

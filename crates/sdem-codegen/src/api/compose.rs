@@ -10,6 +10,7 @@ use super::catalogue::Kind;
 use super::options::Method;
 use crate::function::{Function, Solve};
 use crate::ir::{InputArray, OutputArray, Program};
+use crate::lower::coupled;
 use crate::passes::{keep_cheapest, Made, OptLevel, Pipeline};
 use crate::rnea::Terms;
 use crate::robot::RobotOutputs;
@@ -85,8 +86,8 @@ pub(super) fn forward_dynamics_recursive(
         return Ok(None);
     };
     let (Some(bias), Some(crba)) = (
-        crate::rnea::recursion(tree, Terms::Bias),
-        crate::crba::mass_matrix(tree),
+        coupled::lower(tree, |t| crate::rnea::recursion(t, Terms::Bias)),
+        coupled::lower(tree, crate::crba::mass_matrix),
     ) else {
         return Ok(None);
     };
@@ -156,7 +157,7 @@ pub(super) fn derivatives_recursive(
     let Some(tau) = outputs
         .tree
         .as_ref()
-        .and_then(|t| crate::rnea::recursion(t, Terms::InverseDynamics))
+        .and_then(|t| coupled::lower(t, |t| crate::rnea::recursion(t, Terms::InverseDynamics)))
     else {
         return Ok(None);
     };

@@ -64,13 +64,42 @@ impl Generated {
 pub fn select(robot: &Robot, options: &Options) -> Result<(Catalogue, Vec<Kind>, Vec<String>)> {
     let constant = options.parameters == Parameters::Constant;
     let catalogue = Catalogue::of_robot(robot, options.base.is_some(), constant);
+    let inverts_mass =
+        |k: &Kind| matches!(k, Kind::ForwardDynamics | Kind::ForwardDynamicsDerivatives);
     if !options.functions.is_empty() {
         let kinds = catalogue.select(&options.functions)?;
         catalogue.check_names(&kinds)?;
+        if robot.dof() == 0 {
+            if let Some(k) = kinds.iter().find(|k| !matches!(k, Kind::Fk(_))) {
+                return Err(Error::NoDegreesOfFreedom {
+                    function: catalogue.function_name(k),
+                });
+            }
+        }
+        if let Some(k) = kinds.iter().find(|k| inverts_mass(k)) {
+            let joints = massless_coordinates(robot);
+            if !joints.is_empty() {
+                return Err(Error::SingularMassMatrix {
+                    function: catalogue.function_name(k),
+                    joints,
+                });
+            }
+        }
         return Ok((catalogue, kinds, Vec::new()));
     }
     let mut kinds = catalogue.kinds();
     let mut notes = Vec::new();
+    if robot.dof() == 0 {
+        // Without coordinates only the frames' poses (constants) have values.
+        kinds.retain(|k| matches!(k, Kind::Fk(_)));
+        notes.push(format!(
+            "{}: no degrees of freedom: generating the frames' forward kinematics \
+             (constant transforms; the functions still take q, of length 0) and no dynamics",
+            robot.name
+        ));
+        catalogue.check_names(&kinds)?;
+        return Ok((catalogue, kinds, notes));
+    }
     if !options.budget.lagrange_euler_fits(robot) {
         let (kept, left): (Vec<Kind>, Vec<Kind>) = kinds
             .into_iter()
@@ -90,8 +119,53 @@ pub fn select(robot: &Robot, options: &Options) -> Result<(Catalogue, Vec<Kind>,
         }
         kinds = kept;
     }
+    let massless = massless_coordinates(robot);
+    if !massless.is_empty() {
+        let (left, kept): (Vec<Kind>, Vec<Kind>) = kinds.into_iter().partition(inverts_mass);
+        if !left.is_empty() {
+            let names: Vec<String> = left.iter().map(|k| catalogue.function_name(k)).collect();
+            notes.push(format!(
+                "{}: the mass matrix is singular: joint{} {} move{} only massless links; \
+                 leaving out {} (select it with --functions to see where it fails)",
+                robot.name,
+                if massless.len() == 1 { "" } else { "s" },
+                massless.join(", "),
+                if massless.len() == 1 { "s" } else { "" },
+                names.join(", ")
+            ));
+        }
+        kinds = kept;
+    }
     catalogue.check_names(&kinds)?;
     Ok((catalogue, kinds, notes))
+}
+
+/// The coordinates of `robot` (by joint name, in order) whose row and column of
+/// the mass matrix are zero: every joint they move (the coordinate's own and its
+/// coupling followers) carries only bodies without mass or inertia.
+pub fn massless_coordinates(robot: &Robot) -> Vec<String> {
+    let mut heavy = vec![false; robot.joints.len()];
+    for (b, body) in robot.bodies.iter().enumerate() {
+        let i = &body.inertia;
+        if i.mass != 0.0 || i.inertia_com.iter().any(|&x| x != 0.0) {
+            for j in robot.path_to(b) {
+                heavy[j] = true;
+            }
+        }
+    }
+    robot
+        .independent_joints()
+        .into_iter()
+        .filter(|&j| {
+            !heavy[j]
+                && robot
+                    .couplings
+                    .iter()
+                    .filter(|c| c.leader == j)
+                    .all(|c| !heavy[c.follower])
+        })
+        .map(|j| format!("`{}`", robot.joints[j].name))
+        .collect()
 }
 
 /// What the deriver must expand for `kinds` under `options`: frames only for the
@@ -107,7 +181,10 @@ pub fn plan(robot: &Robot, kinds: &[Kind], options: &Options) -> DeriveOptions {
     let polynomial = |kind: Kind| {
         any(&|k| *k == kind) && (le_fits || !routes::has_recursive_route(&kind, robot))
     };
-    let frames = any(&|k| k.frame().is_some());
+    // Where the Lagrange–Euler route is out, the chain of frame products makes
+    // the kinematics (runtime parameters drop the tree: they keep the polynomials).
+    let chain = !le_fits && options.parameters == Parameters::Constant;
+    let frames = any(&|k| k.frame().is_some() && !(chain && routes::has_recursive_route(k, robot)));
     DeriveOptions {
         mass_matrix: dynamics,
         coriolis: dynamics,
@@ -117,7 +194,7 @@ pub fn plan(robot: &Robot, kinds: &[Kind], options: &Options) -> DeriveOptions {
         } else {
             FrameSelection::Named(Vec::new())
         },
-        jacobians: any(&|k| matches!(k, Kind::Jacobian(_) | Kind::JacobianDot(_))),
+        jacobians: frames && any(&|k| matches!(k, Kind::Jacobian(_) | Kind::JacobianDot(_))),
         regressor: polynomial(Kind::Regressor)
             || any(&|k| *k == Kind::BaseRegressor)
             || options.parameters != Parameters::Constant

@@ -27,7 +27,7 @@ use super::compose::{
 use super::options::{Method, Options, Parameters};
 use crate::backend::UnitFunction;
 use crate::ir::Program;
-use crate::lower::kinematics;
+use crate::lower::{coupled, kinematics};
 use crate::passes::{keep_cheapest, Made, OptLevel, PassInfo, Pipeline, Report, Route};
 use crate::rnea::Terms;
 use crate::robot::RobotOutputs;
@@ -70,11 +70,11 @@ pub const LAGRANGE_EULER: PassInfo = PassInfo {
 pub fn has_recursive_route(kind: &Kind, robot: &Robot) -> bool {
     match kind {
         Kind::Floating(_) | Kind::Friction => true,
-        Kind::Fk(_)
-        | Kind::Jacobian(_)
-        | Kind::JacobianDot(_)
-        | Kind::PotentialEnergy
-        | Kind::Regressor => RobotOutputs::recursion_applies(robot),
+        Kind::Fk(_) | Kind::Jacobian(_) | Kind::JacobianDot(_) | Kind::PotentialEnergy => {
+            RobotOutputs::recursion_applies(robot)
+        }
+        // The recursive regressor is written for trees without couplings.
+        Kind::Regressor => robot.couplings.is_empty(),
         k => k.is_dynamics() && RobotOutputs::recursion_applies(robot),
     }
 }
@@ -125,6 +125,8 @@ pub fn candidates<'a>(
         let underived = match kind {
             Kind::Regressor => outputs.regressor.is_none(),
             Kind::PotentialEnergy => outputs.potential_energy.is_none(),
+            Kind::Fk(f) => outputs.frames[*f].transform.is_empty(),
+            Kind::Jacobian(f) | Kind::JacobianDot(f) => outputs.frames[*f].jacobian.is_none(),
             k => k.is_dynamics() && !outputs.has_lagrange_euler_dynamics(),
         };
         if underived {
@@ -135,16 +137,20 @@ pub fn candidates<'a>(
     });
     let tree = outputs.tree.as_ref();
     let recursive = |info: PassInfo, make: fn(&Robot) -> Option<Program>| {
-        Candidate::new(Route::Recursive, info, move || match tree.and_then(make) {
-            Some(p) => pipeline.run_program(p).map(Some),
-            None => Ok(None),
+        Candidate::new(Route::Recursive, info, move || {
+            match tree.and_then(|t| coupled::lower(t, make)) {
+                Some(p) => pipeline.run_program(p).map(Some),
+                None => Ok(None),
+            }
         })
     };
     match kind {
         Kind::InverseDynamics => vec![
             le,
             Candidate::new(Route::Recursive, crate::rnea::INFO, move || {
-                match tree.and_then(|t| crate::rnea::recursion(t, Terms::InverseDynamics)) {
+                match tree.and_then(|t| {
+                    coupled::lower(t, |t| crate::rnea::recursion(t, Terms::InverseDynamics))
+                }) {
                     Some(p) => pipeline.run_program(with_friction(outputs, p)?).map(Some),
                     None => Ok(None),
                 }
@@ -189,6 +195,9 @@ pub fn candidates<'a>(
         Kind::JacobianDot(frame) => vec![
             le,
             Candidate::new(Route::LagrangeEuler, crate::tangent::JDOT_INFO, move || {
+                if outputs.frames[*frame].jacobian.is_none() {
+                    return Ok(None);
+                }
                 jacobian_dot_on_the_dag(outputs, *frame, pipeline)
             }),
             Candidate::new(Route::Recursive, kinematics::INFO, move || {
@@ -210,7 +219,7 @@ pub fn candidates<'a>(
                 } else {
                     kinematics::jacobian
                 };
-                match tree.and_then(|t| make(t, frame, &name)) {
+                match tree.and_then(|t| coupled::lower(t, |t| make(t, frame, &name))) {
                     Some(p) => pipeline.run_program(p).map(Some),
                     None => Ok(None),
                 }

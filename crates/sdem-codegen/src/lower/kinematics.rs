@@ -216,6 +216,6 @@ pub fn jacobian(robot: &Robot, frame: &str, name: &str) -> Option<Program> {
 /// `jacobian_dot_FRAME` (inputs `q`, `qd`; output `Jdot`, 6×n) as the time derivative
 /// of [`jacobian`]'s program, as the program `name`; `None` where [`jacobian`] is.
 pub fn jacobian_dot(robot: &Robot, frame: &str, name: &str) -> Option<Result<Program>> {
-    let j = jacobian(robot, frame, name)?;
+    let j = super::coupled::lower(robot, |r| jacobian(r, frame, name))?;
     Some(crate::tangent::time_derivative(&j, name, "J", "Jdot"))
 }

@@ -9,6 +9,7 @@
 
 pub mod aba;
 pub(crate) mod chain;
+pub mod coupled;
 pub mod crba;
 pub mod factor;
 pub mod floating;

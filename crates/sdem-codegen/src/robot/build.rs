@@ -327,11 +327,23 @@ impl RobotOutputs {
         self
     }
 
-    /// Allows the Newton–Euler lowering of inverse dynamics for `robot` (the robot
-    /// the model was derived from); ignored for robots with couplings.
+    /// Allows the recursive lowerings for `robot` (the robot the model was derived
+    /// from; with couplings, see [`crate::lower::coupled`]).
     pub fn with_robot(mut self, robot: &Robot) -> Self {
-        if Self::recursion_applies(robot) && robot.joints.len() == self.dof() {
+        if Self::recursion_applies(robot) && robot.dof() == self.dof() {
             self.tree = Some(robot.clone());
+            // Frames whose polynomials were not derived are made by the chain.
+            if self.frames.is_empty() {
+                self.frames = robot
+                    .frames
+                    .iter()
+                    .map(|f| FrameOutputs {
+                        name: f.name.clone(),
+                        transform: Vec::new(),
+                        jacobian: None,
+                    })
+                    .collect();
+            }
         }
         self
     }

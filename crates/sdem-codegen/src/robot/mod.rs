@@ -133,9 +133,14 @@ impl RobotOutputs {
     pub fn catalogue(&self) -> Catalogue {
         Catalogue {
             frames: self.frames.iter().map(|f| f.name.clone()).collect(),
-            jacobians: self.frames.iter().map(|f| f.jacobian.is_some()).collect(),
+            jacobians: self
+                .frames
+                .iter()
+                .map(|f| f.jacobian.is_some() || self.tree.is_some())
+                .collect(),
             // The recursive lowerings make these without their polynomials.
-            regressor: self.regressor.is_some() || self.tree.is_some(),
+            regressor: self.regressor.is_some()
+                || self.tree.as_ref().is_some_and(|t| t.couplings.is_empty()),
             base: self.base.is_some(),
             potential_energy: self.potential_energy.is_some()
                 || (self.tree.is_some() && self.runtime_parameters.is_none()),
@@ -170,11 +175,15 @@ impl RobotOutputs {
         self.catalogue().select(names)
     }
 
-    /// Whether the recursions over the tree ([`crate::rnea`], [`crate::crba`]) can make
-    /// `robot`'s dynamics functions: trees (and the spanning trees of closed chains)
-    /// without couplings, whose coordinates are the joints'.
+    /// Whether the recursions over the tree ([`crate::rnea`], [`crate::crba`], the
+    /// kinematics) can make `robot`'s functions: trees and the spanning trees of
+    /// closed chains, with couplings through [`crate::lower::coupled`] (every
+    /// follower's leader an independent joint, as the loader resolves chains).
     pub fn recursion_applies(robot: &Robot) -> bool {
-        robot.couplings.is_empty()
+        robot
+            .couplings
+            .iter()
+            .all(|c| robot.couplings.iter().all(|d| d.follower != c.leader))
     }
 
     /// Whether the Lagrange–Euler polynomials of M, c and g were derived (they are

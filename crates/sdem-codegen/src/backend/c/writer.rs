@@ -59,11 +59,6 @@ fn symbols_and_scope(unit: &Unit, options: &Options) -> (Symbols, Namer) {
 
 /// Writes the header and the source for `unit`.
 pub fn write(unit: &Unit, options: &Options) -> Result<Vec<File>> {
-    if unit.joints.is_empty() {
-        return Err(Error::Function(
-            "the robot has no degrees of freedom: nothing to generate".into(),
-        ));
-    }
     for f in &unit.functions {
         verify(&f.program)?;
     }
@@ -270,7 +265,8 @@ impl Writer<'_> {
         let _ = writeln!(s, "#define {} {n}", self.dof);
         let _ = writeln!(s);
         let _ = writeln!(s, "/* The joint names, in coordinate order. */");
-        let _ = writeln!(s, "extern const char *const {}[{}];", self.names, self.dof);
+        // C has no arrays of length 0: without joints the array holds one null pointer.
+        let _ = writeln!(s, "extern const char *const {}[{}];", self.names, n.max(1));
         for (k, f) in self.unit.functions.iter().enumerate() {
             let mut scope = self.global.clone();
             let params = self.params(&f.program, &mut scope);
@@ -309,9 +305,17 @@ impl Writer<'_> {
             let _ = writeln!(s, "#include <string.h>");
         }
         let _ = writeln!(s);
-        let _ = writeln!(s, "const char *const {}[{}] = {{", self.names, self.dof);
+        let _ = writeln!(
+            s,
+            "const char *const {}[{}] = {{",
+            self.names,
+            self.unit.joints.len().max(1)
+        );
         for j in &self.unit.joints {
             let _ = writeln!(s, "    {},", c_string(&j.name));
+        }
+        if self.unit.joints.is_empty() {
+            let _ = writeln!(s, "    0,");
         }
         let _ = writeln!(s, "}};");
         let _ = writeln!(s);

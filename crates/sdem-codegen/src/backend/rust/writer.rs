@@ -66,11 +66,6 @@ fn symbols_and_scope(unit: &Unit, options: &Options) -> (Symbols, Namer) {
 
 /// Writes the module for `unit`.
 pub fn write(unit: &Unit, options: &Options) -> Result<Vec<File>> {
-    if unit.joints.is_empty() {
-        return Err(Error::Function(
-            "the robot has no degrees of freedom: nothing to generate".into(),
-        ));
-    }
     for f in &unit.functions {
         verify(&f.program)?;
     }

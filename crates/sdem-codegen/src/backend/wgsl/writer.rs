@@ -113,7 +113,9 @@ pub fn file_stem(unit: &Unit, options: &Options) -> String {
 pub fn write(unit: &Unit, options: &Options) -> Result<Vec<File>> {
     if unit.joints.is_empty() {
         return Err(Error::Function(
-            "the robot has no degrees of freedom: nothing to generate".into(),
+            "the robot has no degrees of freedom: a WGSL kernel reads one state per invocation \
+             and there is none (the C and Rust targets generate its frames' constant poses)"
+                .into(),
         ));
     }
     if !(1..=MAX_WORKGROUP_SIZE).contains(&options.workgroup_size) {
