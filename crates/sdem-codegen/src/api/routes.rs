@@ -249,10 +249,40 @@ pub fn candidates<'a>(
     }
 }
 
+/// How many times the other routes' operation count (mul + add) the
+/// Lagrange–Euler polynomials of a function may have in terms before that
+/// candidate is not lowered at all. The optimiser compresses the polynomials
+/// (Horner factoring, shared subexpressions), but by less than this: where the
+/// polynomials win (the PUMA 560's gravity, frames and Jacobians) they have
+/// fewer terms than the recursion has operations; where they are larger than
+/// this they lost on every robot measured, after seconds of optimising
+/// (`docs/op-counts.md`).
+pub const LAGRANGE_EULER_RATIO: usize = 4;
+
+/// The number of polynomial terms of `kind`'s Lagrange–Euler form (the
+/// Jacobian's, twice, for its time derivative); `None` where not derived.
+fn lagrange_euler_terms(outputs: &RobotOutputs, kind: &Kind) -> Option<usize> {
+    let (of, factor) = match kind {
+        Kind::JacobianDot(f) => (Kind::Jacobian(*f), 2),
+        k => (k.clone(), 1),
+    };
+    let (f, _) = outputs.function(&of).ok()?;
+    let terms: usize = f
+        .outputs
+        .iter()
+        .flat_map(|o| &o.polys)
+        .map(|p| p.len())
+        .sum();
+    Some(terms * factor)
+}
+
 /// `kind` by its routes under `outputs.method` at `pipeline`'s level: the
 /// candidates of the first tier ([`tiers`]) that has any, the cheapest kept.
-/// A Lagrange–Euler candidate over the budget is skipped when another of its
-/// tier applies (and its error returned when none does).
+/// Within a tier the other routes are made first; a Lagrange–Euler candidate
+/// whose polynomials have more than [`LAGRANGE_EULER_RATIO`] times their
+/// operations in terms is then not lowered. A Lagrange–Euler candidate over the
+/// budget is skipped when another of its tier applies (and its error returned
+/// when none does).
 pub fn choose(outputs: &RobotOutputs, kind: &Kind, pipeline: &Pipeline) -> Result<Made> {
     let mut all: Vec<Option<Candidate>> = candidates(outputs, kind, pipeline)
         .into_iter()
@@ -260,18 +290,33 @@ pub fn choose(outputs: &RobotOutputs, kind: &Kind, pipeline: &Pipeline) -> Resul
         .collect();
     let mut budget_error = None;
     for tier in tiers(outputs.method, pipeline.level, kind) {
-        let mut made: Vec<(Made, PassInfo, Route)> = Vec::new();
-        for slot in all.iter_mut() {
-            if !slot.as_ref().is_some_and(|c| tier.contains(&c.route)) {
+        let polynomial =
+            |c: &Option<Candidate>| c.as_ref().is_some_and(|c| c.route == Route::LagrangeEuler);
+        let order: Vec<usize> = (0..all.len())
+            .filter(|&i| !polynomial(&all[i]))
+            .chain((0..all.len()).filter(|&i| polynomial(&all[i])))
+            .collect();
+        let mut made: Vec<(usize, Made, PassInfo, Route)> = Vec::new();
+        let mut cheapest: Option<usize> = None;
+        for i in order {
+            if !all[i].as_ref().is_some_and(|c| tier.contains(&c.route)) {
                 continue;
             }
-            let Some(c) = slot.take() else { continue };
-            match (c.make)() {
-                Ok(Some((p, mut r))) => {
-                    if made.is_empty() {
-                        r.route = c.route;
+            let Some(c) = all[i].take() else { continue };
+            if c.route == Route::LagrangeEuler {
+                let bound = cheapest.map(|ops| ops.saturating_mul(LAGRANGE_EULER_RATIO));
+                if let (Some(bound), Some(terms)) = (bound, lagrange_euler_terms(outputs, kind)) {
+                    if terms > bound {
+                        continue;
                     }
-                    made.push(((p, r), c.info, c.route));
+                }
+            }
+            match (c.make)() {
+                Ok(Some((p, r))) => {
+                    let ops = p.op_counts();
+                    let ops = ops.mul + ops.add;
+                    cheapest = Some(cheapest.map_or(ops, |c| c.min(ops)));
+                    made.push((i, (p, r), c.info, c.route));
                 }
                 Ok(None) => {}
                 Err(e @ Error::Budget { .. }) => budget_error = Some(e),
@@ -281,10 +326,13 @@ pub fn choose(outputs: &RobotOutputs, kind: &Kind, pipeline: &Pipeline) -> Resul
         if made.is_empty() {
             continue;
         }
+        // Compared in the candidates' order, as listed.
+        made.sort_by_key(|(i, ..)| *i);
         let mut made = made.into_iter();
-        let (first, _, _) = made.next().expect("not empty");
+        let (_, mut first, _, route) = made.next().expect("not empty");
+        first.1.route = route;
         let rest = made
-            .map(|(m, info, route)| (m, info, Some(route)))
+            .map(|(_, m, info, route)| (m, info, Some(route)))
             .collect();
         return Ok(keep_cheapest(first, rest));
     }
