@@ -3,7 +3,7 @@
 //! (forward dynamics left out of the default build, a clear error when asked
 //! for), and couplings lowered by the recursions (checked against the oracle).
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use sdem_num::fixtures::SplitMix64;
 use sdem_num::Oracle;
@@ -114,7 +114,7 @@ fn states_csv(name: &str, joints: &[&str], states: &[Vec<f64>]) -> PathBuf {
 }
 
 /// The rows of `sdem eval`'s CSV output (header dropped).
-fn eval_rows(urdf: &PathBuf, function: &str, csv: &PathBuf, extra: &[&str]) -> Vec<Vec<f64>> {
+fn eval_rows(urdf: &Path, function: &str, csv: &Path, extra: &[&str]) -> Vec<Vec<f64>> {
     let mut args = vec![
         "eval",
         urdf.to_str().unwrap(),

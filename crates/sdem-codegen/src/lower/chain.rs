@@ -125,7 +125,9 @@ fn axis_frame(a: &Vector3<f64>) -> Matrix3<f64> {
         .max_by(|&x, &y| a[x].abs().total_cmp(&a[y].abs()))
         .unwrap_or(2);
     let ai = a[i];
-    let unit = (ai.abs() - 1.0).abs() < 1e-12;
+    // A coordinate axis only when the others are exactly zero: a tilt of 4e-8
+    // (URDF exporters write `0 -1 -4.37114e-08`) is the file's number.
+    let unit = (0..3).all(|k| k == i || a[k] == 0.0);
     if unit {
         let s = ai.signum();
         let (x, y, z) = (Vector3::x(), Vector3::y(), Vector3::z());
