@@ -133,12 +133,8 @@ fn eval_rows(urdf: &Path, function: &str, csv: &Path, extra: &[&str]) -> Vec<Vec
         .collect()
 }
 
-#[test]
-fn a_robot_without_degrees_of_freedom_builds_its_constant_frames() {
-    let urdf = scratch("rigid.urdf", RIGID);
-    let out = sdem(&["check", urdf.to_str().unwrap()]);
-    assert_eq!(out.status.code(), Some(0), "{}", text(&out));
-    let dir = urdf.with_file_name("rigid_out");
+/// A default `sdem build --target c` of `urdf` into `dir`, which must succeed; its output.
+fn build_c(urdf: &Path, dir: &Path) -> String {
     let out = sdem(&[
         "build",
         urdf.to_str().unwrap(),
@@ -149,6 +145,16 @@ fn a_robot_without_degrees_of_freedom_builds_its_constant_frames() {
     ]);
     let all = text(&out);
     assert_eq!(out.status.code(), Some(0), "{all}");
+    all
+}
+
+#[test]
+fn a_robot_without_degrees_of_freedom_builds_its_constant_frames() {
+    let urdf = scratch("rigid.urdf", RIGID);
+    let out = sdem(&["check", urdf.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out));
+    let dir = urdf.with_file_name("rigid_out");
+    let all = build_c(&urdf, &dir);
     assert!(all.contains("no degrees of freedom"), "{all}");
     let header = std::fs::read_to_string(dir.join("rigid.h")).unwrap();
     assert!(header.contains("#define rigid_DOF 0"), "{header}");
@@ -185,16 +191,7 @@ fn a_robot_without_degrees_of_freedom_builds_its_constant_frames() {
 fn a_singular_mass_matrix_leaves_forward_dynamics_out_of_the_default_build() {
     let urdf = scratch("tipped.urdf", MASSLESS_TIP);
     let dir = urdf.with_file_name("tipped_out");
-    let out = sdem(&[
-        "build",
-        urdf.to_str().unwrap(),
-        "--target",
-        "c",
-        "-o",
-        dir.to_str().unwrap(),
-    ]);
-    let all = text(&out);
-    assert_eq!(out.status.code(), Some(0), "{all}");
+    let all = build_c(&urdf, &dir);
     assert!(
         all.contains("joint `pointer_joint` moves only massless links"),
         "{all}"
