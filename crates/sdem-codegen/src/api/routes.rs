@@ -27,7 +27,7 @@ use super::compose::{
 use super::options::{Method, Options, Parameters};
 use crate::backend::UnitFunction;
 use crate::ir::Program;
-use crate::lower::kinematics;
+use crate::lower::{coupled, kinematics};
 use crate::passes::{keep_cheapest, Made, OptLevel, PassInfo, Pipeline, Report, Route};
 use crate::rnea::Terms;
 use crate::robot::RobotOutputs;
@@ -70,11 +70,11 @@ pub const LAGRANGE_EULER: PassInfo = PassInfo {
 pub fn has_recursive_route(kind: &Kind, robot: &Robot) -> bool {
     match kind {
         Kind::Floating(_) | Kind::Friction => true,
-        Kind::Fk(_)
-        | Kind::Jacobian(_)
-        | Kind::JacobianDot(_)
-        | Kind::PotentialEnergy
-        | Kind::Regressor => RobotOutputs::recursion_applies(robot),
+        Kind::Fk(_) | Kind::Jacobian(_) | Kind::JacobianDot(_) | Kind::PotentialEnergy => {
+            RobotOutputs::recursion_applies(robot)
+        }
+        // The recursive regressor is written for trees without couplings.
+        Kind::Regressor => robot.couplings.is_empty(),
         k => k.is_dynamics() && RobotOutputs::recursion_applies(robot),
     }
 }
@@ -125,6 +125,8 @@ pub fn candidates<'a>(
         let underived = match kind {
             Kind::Regressor => outputs.regressor.is_none(),
             Kind::PotentialEnergy => outputs.potential_energy.is_none(),
+            Kind::Fk(f) => outputs.frames[*f].transform.is_empty(),
+            Kind::Jacobian(f) | Kind::JacobianDot(f) => outputs.frames[*f].jacobian.is_none(),
             k => k.is_dynamics() && !outputs.has_lagrange_euler_dynamics(),
         };
         if underived {
@@ -135,16 +137,20 @@ pub fn candidates<'a>(
     });
     let tree = outputs.tree.as_ref();
     let recursive = |info: PassInfo, make: fn(&Robot) -> Option<Program>| {
-        Candidate::new(Route::Recursive, info, move || match tree.and_then(make) {
-            Some(p) => pipeline.run_program(p).map(Some),
-            None => Ok(None),
+        Candidate::new(Route::Recursive, info, move || {
+            match tree.and_then(|t| coupled::lower(t, make)) {
+                Some(p) => pipeline.run_program(p).map(Some),
+                None => Ok(None),
+            }
         })
     };
     match kind {
         Kind::InverseDynamics => vec![
             le,
             Candidate::new(Route::Recursive, crate::rnea::INFO, move || {
-                match tree.and_then(|t| crate::rnea::recursion(t, Terms::InverseDynamics)) {
+                match tree.and_then(|t| {
+                    coupled::lower(t, |t| crate::rnea::recursion(t, Terms::InverseDynamics))
+                }) {
                     Some(p) => pipeline.run_program(with_friction(outputs, p)?).map(Some),
                     None => Ok(None),
                 }
@@ -189,6 +195,9 @@ pub fn candidates<'a>(
         Kind::JacobianDot(frame) => vec![
             le,
             Candidate::new(Route::LagrangeEuler, crate::tangent::JDOT_INFO, move || {
+                if outputs.frames[*frame].jacobian.is_none() {
+                    return Ok(None);
+                }
                 jacobian_dot_on_the_dag(outputs, *frame, pipeline)
             }),
             Candidate::new(Route::Recursive, kinematics::INFO, move || {
@@ -210,7 +219,7 @@ pub fn candidates<'a>(
                 } else {
                     kinematics::jacobian
                 };
-                match tree.and_then(|t| make(t, frame, &name)) {
+                match tree.and_then(|t| coupled::lower(t, |t| make(t, frame, &name))) {
                     Some(p) => pipeline.run_program(p).map(Some),
                     None => Ok(None),
                 }
@@ -240,10 +249,40 @@ pub fn candidates<'a>(
     }
 }
 
+/// How many times the other routes' operation count (mul + add) the
+/// Lagrange–Euler polynomials of a function may have in terms before that
+/// candidate is not lowered at all. The optimiser compresses the polynomials
+/// (Horner factoring, shared subexpressions), but by less than this: where the
+/// polynomials win (the PUMA 560's gravity, frames and Jacobians) they have
+/// fewer terms than the recursion has operations; where they are larger than
+/// this they lost on every robot measured, after seconds of optimising
+/// (`docs/op-counts.md`).
+pub const LAGRANGE_EULER_RATIO: usize = 4;
+
+/// The number of polynomial terms of `kind`'s Lagrange–Euler form (the
+/// Jacobian's, twice, for its time derivative); `None` where not derived.
+fn lagrange_euler_terms(outputs: &RobotOutputs, kind: &Kind) -> Option<usize> {
+    let (of, factor) = match kind {
+        Kind::JacobianDot(f) => (Kind::Jacobian(*f), 2),
+        k => (k.clone(), 1),
+    };
+    let (f, _) = outputs.function(&of).ok()?;
+    let terms: usize = f
+        .outputs
+        .iter()
+        .flat_map(|o| &o.polys)
+        .map(|p| p.len())
+        .sum();
+    Some(terms * factor)
+}
+
 /// `kind` by its routes under `outputs.method` at `pipeline`'s level: the
 /// candidates of the first tier ([`tiers`]) that has any, the cheapest kept.
-/// A Lagrange–Euler candidate over the budget is skipped when another of its
-/// tier applies (and its error returned when none does).
+/// Within a tier the other routes are made first; a Lagrange–Euler candidate
+/// whose polynomials have more than [`LAGRANGE_EULER_RATIO`] times their
+/// operations in terms is then not lowered. A Lagrange–Euler candidate over the
+/// budget is skipped when another of its tier applies (and its error returned
+/// when none does).
 pub fn choose(outputs: &RobotOutputs, kind: &Kind, pipeline: &Pipeline) -> Result<Made> {
     let mut all: Vec<Option<Candidate>> = candidates(outputs, kind, pipeline)
         .into_iter()
@@ -251,18 +290,33 @@ pub fn choose(outputs: &RobotOutputs, kind: &Kind, pipeline: &Pipeline) -> Resul
         .collect();
     let mut budget_error = None;
     for tier in tiers(outputs.method, pipeline.level, kind) {
-        let mut made: Vec<(Made, PassInfo, Route)> = Vec::new();
-        for slot in all.iter_mut() {
-            if !slot.as_ref().is_some_and(|c| tier.contains(&c.route)) {
+        let polynomial =
+            |c: &Option<Candidate>| c.as_ref().is_some_and(|c| c.route == Route::LagrangeEuler);
+        let order: Vec<usize> = (0..all.len())
+            .filter(|&i| !polynomial(&all[i]))
+            .chain((0..all.len()).filter(|&i| polynomial(&all[i])))
+            .collect();
+        let mut made: Vec<(usize, Made, PassInfo, Route)> = Vec::new();
+        let mut cheapest: Option<usize> = None;
+        for i in order {
+            if !all[i].as_ref().is_some_and(|c| tier.contains(&c.route)) {
                 continue;
             }
-            let Some(c) = slot.take() else { continue };
-            match (c.make)() {
-                Ok(Some((p, mut r))) => {
-                    if made.is_empty() {
-                        r.route = c.route;
+            let Some(c) = all[i].take() else { continue };
+            if c.route == Route::LagrangeEuler {
+                let bound = cheapest.map(|ops| ops.saturating_mul(LAGRANGE_EULER_RATIO));
+                if let (Some(bound), Some(terms)) = (bound, lagrange_euler_terms(outputs, kind)) {
+                    if terms > bound {
+                        continue;
                     }
-                    made.push(((p, r), c.info, c.route));
+                }
+            }
+            match (c.make)() {
+                Ok(Some((p, r))) => {
+                    let ops = p.op_counts();
+                    let ops = ops.mul + ops.add;
+                    cheapest = Some(cheapest.map_or(ops, |c| c.min(ops)));
+                    made.push((i, (p, r), c.info, c.route));
                 }
                 Ok(None) => {}
                 Err(e @ Error::Budget { .. }) => budget_error = Some(e),
@@ -272,10 +326,13 @@ pub fn choose(outputs: &RobotOutputs, kind: &Kind, pipeline: &Pipeline) -> Resul
         if made.is_empty() {
             continue;
         }
+        // Compared in the candidates' order, as listed.
+        made.sort_by_key(|(i, ..)| *i);
         let mut made = made.into_iter();
-        let (first, _, _) = made.next().expect("not empty");
+        let (_, mut first, _, route) = made.next().expect("not empty");
+        first.1.route = route;
         let rest = made
-            .map(|(m, info, route)| (m, info, Some(route)))
+            .map(|(_, m, info, route)| (m, info, Some(route)))
             .collect();
         return Ok(keep_cheapest(first, rest));
     }
