@@ -43,14 +43,13 @@ extern "C" fn cos_f32(x: f32) -> f32 {
     x.cos()
 }
 
-/// The symbols generated code may call, with their addresses: `(sin, cos)`
-/// names for `f64` and for `f32`, then every `(name, address)`.
+/// The symbol of `sin` in `f64`, as generated code imports it.
 pub(crate) const SIN_F64: &str = "sdem_jit_sin";
-/// See [`SIN_F64`].
+/// The symbol of `cos` in `f64`.
 pub(crate) const COS_F64: &str = "sdem_jit_cos";
-/// See [`SIN_F64`].
+/// The symbol of `sin` in `f32`.
 pub(crate) const SIN_F32: &str = "sdem_jit_sinf";
-/// See [`SIN_F64`].
+/// The symbol of `cos` in `f32`.
 pub(crate) const COS_F32: &str = "sdem_jit_cosf";
 
 /// Every maths symbol with its address, for the JIT's symbol table.

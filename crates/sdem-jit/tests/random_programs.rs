@@ -41,10 +41,7 @@ fn op() -> impl Strategy<Value = Op> {
 /// A program over two input arrays (3 and 2 elements) with the ops applied in
 /// order, each to earlier values; outputs: the last values, as a 2×2 matrix and a
 /// vector, one element an input and one a constant.
-fn program(
-    ops: &[Op],
-    trig_of: impl Fn(&mut Builder, bool, Handle<Expr>) -> Handle<Expr>,
-) -> Program {
+fn program(ops: &[Op]) -> Program {
     let inputs = vec![
         InputArray {
             name: "x".into(),
@@ -69,8 +66,8 @@ fn program(
             5 => b.add(Expr::Neg(x)),
             6 => b.add(Expr::Sqrt(x)),
             7 => b.add(Expr::Sign(x)),
-            8 => trig_of(&mut b, true, x),
-            9 => trig_of(&mut b, false, x),
+            8 => b.add(Expr::Sin(x)),
+            9 => b.add(Expr::Cos(x)),
             _ => {
                 let p = b.product(x, y);
                 b.sum(p, vals[(o.a / 7) % vals.len()])
@@ -98,10 +95,6 @@ fn program(
         b.output(o);
     }
     b.finish()
-}
-
-fn plain_trig(b: &mut Builder, sine: bool, x: Handle<Expr>) -> Handle<Expr> {
-    b.add(if sine { Expr::Sin(x) } else { Expr::Cos(x) })
 }
 
 fn input() -> impl Strategy<Value = f64> {
@@ -189,7 +182,7 @@ proptest! {
         x in prop::collection::vec(input(), 3),
         y in prop::collection::vec(input(), 2),
     ) {
-        let p = program(&ops, plain_trig);
+        let p = program(&ops);
         let want = Evaluator::new(&p).unwrap().eval_to_vecs(&[&x, &y]).unwrap().concat();
         let got = run_jit(&jit::<f64>(&p, Trig::Libm, false), &x, &y);
         for (g, w) in got.iter().zip(&want) {
@@ -215,7 +208,7 @@ proptest! {
         x in prop::collection::vec(input(), 3),
         y in prop::collection::vec(input(), 2),
     ) {
-        let p = program(&ops, plain_trig);
+        let p = program(&ops);
         let got = run_jit(&jit::<f64>(&p, Trig::Inline, false), &x, &y);
         // The same program with each sin/cos replaced by the reference's value is
         // not an IR program; evaluate it here, in arena order.
@@ -254,7 +247,7 @@ proptest! {
             .into_iter()
             .map(|o| Op { kind: [0, 1, 2, 3, 8, 9, 10][o.kind as usize % 7], ..o })
             .collect();
-        let p = program(&smooth, plain_trig);
+        let p = program(&smooth);
         let got = run_jit(&jit::<f64>(&p, Trig::Inline, true), &x, &y);
         let (want, bound) = with_error_bounds(&p, &x, &y);
         for ((g, w), e) in got.iter().zip(&want).zip(&bound) {
@@ -270,7 +263,7 @@ proptest! {
         seed in any::<u64>(),
         threads in 1usize..6,
     ) {
-        let p = program(&ops, plain_trig);
+        let p = program(&ops);
         let f = jit::<f64>(&p, Trig::Inline, true);
         let mut r = seed | 1;
         let mut next = || {
