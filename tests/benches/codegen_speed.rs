@@ -40,13 +40,13 @@ use sdem_num::fixtures::{random_chain, SplitMix64};
 use sdem_num::Oracle;
 
 /// States in the ring the timed calls walk through.
-const STATES: usize = 64;
+pub(crate) const STATES: usize = 64;
 /// Timed calls per function (after as many warm-up calls).
 const CALLS: usize = 200_000;
 /// Repetitions; the fastest is reported.
 const REPEATS: usize = 5;
 
-const FUNCTIONS: [&str; 3] = ["inverse_dynamics", "mass_matrix", "forward_dynamics"];
+pub(crate) const FUNCTIONS: [&str; 3] = ["inverse_dynamics", "mass_matrix", "forward_dynamics"];
 
 /// The floating-base functions timed.
 const FLOATING: [&str; 3] = [
@@ -57,18 +57,18 @@ const FLOATING: [&str; 3] = [
 
 /// A ring of random states: `n` joint coordinates each, and a base state
 /// (pose with a unit quaternion, velocity, acceleration) for floating robots.
-struct States {
-    n: usize,
-    q: Vec<f64>,
-    qd: Vec<f64>,
-    qdd: Vec<f64>,
-    tau: Vec<f64>,
-    pose: Vec<f64>,
-    base_vel: Vec<f64>,
-    base_acc: Vec<f64>,
+pub(crate) struct States {
+    pub(crate) n: usize,
+    pub(crate) q: Vec<f64>,
+    pub(crate) qd: Vec<f64>,
+    pub(crate) qdd: Vec<f64>,
+    pub(crate) tau: Vec<f64>,
+    pub(crate) pose: Vec<f64>,
+    pub(crate) base_vel: Vec<f64>,
+    pub(crate) base_acc: Vec<f64>,
 }
 
-fn states(n: usize, seed: u64) -> States {
+pub(crate) fn states(n: usize, seed: u64) -> States {
     let mut rng = SplitMix64::new(seed);
     let mut v = |len: usize, scale: f64| -> Vec<f64> {
         (0..STATES * len)
@@ -163,7 +163,7 @@ fn timing_program(prefix: &str, functions: &[&str], s: &States) -> String {
     p
 }
 
-fn scratch(tag: &str) -> PathBuf {
+pub(crate) fn scratch(tag: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("sdem-bench-{tag}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).expect("creating a scratch directory");
@@ -172,7 +172,7 @@ fn scratch(tag: &str) -> PathBuf {
 
 /// The outputs of a fixed-base robot's dynamics, derived by `method`
 /// (`Method::Recursive` and `Method::Articulated` derive no polynomials for them).
-fn dynamics_outputs(robot: &Robot, method: Method) -> RobotOutputs {
+pub(crate) fn dynamics_outputs(robot: &Robot, method: Method) -> RobotOutputs {
     let options = match method {
         Method::Recursive | Method::Articulated => {
             derive_options_for(&[], method, robot).expect("known functions")
@@ -195,7 +195,7 @@ fn dynamics_outputs(robot: &Robot, method: Method) -> RobotOutputs {
 
 /// Compiles `kinds` of `outputs` to C with a timing program for `functions`;
 /// runs it.
-fn time_generated(
+pub(crate) fn time_generated(
     outputs: &RobotOutputs,
     kinds: &[Kind],
     functions: &[&str],
@@ -279,7 +279,7 @@ fn cholesky_solve(m: &mut DMatrix<f64>, b: &mut [f64]) {
 }
 
 /// Times `call(k)` over the ring of states: the fastest of REPEATS, ns per call.
-fn time_rust(mut call: impl FnMut(usize) -> f64) -> f64 {
+pub(crate) fn time_rust(mut call: impl FnMut(usize) -> f64) -> f64 {
     let mut best = f64::INFINITY;
     let mut sink = 0.0;
     for r in 0..=REPEATS {
@@ -329,7 +329,7 @@ macro_rules! time_generated_rust {
     }};
 }
 
-fn time_oracle(robot: &Robot, s: &States) -> Vec<(String, f64)> {
+pub(crate) fn time_oracle(robot: &Robot, s: &States) -> Vec<(String, f64)> {
     let mut o = Oracle::new(robot).expect("oracle");
     let n = o.dof();
     let zero = vec![0.0; n];

@@ -1,0 +1,205 @@
+//! The JIT (`sdem-jit`) against the generated C and the numeric oracle, in one
+//! run: inverse dynamics, mass matrix and forward dynamics of
+//! examples/puma560.toml and examples/arm7.urdf, over the ring of random states
+//! of the `codegen_speed` bench (whose C timing program, compiled with
+//! `cc -O3 -march=native`, and oracle timings this bench reuses). The JIT is timed
+//! one call per state, and as one batch call over the ring (per state). Then the
+//! JIT's compile time: the 7-joint arm's functions of `sdem build` (every default
+//! function) and of the compiled simulation model (mass matrix, Coriolis,
+//! gravity, potential energy), the fastest of five compilations and the first
+//! (which also sets up Cranelift's target).
+//!
+//! Run: `cargo bench -p sdem-tests --bench jit_speed`.
+
+#[allow(dead_code)]
+#[path = "codegen_speed.rs"]
+mod codegen_speed;
+
+use std::path::Path;
+use std::time::Instant;
+
+use codegen_speed::{
+    dynamics_outputs, scratch, states, time_generated, time_oracle, time_rust, States, FUNCTIONS,
+    STATES,
+};
+use sdem_codegen::backend::{Trig, Unit};
+use sdem_codegen::builder::derive_options;
+use sdem_codegen::passes::{OptLevel, Pipeline};
+use sdem_codegen::robot::{Kind, Method, RobotOutputs};
+use sdem_dynamics::{DeriveOptions, Model};
+use sdem_jit::{compile, Function, Options};
+use sdem_num::Oracle;
+
+/// The JIT's functions of `unit`.
+fn jit(unit: &Unit) -> Vec<Function<f64>> {
+    let programs: Vec<_> = unit.functions.iter().map(|f| &f.program).collect();
+    compile::<f64>(&programs, &Options::default()).expect("the JIT compiles")
+}
+
+/// The three functions of [`FUNCTIONS`], ns per call: one call per state, and
+/// one batch over the ring.
+fn time_jit(f: &[Function<f64>], s: &States) -> Vec<(f64, f64)> {
+    let n = s.n;
+    let mut out = vec![0.0; n * n];
+    let at = |k: usize| k * n..(k + 1) * n;
+    let single = [
+        time_rust(|k| {
+            f[0].eval(
+                &[&s.q[at(k)], &s.qd[at(k)], &s.qdd[at(k)]],
+                &mut [&mut out[..n]],
+            )
+            .expect("inverse dynamics");
+            out[0]
+        }),
+        time_rust(|k| {
+            f[1].eval(&[&s.q[at(k)]], &mut [&mut out])
+                .expect("mass matrix");
+            out[0]
+        }),
+        time_rust(|k| {
+            f[2].eval(
+                &[&s.q[at(k)], &s.qd[at(k)], &s.tau[at(k)]],
+                &mut [&mut out[..n]],
+            )
+            .expect("forward dynamics");
+            out[0]
+        }),
+    ];
+    let mut ring = vec![0.0; STATES * n * n];
+    let batch = [
+        (0, vec![&s.q[..], &s.qd[..], &s.qdd[..]], n),
+        (1, vec![&s.q[..]], n * n),
+        (2, vec![&s.q[..], &s.qd[..], &s.tau[..]], n),
+    ]
+    .map(|(i, args, len)| {
+        let out = &mut ring[..STATES * len];
+        // time_rust walks the ring state by state: one batch per STATES calls.
+        let mut k = 0;
+        time_rust(|_| {
+            if k % STATES == 0 {
+                f[i].eval_batch(STATES, &args, &mut [&mut *out])
+                    .expect("a batch");
+            }
+            k += 1;
+            out[0]
+        })
+    });
+    single.into_iter().zip(batch).collect()
+}
+
+/// Fastest of five compilations of `unit` and the first, in ms.
+fn compile_times(unit: &Unit, first: bool) -> (f64, Option<f64>) {
+    let mut best = f64::INFINITY;
+    let mut cold = None;
+    for r in 0..5 {
+        let t = Instant::now();
+        let f = jit(unit);
+        let ms = t.elapsed().as_secs_f64() * 1e3;
+        std::hint::black_box(f);
+        if r == 0 && first {
+            cold = Some(ms);
+        }
+        best = best.min(ms);
+    }
+    (best, cold)
+}
+
+fn main() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let arm7 = sdem_dynamics::model::load(root.join("examples/arm7.urdf")).expect("arm7");
+    let pipeline = Pipeline::new(OptLevel::O2);
+
+    // Compile times first, while Cranelift's target is still unset.
+    let model = Model::derive(&arm7, &derive_options(&[])).expect("deriving");
+    let outputs = RobotOutputs::from_model(&model)
+        .expect("outputs")
+        .with_robot(&arm7);
+    let (everything, _) = outputs
+        .compile(&outputs.kinds(), &pipeline)
+        .expect("compiling");
+    let model = Model::derive(
+        &arm7,
+        &DeriveOptions {
+            loops: true,
+            ..DeriveOptions::dynamics()
+        },
+    )
+    .expect("deriving");
+    let outputs = RobotOutputs::from_model(&model)
+        .expect("outputs")
+        .with_robot(&arm7);
+    let simulation = [
+        Kind::MassMatrix,
+        Kind::Coriolis,
+        Kind::Gravity,
+        Kind::PotentialEnergy,
+    ];
+    let (simulation, _) = outputs.compile(&simulation, &pipeline).expect("compiling");
+    let mut compile_rows = Vec::new();
+    for (what, unit, first) in [
+        ("every default function", &everything, true),
+        ("the simulation model's", &simulation, false),
+    ] {
+        let ops: usize = unit
+            .functions
+            .iter()
+            .map(|f| {
+                let c = f.program.op_counts();
+                c.mul + c.add + c.div + c.neg + c.trig + c.sqrt + c.sign
+            })
+            .sum();
+        let (best, cold) = compile_times(unit, first);
+        compile_rows.push(format!(
+            "| arm7, {what} | {} | {ops} | {best:.1} | {} |",
+            unit.functions.len(),
+            cold.map_or("—".into(), |c| format!("{c:.1}"))
+        ));
+    }
+
+    println!(
+        "| robot | function | JIT ns | JIT batch ns/state | generated C ns | oracle ns | C / JIT | oracle / JIT |"
+    );
+    println!("| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: |");
+    let kinds = [
+        Kind::InverseDynamics,
+        Kind::MassMatrix,
+        Kind::ForwardDynamics,
+    ];
+    for (tag, file) in [
+        ("puma560", "examples/puma560.toml"),
+        ("arm7", "examples/arm7.urdf"),
+    ] {
+        let robot = sdem_dynamics::model::load(root.join(file)).expect("loading the robot");
+        let n = Oracle::new(&robot).expect("oracle").dof();
+        let s = states(n, 0x5eed ^ n as u64);
+        let outputs = dynamics_outputs(&robot, Method::Auto);
+        let dir = scratch(&format!("jit-{tag}"));
+        let c = time_generated(&outputs, &kinds, &FUNCTIONS, &dir, &s, Trig::Inline);
+        let _ = std::fs::remove_dir_all(&dir);
+        let (unit, _) = outputs
+            .compile(
+                &kinds,
+                &Pipeline {
+                    level: OptLevel::O2,
+                    verify_each: false,
+                },
+            )
+            .expect("compiling");
+        let functions = jit(&unit);
+        let j = time_jit(&functions, &s);
+        let oracle = time_oracle(&robot, &s);
+        for (((f, c), (one, batch)), (_, o)) in c.iter().zip(&j).zip(&oracle) {
+            println!(
+                "| {tag} | {f} | {one:.1} | {batch:.1} | {c:.1} | {o:.1} | {:.2} | {:.1}x |",
+                c / one,
+                o / one
+            );
+        }
+    }
+    println!();
+    println!("| JIT compile | functions | operations | fastest ms | first ms |");
+    println!("| --- | ---: | ---: | ---: | ---: |");
+    for r in compile_rows {
+        println!("{r}");
+    }
+}
