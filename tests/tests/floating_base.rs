@@ -58,7 +58,7 @@ fn check_some_in_process(robot: &Robot, seed: u64, count: usize, names: &[&str])
         .unwrap();
     let mut oracle = Oracle::new(robot).unwrap();
     let states = random_states(robot.joints.len(), count, seed);
-    let values = evaluate_in_process(&unit, &states).unwrap();
+    let values = evaluate_in_process(&unit, &states, sdem_cli::engine::Engine::Jit).unwrap();
     let generated = sdem_codegen::api::Generated::of(&outputs, kinds.clone());
     let rows = compare(&mut oracle, &generated, &unit, &states, |si, k| {
         Ok(values[si][k].clone())

@@ -3,16 +3,18 @@
 //!
 //! Integrates 10 s of the 7-joint arm (`examples/arm7.urdf`) at 1 kHz with RK4 (40,000
 //! forward-dynamics calls, plus the energies of one recorded sample per step), passive
-//! from a fixed start, once through the numeric reference (CRBA, RNEA) and once through
-//! the code generator's optimised programs run in process ([`CompiledModel`]). Prints
-//! wall time, forward-dynamics calls per second, the real-time factor and the ratio to
-//! the reference; the fastest of 5 runs each (the figure least disturbed by other work
-//! on a shared machine), the runs of the two engines interleaved.
+//! from a fixed start, through the numeric reference (CRBA, RNEA) and through the code
+//! generator's optimised programs run in process ([`CompiledModel`]) on each engine: the
+//! JIT (the default) and the IR interpreter. Prints wall time, forward-dynamics calls per
+//! second, the real-time factor and the ratio to the reference; the fastest of 5 runs
+//! each (the figure least disturbed by other work on a shared machine), the runs of the
+//! engines interleaved; and the time to derive, optimise and prepare each model.
 
 use std::path::PathBuf;
 use std::time::Instant;
 
 use sdem_cli::compiled::CompiledModel;
+use sdem_cli::engine::Engine;
 use sdem_codegen::OptLevel;
 use sdem_num::simulate::{simulate, Method, Settings, Torque};
 use sdem_num::{DynamicsModel, OracleModel};
@@ -20,15 +22,26 @@ use sdem_num::{DynamicsModel, OracleModel};
 fn main() {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/arm7.urdf");
     let robot = sdem_dynamics::model::load(&path).expect("examples/arm7.urdf loads");
-    let start = Instant::now();
-    let compiled = CompiledModel::new(&robot, OptLevel::O2).expect("compiles");
-    let compile_time = start.elapsed().as_secs_f64();
+    let options = sdem_codegen::Options {
+        level: OptLevel::O2,
+        ..sdem_codegen::Options::default()
+    };
+    let mut prepare = Vec::new();
+    let mut model = |engine: Engine| -> Box<dyn DynamicsModel> {
+        let start = Instant::now();
+        let model = CompiledModel::with_engine(&robot, &options, engine).expect("compiles");
+        prepare.push((engine, start.elapsed().as_secs_f64(), model.engine()));
+        Box::new(model)
+    };
+    let jit = model(Engine::Jit);
+    let interp = model(Engine::Interp);
     let mut engines: Vec<(&str, Box<dyn DynamicsModel>)> = vec![
         (
             "reference (RNEA/CRBA)",
             Box::new(OracleModel::new(&robot).expect("a valid robot")),
         ),
-        ("compiled programs, evaluated", Box::new(compiled)),
+        ("compiled programs, JIT", jit),
+        ("compiled programs, interpreter", interp),
     ];
     let q0 = [0.2, -0.6, 0.4, -1.2, 0.3, 0.9, -0.2];
     let qd0 = [0.3, 0.0, -0.4, 0.2, 0.6, -0.3, 0.5];
@@ -58,9 +71,15 @@ fn main() {
     }
     println!(
         "7-joint arm (`arm7.urdf`), RK4, dt = 1 ms, 10 s simulated ({evaluations} \
-         forward-dynamics calls); compiling the programs took {:.0} ms",
-        compile_time * 1e3
+         forward-dynamics calls)"
     );
+    for (engine, seconds, ran) in prepare {
+        println!(
+            "preparing the model for `{engine}` (derivation, optimisation, compilation) \
+             took {:.0} ms; it runs on `{ran}`",
+            seconds * 1e3
+        );
+    }
     println!("| engine | wall time | calls/s | real-time factor | vs reference | energy drift |");
     println!("|---|---|---|---|---|---|");
     for (k, (name, _)) in engines.iter().enumerate() {

@@ -1,10 +1,12 @@
 //! The in-process compiled model against the numeric reference: every method
-//! of the dynamics-model trait for every example robot at random states, and
-//! whole simulations run on both engines.
+//! of the dynamics-model trait for every example robot at random states, on the
+//! JIT and on the interpreter, the two against each other, and whole simulations
+//! run on the compiled model and the oracle.
 
 use std::path::PathBuf;
 
 use sdem_cli::compiled::CompiledModel;
+use sdem_cli::engine::Engine;
 use sdem_codegen::OptLevel;
 use sdem_dynamics::{model, Robot};
 use sdem_num::fixtures::SplitMix64;
@@ -34,53 +36,96 @@ fn examples() -> Vec<(String, Robot)> {
 }
 
 fn close(got: &[f64], want: &[f64], what: &str) {
+    close_to(got, want, TOL, what);
+}
+
+fn close_to(got: &[f64], want: &[f64], tol: f64, what: &str) {
     assert_eq!(got.len(), want.len(), "{what}: length");
     let scale = 1.0 + want.iter().fold(0.0f64, |a, x| a.max(x.abs()));
     for (i, (g, w)) in got.iter().zip(want).enumerate() {
-        assert!((g - w).abs() <= TOL * scale, "{what}[{i}]: {g} vs {w}");
+        assert!((g - w).abs() <= tol * scale, "{what}[{i}]: {g} vs {w}");
+    }
+}
+
+/// The model of `robot` on `engine` (rigid-body dynamics, -O2).
+fn model_on(robot: &Robot, engine: Engine) -> CompiledModel {
+    let options = sdem_codegen::Options {
+        level: OptLevel::O2,
+        ..sdem_codegen::Options::default()
+    };
+    let model = CompiledModel::with_engine(robot, &options, engine).unwrap();
+    assert_eq!(model.engine(), engine.resolve());
+    model
+}
+
+/// Every method of `a` and `b` at 50 random states, within `tol` relative.
+fn agree(a: &mut dyn DynamicsModel, b: &mut dyn DynamicsModel, tol: f64, what: &str) {
+    let (n, m) = (b.dof(), b.constraint_equations());
+    assert_eq!(a.dof(), n, "{what}: dof");
+    assert_eq!(a.constraint_equations(), m, "{what}: loop equations");
+    for i in 0..n {
+        assert_eq!(a.coordinate_name(i), b.coordinate_name(i));
+    }
+    let mut rng = SplitMix64::new(11);
+    for _ in 0..50 {
+        let q = rng.vector(n, -3.0, 3.0);
+        let qd = rng.vector(n, -2.0, 2.0);
+        let mut pair = |f: &mut dyn FnMut(&mut dyn DynamicsModel, &mut [f64]), len, which| {
+            let (mut x, mut y) = (vec![0.0; len], vec![0.0; len]);
+            f(a, &mut x);
+            f(b, &mut y);
+            close_to(&x, &y, tol, &format!("{what}: {which}"));
+        };
+        pair(&mut |d, o| d.mass_matrix(&q, o).unwrap(), n * n, "D");
+        pair(&mut |d, o| d.bias(&q, &qd, o).unwrap(), n, "bias");
+        pair(&mut |d, o| d.gravity(&q, o).unwrap(), n, "g");
+        pair(
+            &mut |d, o| o[0] = d.kinetic_energy(&q, &qd).unwrap(),
+            1,
+            "T",
+        );
+        pair(&mut |d, o| o[0] = d.potential_energy(&q).unwrap(), 1, "V");
+        pair(&mut |d, o| d.constraint_residual(&q, o).unwrap(), m, "Φ");
+        pair(
+            &mut |d, o| d.constraint_jacobian(&q, o).unwrap(),
+            m * n,
+            "Φ_q",
+        );
+        pair(&mut |d, o| d.constraint_gamma(&q, &qd, o).unwrap(), m, "γ");
     }
 }
 
 #[test]
-fn every_method_matches_the_oracle_for_every_example() {
+fn both_engines_match_the_oracle_and_each_other_for_every_example() {
     let robots = examples();
     assert!(robots.len() >= 5, "expected the example robots");
     for (name, robot) in &robots {
-        let mut compiled = CompiledModel::new(robot, OptLevel::O2).unwrap();
         let mut oracle = OracleModel::new(robot).unwrap();
-        let (n, m) = (oracle.dof(), oracle.constraint_equations());
-        assert_eq!(compiled.dof(), n, "{name}: dof");
-        assert_eq!(compiled.constraint_equations(), m, "{name}: loop equations");
-        for i in 0..n {
-            assert_eq!(compiled.coordinate_name(i), oracle.coordinate_name(i));
-        }
-        let mut rng = SplitMix64::new(11);
-        for _ in 0..50 {
-            let q = rng.vector(n, -3.0, 3.0);
-            let qd = rng.vector(n, -2.0, 2.0);
-            let mut pair = |f: &mut dyn FnMut(&mut dyn DynamicsModel, &mut [f64]), len, what| {
-                let (mut a, mut b) = (vec![0.0; len], vec![0.0; len]);
-                f(&mut compiled, &mut a);
-                f(&mut oracle, &mut b);
-                close(&a, &b, &format!("{name}: {what}"));
-            };
-            pair(&mut |d, o| d.mass_matrix(&q, o).unwrap(), n * n, "D");
-            pair(&mut |d, o| d.bias(&q, &qd, o).unwrap(), n, "bias");
-            pair(&mut |d, o| d.gravity(&q, o).unwrap(), n, "g");
-            pair(
-                &mut |d, o| o[0] = d.kinetic_energy(&q, &qd).unwrap(),
-                1,
-                "T",
-            );
-            pair(&mut |d, o| o[0] = d.potential_energy(&q).unwrap(), 1, "V");
-            pair(&mut |d, o| d.constraint_residual(&q, o).unwrap(), m, "Φ");
-            pair(
-                &mut |d, o| d.constraint_jacobian(&q, o).unwrap(),
-                m * n,
-                "Φ_q",
-            );
-            pair(&mut |d, o| d.constraint_gamma(&q, &qd, o).unwrap(), m, "γ");
-        }
+        let mut jit = model_on(robot, Engine::Jit);
+        let mut interp = model_on(robot, Engine::Interp);
+        agree(&mut jit, &mut oracle, TOL, &format!("{name}, JIT"));
+        agree(
+            &mut interp,
+            &mut oracle,
+            TOL,
+            &format!("{name}, interpreter"),
+        );
+        agree(
+            &mut jit,
+            &mut interp,
+            1e-12,
+            &format!("{name}, JIT vs interpreter"),
+        );
+    }
+}
+
+#[test]
+fn the_default_model_runs_on_the_jit() {
+    for (name, robot) in examples() {
+        let mut compiled = CompiledModel::new(&robot, OptLevel::O2).unwrap();
+        assert_eq!(compiled.engine(), Engine::Jit.resolve(), "{name}");
+        let mut interp = model_on(&robot, Engine::Interp);
+        agree(&mut compiled, &mut interp, 1e-12, &name);
     }
 }
 

@@ -1,8 +1,10 @@
 //! A [`DynamicsModel`] that runs the code generator's optimised programs in
 //! process: the robot is derived symbolically, lowered and optimised exactly as
-//! for `sdem build` (by [`sdem_codegen::generate`]), and each function is executed by the IR
-//! [`Evaluator`] instead of being written out. Simulations then run on the
-//! same arithmetic the generated code performs, without a compiler.
+//! for `sdem build` (by [`sdem_codegen::generate`]), and each function runs on an
+//! [`Engine`] instead of being written out: by default compiled to native code by
+//! the JIT, or through the IR interpreter ([`CompiledModel::with_engine`]).
+//! Simulations then run on the same arithmetic the generated code performs,
+//! without a C compiler.
 //!
 //! Evaluation allocates nothing: every buffer is made once by
 //! [`CompiledModel::new`].
@@ -20,10 +22,11 @@
 //! ```
 
 use sdem_codegen::api::{generate, Options};
-use sdem_codegen::ir::eval::Evaluator;
 use sdem_codegen::OptLevel;
 use sdem_dynamics::Robot;
 use sdem_num::{DynamicsModel, SolverError, SolverResult};
+
+use crate::engine::{Engine, Executable};
 
 /// The robot's dynamics as optimised programs, evaluated in process.
 #[derive(Clone, Debug)]
@@ -31,13 +34,13 @@ pub struct CompiledModel {
     names: Vec<String>,
     dof: usize,
     equations: usize,
-    mass_matrix: Evaluator,
-    coriolis: Evaluator,
-    gravity: Evaluator,
-    potential: Evaluator,
+    mass_matrix: Executable,
+    coriolis: Executable,
+    gravity: Executable,
+    potential: Executable,
     loops: Option<LoopPrograms>,
     /// Joint friction `τ_f(q̇)`, part of the bias, for robots that model it.
-    friction: Option<Evaluator>,
+    friction: Option<Executable>,
     /// Scratch: the mass matrix for the kinetic energy, the gravity terms for the bias.
     d: Vec<f64>,
     g: Vec<f64>,
@@ -45,15 +48,15 @@ pub struct CompiledModel {
 
 #[derive(Clone, Debug)]
 struct LoopPrograms {
-    residual: Evaluator,
-    jacobian: Evaluator,
-    gamma: Evaluator,
+    residual: Executable,
+    jacobian: Executable,
+    gamma: Executable,
 }
 
 impl CompiledModel {
     /// Derives `robot` (mass matrix, Coriolis and gravity terms, potential energy and
-    /// loop closures), optimises each function at `level` and prepares evaluators:
-    /// [`CompiledModel::with_options`] with the defaults (rigid-body dynamics).
+    /// loop closures), optimises each function at `level` and compiles it with the
+    /// JIT: [`CompiledModel::with_options`] with the defaults (rigid-body dynamics).
     pub fn new(robot: &Robot, level: OptLevel) -> SolverResult<CompiledModel> {
         CompiledModel::with_options(
             robot,
@@ -67,8 +70,18 @@ impl CompiledModel {
     /// The model's functions made by [`sdem_codegen::generate`] with `options`
     /// (its function selection is replaced by the model's): `mass_matrix`,
     /// `coriolis`, `gravity`, `potential_energy`, the loop functions of a closed
-    /// chain, and `friction` when `options.friction` puts it into the bias.
+    /// chain, and `friction` when `options.friction` puts it into the bias; run by
+    /// the default [`Engine`] (the JIT).
     pub fn with_options(robot: &Robot, options: &Options) -> SolverResult<CompiledModel> {
+        CompiledModel::with_engine(robot, options, Engine::default())
+    }
+
+    /// [`CompiledModel::with_options`] with the functions run by `engine`.
+    pub fn with_engine(
+        robot: &Robot,
+        options: &Options,
+        engine: Engine,
+    ) -> SolverResult<CompiledModel> {
         let closed = !robot.loops.is_empty();
         let friction = options.friction && !robot.friction_joints().is_empty();
         let mut names = vec!["mass_matrix", "coriolis", "gravity", "potential_energy"];
@@ -89,12 +102,8 @@ impl CompiledModel {
             .find(|f| f.program.name == "loop_residual")
             .and_then(|f| f.program.outputs.first())
             .map_or(0, |o| o.values.len());
-        let mut evaluators = unit
-            .functions
-            .iter()
-            .map(|f| Evaluator::new(&f.program).map_err(model_error))
-            .collect::<SolverResult<Vec<_>>>()?
-            .into_iter();
+        let programs: Vec<_> = unit.functions.iter().map(|f| &f.program).collect();
+        let mut evaluators = engine.compile(&programs).map_err(model_error)?.into_iter();
         let mut next = || {
             evaluators
                 .next()
@@ -129,10 +138,16 @@ impl CompiledModel {
         })
     }
 
+    /// The engine that runs the functions (the interpreter where the JIT has no
+    /// backend for this machine).
+    pub fn engine(&self) -> Engine {
+        self.mass_matrix.engine()
+    }
+
     /// Runs one loop function; a tree has no equations, so only empty outputs.
     fn run_loop(
         &mut self,
-        pick: fn(&mut LoopPrograms) -> &mut Evaluator,
+        pick: fn(&mut LoopPrograms) -> &mut Executable,
         inputs: &[&[f64]],
         out: &mut [f64],
     ) -> SolverResult<()> {
@@ -148,7 +163,7 @@ fn model_error(e: impl std::fmt::Display) -> SolverError {
     SolverError::Model(e.to_string())
 }
 
-fn run(e: &mut Evaluator, inputs: &[&[f64]], out: &mut [f64]) -> SolverResult<()> {
+fn run(e: &mut Executable, inputs: &[&[f64]], out: &mut [f64]) -> SolverResult<()> {
     e.eval(inputs, &mut [out]).map_err(model_error)
 }
 

@@ -6,6 +6,8 @@
 //! - [`compiled`]: a [`sdem_num::DynamicsModel`] backed by the code generator's
 //!   optimised programs, evaluated in process (what `sdem simulate` runs on by
 //!   default).
+//! - [`engine`]: what runs optimised programs in process, the JIT
+//!   ([`sdem_jit`]) or the IR interpreter, for every in-process caller.
 //! - [`verify`]: generated functions (in process, or compiled C) against the
 //!   numeric reference, as `sdem verify` prints them.
 //!
@@ -18,9 +20,11 @@
 
 pub mod base;
 pub mod compiled;
+pub mod engine;
 pub mod verify;
 
 pub use sdem_codegen as codegen;
 pub use sdem_dynamics as dynamics;
+pub use sdem_jit as jit;
 pub use sdem_num as num;
 pub use sdem_poly as poly;

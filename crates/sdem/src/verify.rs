@@ -2,9 +2,10 @@
 //! runs before a user puts generated code on a robot.
 //!
 //! Every function of the standard API is evaluated at random states, in process
-//! (the optimised program, by the IR evaluator: the arithmetic the generated
-//! code performs) and optionally as compiled generated C, and compared with the
-//! reference's value ([`expected`]). Errors are absolute and relative to
+//! (the optimised program on an [`Engine`], the JIT or the IR interpreter: the
+//! arithmetic the generated code performs) and optionally as compiled generated
+//! C, and compared with the reference's value ([`expected`]); [`differences`]
+//! compares two evaluations of the same functions (the JIT and the interpreter). Errors are absolute and relative to
 //! `max(1, |reference|∞)`; forward dynamics (fixed or floating base) is judged
 //! by its backward error
 //! `|M q̈ − (τ − c − g)|∞ / (1 + |τ − c − g|∞ + |M|∞ |q̈|∞)`, which does not
@@ -17,9 +18,10 @@ use std::process::{Command, Stdio};
 use nalgebra::{DMatrix, DVector};
 use sdem_codegen::api::{Generated, Kind};
 use sdem_codegen::backend::{c, Unit};
-use sdem_codegen::ir::eval::Evaluator;
 use sdem_num::fixtures::SplitMix64;
 use sdem_num::{Alignment, Oracle};
+
+use crate::engine::Engine;
 
 /// One random state: positions, velocities, accelerations and torques.
 #[derive(Clone, Debug, PartialEq)]
@@ -411,17 +413,19 @@ pub fn inputs<'a>(unit: &Unit, k: usize, st: &'a State) -> Result<Vec<&'a [f64]>
         .collect()
 }
 
-/// Evaluates every function of `unit` at every state in process.
-pub fn evaluate_in_process(unit: &Unit, states: &[State]) -> Result<Vec<Vec<Vec<f64>>>, String> {
-    let mut evaluators = unit
-        .functions
-        .iter()
-        .map(|f| Evaluator::new(&f.program).map_err(|e| e.to_string()))
-        .collect::<Result<Vec<_>, _>>()?;
+/// Evaluates every function of `unit` at every state in process, on `engine`;
+/// the outputs by state and function (output arrays concatenated).
+pub fn evaluate_in_process(
+    unit: &Unit,
+    states: &[State],
+    engine: Engine,
+) -> Result<Vec<Vec<Vec<f64>>>, String> {
+    let programs: Vec<_> = unit.functions.iter().map(|f| &f.program).collect();
+    let mut executables = engine.compile(&programs).map_err(|e| e.to_string())?;
     states
         .iter()
         .map(|st| {
-            evaluators
+            executables
                 .iter_mut()
                 .enumerate()
                 .map(|(k, e)| {
@@ -433,6 +437,23 @@ pub fn evaluate_in_process(unit: &Unit, states: &[State]) -> Result<Vec<Vec<Vec<
                 .collect()
         })
         .collect()
+}
+
+/// The largest difference of every function of `unit` between two evaluations
+/// (by state and function, as [`evaluate_in_process`] returns them): `got`
+/// against `want`, absolute and relative to `max(1, |want|∞)`.
+pub fn differences(unit: &Unit, got: &[Vec<Vec<f64>>], want: &[Vec<Vec<f64>>]) -> Vec<Row> {
+    let mut rows: Vec<Row> = unit
+        .functions
+        .iter()
+        .map(|f| Row::new(f.program.name.clone()))
+        .collect();
+    for (si, (g, w)) in got.iter().zip(want).enumerate() {
+        for (row, (g, w)) in rows.iter_mut().zip(g.iter().zip(w)) {
+            row.record(si, g, w, None);
+        }
+    }
+    rows
 }
 
 /// Compiles the generated C source `dir/PREFIX.c` (the files `sdem build` wrote for

@@ -8,7 +8,8 @@
 //! `forward_dynamics_derivatives`, `jacobian_dot_FRAME`, the floating-base
 //! functions, …): it runs the optimised program `sdem build` writes for the
 //! same options (`-O`, `--method`, `--max-terms`, `--friction`; made by the same
-//! `sdem_codegen::generate`), through the IR evaluator. Two extras have no
+//! `sdem_codegen::generate`), compiled in process by the JIT (`--engine interp`:
+//! through the IR interpreter). Two extras have no
 //! generated function and are evaluated from the derived polynomials:
 //! `jacobian-body:FRAME` (the body-aligned Jacobian) and `fk:BODY` /
 //! `jacobian:BODY` for a body that is not a named frame.
@@ -36,8 +37,8 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use super::generate_args::GenerateArgs;
+use sdem_cli::engine::{Engine, Executable};
 use sdem_codegen::api::catalogue::normalise;
-use sdem_codegen::ir::eval::Evaluator;
 use sdem_codegen::{generate, Program};
 use sdem_dynamics::model::{self, RenderOptions};
 use sdem_dynamics::{DeriveOptions, FrameSelection, Model, PolyMatrix, Robot};
@@ -77,6 +78,9 @@ pub struct Args {
     /// Also write the IR of the program evaluated into this directory (FUNCTION.ir).
     #[arg(long, value_name = "DIR")]
     pub emit_ir: Option<PathBuf>,
+    /// What runs the generated program.
+    #[arg(long, value_enum, default_value = "jit")]
+    pub engine: super::EngineArg,
 }
 
 /// What to evaluate.
@@ -231,6 +235,12 @@ pub fn parse_states(
     Ok(states)
 }
 
+/// `program` prepared for evaluation by `engine`.
+fn executable(program: &Program, engine: Engine) -> Result<Executable, String> {
+    let mut e = engine.compile(&[program]).map_err(|e| e.to_string())?;
+    Ok(e.remove(0))
+}
+
 /// The derived polynomials of an eval-only `function` and their column names.
 fn polynomials<'m>(model: &'m Model, function: &Function) -> (Vec<&'m Poly>, Vec<String>) {
     let joints: Vec<String> = model
@@ -277,27 +287,19 @@ fn polynomials<'m>(model: &'m Model, function: &Function) -> (Vec<&'m Poly>, Vec
 /// The rows of a Jacobian: linear, then angular velocity.
 const TWIST: [&str; 6] = ["vx", "vy", "vz", "wx", "wy", "wz"];
 
-/// Evaluates `function` of the robot at every state; the rendered table.
+/// Evaluates `function` of the robot at every state, as `args` (the command's
+/// format, generation options, `--emit-ir` and engine) say; the rendered table.
 pub fn evaluate(
     robot: &Robot,
     function: &Function,
     states_text: &str,
     file: &str,
-    format: Format,
-    generate_args: &GenerateArgs,
-    emit_ir: Option<&Path>,
+    args: &Args,
 ) -> Result<String, String> {
+    let format = args.format;
     let (frame, jacobians) = match function {
         Function::Generated(name) => {
-            return evaluate_generated(
-                robot,
-                name,
-                states_text,
-                file,
-                format,
-                generate_args,
-                emit_ir,
-            )
+            return evaluate_generated(robot, name, states_text, file, args)
         }
         Function::BodyFk(f) => (f, false),
         Function::BodyJacobian(f) | Function::JacobianBody(f) => (f, true),
@@ -335,10 +337,10 @@ fn evaluate_generated(
     name: &str,
     states_text: &str,
     file: &str,
-    format: Format,
-    generate_args: &GenerateArgs,
-    emit_ir: Option<&Path>,
+    args: &Args,
 ) -> Result<String, String> {
+    let (format, generate_args, emit_ir) = (args.format, &args.generate, args.emit_ir.as_deref());
+    let engine = Engine::from(args.engine);
     let options = generate_args.options(&[name.to_string()]);
     let (unit, _) = generate(robot, &options).map_err(|e| e.to_string())?;
     if let Some(dir) = emit_ir {
@@ -350,7 +352,7 @@ fn evaluate_generated(
         .ok_or_else(|| format!("{name}: nothing was generated"))?;
     let program = &function.program;
     if sdem_codegen::floating::FUNCTIONS.contains(&program.name.as_str()) {
-        return evaluate_floating(robot, program, states_text, file, format);
+        return evaluate_floating(robot, program, states_text, file, format, engine);
     }
     let joints: Vec<String> = unit.joints.iter().map(|j| j.name.clone()).collect();
     let arrays: Vec<&str> = program.inputs.iter().map(|i| i.name.as_str()).collect();
@@ -365,7 +367,7 @@ fn evaluate_generated(
     let joint_refs: Vec<&str> = joints.iter().map(String::as_str).collect();
     let states = parse_states(states_text, file, &joint_refs, &arrays)?;
     let keep = kept_values(program);
-    let mut ev = Evaluator::new(program).map_err(|e| e.to_string())?;
+    let mut ev = executable(program, engine)?;
     let mut rows = Vec::with_capacity(states.q.len());
     for i in 0..states.q.len() {
         let all = [&states.q[i], &states.qd[i], &states.qdd[i]];
@@ -466,6 +468,7 @@ fn evaluate_floating(
     text: &str,
     file: &str,
     format: Format,
+    engine: Engine,
 ) -> Result<String, String> {
     let name = program.name.as_str();
     let joints: Vec<String> = robot.joints[6..].iter().map(|j| j.name.clone()).collect();
@@ -480,7 +483,7 @@ fn evaluate_floating(
         });
     }
     let table = read_columns(text, file, &columns.concat())?;
-    let mut evaluator = Evaluator::new(program).map_err(|e| e.to_string())?;
+    let mut evaluator = executable(program, engine)?;
     let mut rows = Vec::with_capacity(table.len());
     for row in &table {
         let mut at = 0;
@@ -666,16 +669,7 @@ pub fn run(args: &Args) -> ExitCode {
         Ok(t) => t,
         Err(e) => return fail(&format!("cannot read {file}: {e}")),
     };
-    let emit_ir = args.emit_ir.as_deref();
-    match evaluate(
-        &robot,
-        &function,
-        &text,
-        &file,
-        args.format,
-        &args.generate,
-        emit_ir,
-    ) {
+    match evaluate(&robot, &function, &text, &file, args) {
         Ok(out) => {
             print!("{out}");
             ExitCode::SUCCESS

@@ -43,6 +43,27 @@ impl LoadArgs {
     }
 }
 
+/// `--engine` of the commands that run optimised programs in process (`eval`,
+/// `verify`, `view`): the command line's names of [`sdem_cli::engine::Engine`].
+#[derive(clap::ValueEnum, Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum EngineArg {
+    /// Native code compiled in process by the JIT (the interpreter where the JIT
+    /// has no backend for this machine).
+    #[default]
+    Jit,
+    /// The IR interpreter, node by node (the reference).
+    Interp,
+}
+
+impl From<EngineArg> for sdem_cli::engine::Engine {
+    fn from(e: EngineArg) -> Self {
+        match e {
+            EngineArg::Jit => sdem_cli::engine::Engine::Jit,
+            EngineArg::Interp => sdem_cli::engine::Engine::Interp,
+        }
+    }
+}
+
 /// Parses `--snap-angles`: a finite, non-negative number of radians.
 fn tolerance(text: &str) -> Result<f64, String> {
     match text.parse::<f64>() {

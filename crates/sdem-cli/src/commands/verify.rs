@@ -3,7 +3,10 @@
 //! exits with status 1 when a function exceeds the tolerance.
 //!
 //! The functions are derived and optimised as `sdem build` makes them and
-//! evaluated in process (the arithmetic of the generated code, in f64); with
+//! evaluated in process (the arithmetic of the generated code, in f64): compiled
+//! by the JIT and run by the IR interpreter, each against the reference, and the
+//! JIT against the interpreter (within 1e-12 relative); `--engine interp` runs the
+//! interpreter alone. With
 //! `--generated DIR`, the C files `sdem build` wrote into DIR are compiled with
 //! the system compiler (`$CC`, else `cc`) and run on the same states. What the
 //! errors mean is documented in `sdem_cli::verify`.
@@ -12,7 +15,10 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use super::generate_args::GenerateArgs;
-use sdem_cli::verify::{compare, evaluate_generated_c, evaluate_in_process, random_states, Row};
+use sdem_cli::engine::Engine;
+use sdem_cli::verify::{
+    compare, differences, evaluate_generated_c, evaluate_in_process, random_states, Row,
+};
 use sdem_codegen::api::{catalogue, generate, Options};
 use sdem_codegen::backend::{c, Precision};
 use sdem_num::Oracle;
@@ -54,7 +60,15 @@ pub struct Args {
     /// Also write the IR of every program checked into this directory (FUNCTION.ir).
     #[arg(long, value_name = "DIR")]
     pub emit_ir: Option<PathBuf>,
+    /// What runs the programs in process: `jit` (the default) also runs the
+    /// interpreter and compares the two.
+    #[arg(long, value_enum, default_value = "jit")]
+    pub engine: super::EngineArg,
 }
+
+/// Largest relative difference accepted between the JIT and the interpreter
+/// (they differ by the rounding of fused multiply-adds and the inline `sin`/`cos`).
+const JIT_TOL: f64 = 1e-12;
 
 /// Runs `sdem verify`.
 pub fn run(args: &Args) -> ExitCode {
@@ -99,14 +113,40 @@ fn verify(args: &Args) -> Result<bool, String> {
         .with_friction(args.generate.friction);
     let states = random_states(robot.dof(), args.states, args.seed);
 
-    let values = evaluate_in_process(&unit, &states)?;
-    let mut sections = vec![(
-        "in process (f64)".to_string(),
-        1e-9,
-        compare(&mut oracle, &generated, &unit, &states, |si, k| {
-            Ok(values[si][k].clone())
-        })?,
-    )];
+    let interp = evaluate_in_process(&unit, &states, Engine::Interp)?;
+    let interp_rows = compare(&mut oracle, &generated, &unit, &states, |si, k| {
+        Ok(interp[si][k].clone())
+    })?;
+    let mut sections = Vec::new();
+    let jit = match Engine::from(args.engine).resolve() {
+        Engine::Jit => Some(evaluate_in_process(&unit, &states, Engine::Jit)?),
+        Engine::Interp if args.engine == super::EngineArg::Jit => {
+            eprintln!("note: no JIT for this machine; the interpreter alone is checked");
+            None
+        }
+        Engine::Interp => None,
+    };
+    if let Some(jit) = &jit {
+        sections.push((
+            "in process, JIT (f64)".to_string(),
+            args.tol.unwrap_or(1e-9),
+            compare(&mut oracle, &generated, &unit, &states, |si, k| {
+                Ok(jit[si][k].clone())
+            })?,
+        ));
+    }
+    sections.push((
+        "in process, interpreter (f64)".to_string(),
+        args.tol.unwrap_or(1e-9),
+        interp_rows,
+    ));
+    if let Some(jit) = &jit {
+        sections.push((
+            "JIT against the interpreter".to_string(),
+            JIT_TOL,
+            differences(&unit, jit, &interp),
+        ));
+    }
     if let Some(dir) = &args.generated {
         let options = c::Options {
             precision: args.precision,
@@ -115,10 +155,10 @@ fn verify(args: &Args) -> Result<bool, String> {
         };
         let compiler = std::env::var("CC").unwrap_or_else(|_| "cc".into());
         let values = evaluate_generated_c(dir, &unit, &options, &compiler, &states)?;
-        let tol = match args.precision {
+        let tol = args.tol.unwrap_or(match args.precision {
             Precision::F64 => 1e-9,
             Precision::F32 => 1e-4,
-        };
+        });
         sections.push((
             format!("generated C in {} ({:?})", dir.display(), args.precision),
             tol,
@@ -136,15 +176,14 @@ fn verify(args: &Args) -> Result<bool, String> {
         args.states,
         args.seed
     );
-    for (title, default_tol, rows) in &sections {
-        let tol = args.tol.unwrap_or(*default_tol);
+    for (title, tol, rows) in &sections {
         println!("\n{title}, tolerance {tol:.0e} relative:");
         println!(
             "  {:<28} {:>11} {:>11} {:>7}  ",
             "function", "max abs", "max rel", "worst"
         );
         for row in rows {
-            let pass = row.max_rel <= tol;
+            let pass = row.max_rel <= *tol;
             ok &= pass;
             println!("{}", line(row, pass));
         }

@@ -3,9 +3,9 @@
 //! (made by the same [`sdem_codegen::generate`]),
 //! exported as data so the page evaluates exactly that arithmetic at any
 //! configuration, and their values at the exported configuration as sdem's
-//! evaluator computes them.
+//! default in-process engine (the JIT) computes them.
 
-use sdem_codegen::ir::eval::Evaluator;
+use crate::engine::Engine;
 use sdem_codegen::{generate, Expr, Options, Program};
 use sdem_dynamics::Robot;
 
@@ -68,7 +68,7 @@ impl Dynamics {
         let gravity = reads_only_q(robot, gravity)?;
         let mass_matrix = reads_only_q(robot, mass_matrix)?;
         let eval = |p: &Program| -> Result<Vec<f64>> {
-            let mut e = Evaluator::new(p).map_err(dynamics)?;
+            let mut e = Engine::default().compile(&[p]).map_err(dynamics)?.remove(0);
             let mut out = e.eval_to_vecs(&[q]).map_err(dynamics)?;
             Ok(out.swap_remove(0))
         };

@@ -5,8 +5,9 @@
 //! energy, residual` and one row per output step. Closed chains are solved by
 //! augmentation (default) or reduction and projected back onto their loop-closure
 //! equations after every step. The dynamics are evaluated by the code generator's
-//! optimised programs in process (`--engine compiled`, the default) or by the numeric
-//! reference (`--engine oracle`). Files are written atomically (a temporary file beside the
+//! optimised programs in process, compiled to native code by the JIT (`--engine
+//! compiled`, the default) or run by the IR interpreter (`--engine interp`), or by the
+//! numeric reference (`--engine oracle`). Files are written atomically (a temporary file beside the
 //! target, then renamed). Errors print a message on stderr and exit with status 1.
 
 mod plot;
@@ -27,6 +28,7 @@ use sdem_num::{DynamicsModel, OracleModel};
 
 use super::progress::ProgressLine;
 use sdem_cli::compiled::CompiledModel;
+use sdem_cli::engine::Engine;
 use sdem_codegen::OptLevel;
 
 /// Integration methods.
@@ -45,9 +47,13 @@ pub enum MethodArg {
 /// What evaluates the dynamics.
 #[derive(Clone, Copy, Debug, clap::ValueEnum)]
 pub enum EngineArg {
-    /// The code generator's optimised programs, run in process (the arithmetic of
-    /// `sdem build`'s output).
+    /// The code generator's optimised programs (the arithmetic of `sdem build`'s
+    /// output), compiled in process to native code by the JIT (the interpreter
+    /// where the JIT has no backend for this machine).
+    #[value(alias = "jit")]
     Compiled,
+    /// The same programs through the IR interpreter, node by node (the reference).
+    Interp,
     /// The numeric reference (spatial-algebra RNEA/CRBA); needs no derivation.
     Oracle,
 }
@@ -151,17 +157,24 @@ fn vector(
 fn execute(args: &Args) -> Result<(), String> {
     let robot = super::load_robot(&args.path, &args.load)?;
     let mut model: Box<dyn DynamicsModel> = match args.engine {
-        EngineArg::Compiled => Box::new(
-            CompiledModel::with_options(
-                &robot,
-                &sdem_codegen::Options {
-                    level: OptLevel::O2,
-                    friction: args.friction,
-                    ..sdem_codegen::Options::default()
-                },
+        EngineArg::Compiled | EngineArg::Interp => {
+            let engine = match args.engine {
+                EngineArg::Interp => Engine::Interp,
+                _ => Engine::Jit,
+            };
+            Box::new(
+                CompiledModel::with_engine(
+                    &robot,
+                    &sdem_codegen::Options {
+                        level: OptLevel::O2,
+                        friction: args.friction,
+                        ..sdem_codegen::Options::default()
+                    },
+                    engine,
+                )
+                .map_err(|e| format!("compiling the dynamics: {e}"))?,
             )
-            .map_err(|e| format!("compiling the dynamics: {e}"))?,
-        ),
+        }
         EngineArg::Oracle => {
             Box::new(OracleModel::with_friction(&robot, args.friction).map_err(|e| e.to_string())?)
         }
