@@ -9,7 +9,8 @@
 //! gravity, potential energy), the fastest of five compilations and the first
 //! (which also sets up Cranelift's target).
 //!
-//! Run: `cargo bench -p sdem-tests --bench jit_speed`.
+//! Run: `cargo bench -p sdem-tests --bench jit_speed`; `-- --compile` for the
+//! compile times alone (quick).
 
 #[allow(dead_code)]
 #[path = "codegen_speed.rs"]
@@ -22,11 +23,10 @@ use codegen_speed::{
     dynamics_outputs, scratch, states, time_generated, time_oracle, time_rust, States, FUNCTIONS,
     STATES,
 };
+use sdem_codegen::api::{generate, Options as GenerateOptions};
 use sdem_codegen::backend::{Trig, Unit};
-use sdem_codegen::builder::derive_options;
 use sdem_codegen::passes::{OptLevel, Pipeline};
-use sdem_codegen::robot::{Kind, Method, RobotOutputs};
-use sdem_dynamics::{DeriveOptions, Model};
+use sdem_codegen::robot::{Kind, Method};
 use sdem_jit::{compile, Function, Options};
 use sdem_num::Oracle;
 
@@ -107,34 +107,17 @@ fn compile_times(unit: &Unit, first: bool) -> (f64, Option<f64>) {
 fn main() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     let arm7 = sdem_dynamics::model::load(root.join("examples/arm7.urdf")).expect("arm7");
-    let pipeline = Pipeline::new(OptLevel::O2);
 
-    // Compile times first, while Cranelift's target is still unset.
-    let model = Model::derive(&arm7, &derive_options(&[])).expect("deriving");
-    let outputs = RobotOutputs::from_model(&model)
-        .expect("outputs")
-        .with_robot(&arm7);
-    let (everything, _) = outputs
-        .compile(&outputs.kinds(), &pipeline)
-        .expect("compiling");
-    let model = Model::derive(
+    // Compile times first, while Cranelift's target is still unset: the functions
+    // `sdem build` makes by default and those of the compiled simulation model, as
+    // the one driver makes them.
+    let (everything, _) = generate(&arm7, &GenerateOptions::default()).expect("generating");
+    let (simulation, _) = generate(
         &arm7,
-        &DeriveOptions {
-            loops: true,
-            ..DeriveOptions::dynamics()
-        },
+        &GenerateOptions::functions(["mass_matrix", "coriolis", "gravity", "potential_energy"]),
     )
-    .expect("deriving");
-    let outputs = RobotOutputs::from_model(&model)
-        .expect("outputs")
-        .with_robot(&arm7);
-    let simulation = [
-        Kind::MassMatrix,
-        Kind::Coriolis,
-        Kind::Gravity,
-        Kind::PotentialEnergy,
-    ];
-    let (simulation, _) = outputs.compile(&simulation, &pipeline).expect("compiling");
+    .expect("generating");
+    let compile_only = std::env::args().any(|a| a == "--compile");
     let mut compile_rows = Vec::new();
     for (what, unit, first) in [
         ("every default function", &everything, true),
@@ -156,6 +139,10 @@ fn main() {
         ));
     }
 
+    if compile_only {
+        print_compile_rows(&compile_rows);
+        return;
+    }
     println!(
         "| robot | function | JIT ns | JIT batch ns/state | generated C ns | oracle ns | C / JIT | oracle / JIT |"
     );
@@ -197,9 +184,13 @@ fn main() {
         }
     }
     println!();
+    print_compile_rows(&compile_rows);
+}
+
+fn print_compile_rows(rows: &[String]) {
     println!("| JIT compile | functions | operations | fastest ms | first ms |");
     println!("| --- | ---: | ---: | ---: | ---: |");
-    for r in compile_rows {
+    for r in rows {
         println!("{r}");
     }
 }

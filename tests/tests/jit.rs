@@ -19,13 +19,12 @@ use std::path::Path;
 
 use nalgebra::{DMatrix, DVector};
 use sdem_cli::verify::{compare, evaluate_generated_c, inputs, random_states, State};
+use sdem_codegen::api::{generate, Generated, Options as GenerateOptions};
 use sdem_codegen::backend::c::{self, Options as COptions};
 use sdem_codegen::backend::{write_files, Unit};
-use sdem_codegen::builder::derive_options;
 use sdem_codegen::ir::eval::Evaluator;
-use sdem_codegen::robot::{Kind, RobotOutputs};
-use sdem_codegen::{floating, OptLevel, Pipeline};
-use sdem_dynamics::{Model, Robot};
+use sdem_codegen::robot::Kind;
+use sdem_dynamics::Robot;
 use sdem_jit::{compile, Function, Options};
 use sdem_num::Oracle;
 
@@ -33,34 +32,19 @@ use sdem_num::Oracle;
 struct Case {
     name: String,
     robot: Robot,
-    outputs: RobotOutputs,
-    kinds: Vec<Kind>,
+    generated: Generated,
     unit: Unit,
 }
 
 fn case(path: &Path) -> Case {
     let robot = sdem_dynamics::model::load(path).expect("a good description");
-    let outputs = match floating::default_selection(&robot) {
-        Some(_) => RobotOutputs::floating_only(&robot).expect("floating outputs"),
-        None => {
-            let model = Model::derive(&robot, &derive_options(&[])).expect("derive");
-            RobotOutputs::from_model(&model)
-                .expect("outputs")
-                .with_robot(&robot)
-                .with_friction(&robot)
-                .expect("friction")
-        }
-    };
-    let kinds = outputs.kinds();
-    let (unit, _) = outputs
-        .compile(&kinds, &Pipeline::new(OptLevel::O2))
-        .expect("compile");
+    // The functions `sdem build` makes by default, by the one driver.
+    let (unit, generated) = generate(&robot, &GenerateOptions::default()).expect("generate");
     let name = path.file_name().unwrap().to_string_lossy().into_owned();
     Case {
         name,
         robot,
-        outputs,
-        kinds,
+        generated,
         unit,
     }
 }
@@ -128,7 +112,7 @@ fn every_function_of_every_robot_matches_the_evaluator_and_the_oracle() {
     for path in sdem_tests::description_paths() {
         let c = case(&path);
         let mut oracle = Oracle::new(&c.robot).unwrap();
-        let states = random_states(c.outputs.dof(), states_for(&c), 20);
+        let states = random_states(c.robot.dof(), states_for(&c), 20);
         let functions = jit::<f64>(&c.unit, &Options::default());
         let functions32 = jit::<f32>(&c.unit, &Options::default());
         let mut evaluators: Vec<Evaluator> = c
@@ -152,7 +136,7 @@ fn every_function_of_every_robot_matches_the_evaluator_and_the_oracle() {
                     .collect();
                 let refs32: Vec<&[f32]> = args32.iter().map(Vec::as_slice).collect();
                 let got32: Vec<f64> = call(f32_, &refs32).iter().map(|&x| x as f64).collect();
-                match system(&mut oracle, &c.kinds[k], st) {
+                match system(&mut oracle, &c.generated.kinds[k], st) {
                     Some(sys) => {
                         let (e, e32) = (backward_error(&sys, &got), backward_error(&sys, &got32));
                         assert!(e <= 1e-12, "{what}: backward error {e:e}");
@@ -183,14 +167,9 @@ fn every_function_of_every_robot_matches_the_evaluator_and_the_oracle() {
             }
             values.push(row);
         }
-        let rows = compare(
-            &mut oracle,
-            &c.outputs,
-            &c.kinds,
-            &c.unit,
-            &states,
-            |si, k| Ok(values[si][k].clone()),
-        )
+        let rows = compare(&mut oracle, &c.generated, &c.unit, &states, |si, k| {
+            Ok(values[si][k].clone())
+        })
         .unwrap();
         for r in rows {
             assert!(r.max_rel <= 1e-9, "{}: {r:?} against the oracle", c.name);
@@ -212,7 +191,7 @@ fn the_jit_computes_what_the_generated_c_computes_bit_for_bit() {
         let dir = std::env::temp_dir().join(format!("sdem-jit-c-{file}-{}", std::process::id()));
         let options = COptions::default();
         write_files(&dir, &c::write(&c.unit, &options).unwrap()).unwrap();
-        let states = random_states(c.outputs.dof(), states_for(&c), 21);
+        let states = random_states(c.robot.dof(), states_for(&c), 21);
         let generated = evaluate_generated_c(&dir, &c.unit, &options, "cc", &states).unwrap();
         let _ = std::fs::remove_dir_all(&dir);
         let variants = [true, false].map(|fma| {

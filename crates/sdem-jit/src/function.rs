@@ -4,10 +4,12 @@
 use std::marker::PhantomData;
 use std::sync::Arc;
 
-use cranelift_codegen::ir::{AbiParam, Signature};
+use cranelift_codegen::control::ControlPlane;
+use cranelift_codegen::ir::{AbiParam, Signature, UserFuncName};
+use cranelift_codegen::isa::TargetIsa;
 use cranelift_frontend::FunctionBuilderContext;
 use cranelift_jit::{JITBuilder, JITModule};
-use cranelift_module::{default_libcall_names, FuncId, Linkage, Module};
+use cranelift_module::{default_libcall_names, FuncId, Linkage, Module, ModuleReloc};
 use sdem_codegen::Program;
 
 use crate::emit::{self, Plan};
@@ -229,7 +231,17 @@ fn chunks<T>(a: &[T], size: usize, count: usize) -> impl Iterator<Item = &[T]> {
     })
 }
 
-/// Compiles every program into one module (see [`crate::compile`]).
+/// One function's machine code, compiled on its own, to be placed in the module.
+struct Machine {
+    bytes: Vec<u8>,
+    alignment: u64,
+    relocs: Vec<ModuleReloc>,
+}
+
+/// Compiles every program into one module (see [`crate::compile`]). The
+/// programs are translated and compiled on up to [`Options::threads`](crate::Options::threads) threads,
+/// each function on its own, then placed in the module in order: the code does
+/// not depend on the number of threads.
 pub(crate) fn compile<T: Real>(
     programs: &[&Program],
     options: &Options,
@@ -254,10 +266,6 @@ pub(crate) fn compile<T: Real>(
         builder.symbol(name, address);
     }
     let mut module = JITModule::new(builder);
-    let codegen = |name: &str, e: &dyn std::fmt::Display| Error::Codegen {
-        name: name.to_string(),
-        message: e.to_string(),
-    };
     let ty = match T::PRECISION {
         Precision::F64 => cranelift_codegen::ir::types::F64,
         Precision::F32 => cranelift_codegen::ir::types::F32,
@@ -276,26 +284,68 @@ pub(crate) fn compile<T: Real>(
             .map_err(|e| codegen(name, &e))
     };
     let (sin, cos) = (declare(&mut module, sin)?, declare(&mut module, cos)?);
-    let mut ctx = module.make_context();
-    let mut fctx = FunctionBuilderContext::new();
+    let mut entry = Signature::new(call_conv);
+    entry.params.push(AbiParam::new(plan.pointer));
+    entry.params.push(AbiParam::new(plan.pointer));
+    // Each function's skeleton (signature, the maths imports), made in order.
     let mut ids: Vec<FuncId> = Vec::with_capacity(programs.len());
-    for p in programs {
-        ctx.func.signature = Signature::new(call_conv);
-        ctx.func.signature.params.push(AbiParam::new(plan.pointer));
-        ctx.func.signature.params.push(AbiParam::new(plan.pointer));
-        let libm = Libm {
-            sin: module.declare_func_in_func(sin, &mut ctx.func),
-            cos: module.declare_func_in_func(cos, &mut ctx.func),
-        };
-        emit::translate(&mut ctx.func, &mut fctx, p, &plan, &libm);
+    let mut jobs = Vec::with_capacity(programs.len());
+    for (k, p) in programs.iter().enumerate() {
         let id = module
-            .declare_anonymous_function(&ctx.func.signature)
+            .declare_anonymous_function(&entry)
             .map_err(|e| codegen(&p.name, &e))?;
-        module
-            .define_function(id, &mut ctx)
-            .map_err(|e| codegen(&p.name, &e))?;
-        module.clear_context(&mut ctx);
+        let mut func = cranelift_codegen::ir::Function::with_name_signature(
+            UserFuncName::user(0, id.as_u32()),
+            entry.clone(),
+        );
+        let libm = Libm {
+            sin: module.declare_func_in_func(sin, &mut func),
+            cos: module.declare_func_in_func(cos, &mut func),
+        };
         ids.push(id);
+        jobs.push((k, id, func, libm));
+    }
+    // The largest programs first, dealt round-robin, so the threads' loads are even.
+    jobs.sort_by_key(|job| std::cmp::Reverse(programs[job.0].exprs.len()));
+    let threads = compile_threads(options.threads, programs);
+    let mut shares: Vec<Vec<_>> = (0..threads).map(|_| Vec::new()).collect();
+    for (j, job) in jobs.into_iter().enumerate() {
+        shares[j % threads].push(job);
+    }
+    let run = |share: Vec<(usize, FuncId, cranelift_codegen::ir::Function, Libm)>| {
+        let mut fctx = FunctionBuilderContext::new();
+        let mut ctx = cranelift_codegen::Context::new();
+        share
+            .into_iter()
+            .map(|(k, id, func, libm)| {
+                ctx.clear();
+                ctx.func = func;
+                emit::translate(&mut ctx.func, &mut fctx, programs[k], &plan, &libm);
+                (k, machine(&mut ctx, &*native.isa, id, &programs[k].name))
+            })
+            .collect::<Vec<_>>()
+    };
+    let mut shares = shares.into_iter();
+    let first = shares.next().unwrap_or_default();
+    let done: Vec<(usize, Result<Machine>)> = std::thread::scope(|scope| {
+        let others: Vec<_> = shares
+            .map(|share| scope.spawn(move || run(share)))
+            .collect();
+        let mut done = run(first);
+        for other in others {
+            done.extend(other.join().expect("compiling a function does not panic"));
+        }
+        done
+    });
+    let mut machines: Vec<Option<Result<Machine>>> = (0..programs.len()).map(|_| None).collect();
+    for (k, m) in done {
+        machines[k] = Some(m);
+    }
+    for ((p, &id), machine) in programs.iter().zip(&ids).zip(machines) {
+        let machine = machine.expect("every program was compiled")?;
+        module
+            .define_function_bytes(id, machine.alignment, &machine.bytes, &machine.relocs)
+            .map_err(|e| codegen(&p.name, &e))?;
     }
     module
         .finalize_definitions()
@@ -326,6 +376,57 @@ pub(crate) fn compile<T: Real>(
         })
         .collect())
 }
+
+fn codegen(name: &str, e: &dyn std::fmt::Display) -> Error {
+    Error::Codegen {
+        name: name.to_string(),
+        message: e.to_string(),
+    }
+}
+
+/// Compiles the function in `ctx` (translated, named `id` in the module) to
+/// machine code.
+fn machine(
+    ctx: &mut cranelift_codegen::Context,
+    isa: &dyn TargetIsa,
+    id: FuncId,
+    name: &str,
+) -> Result<Machine> {
+    let alignment = ctx
+        .compile(isa, &mut ControlPlane::default())
+        .map_err(|e| codegen(name, &e.inner))?
+        .buffer
+        .alignment;
+    let code = ctx.compiled_code().expect("the function was just compiled");
+    let bytes = code.code_buffer().to_vec();
+    let relocs = code
+        .buffer
+        .relocs()
+        .iter()
+        .map(|r| ModuleReloc::from_mach_reloc(r, &ctx.func, id))
+        .collect();
+    let alignment = u64::from(alignment);
+    Ok(Machine {
+        bytes,
+        alignment,
+        relocs,
+    })
+}
+
+/// Threads to compile `programs` on: one per program up to the machine's
+/// parallelism (or the fixed count), one for small programs.
+fn compile_threads(threads: Threads, programs: &[&Program]) -> usize {
+    let exprs: usize = programs.iter().map(|p| p.exprs.len()).sum();
+    let wanted = match threads {
+        Threads::Fixed(t) => t.max(1),
+        Threads::Auto if exprs < EXPRS_PER_COMPILE_THREAD => 1,
+        Threads::Auto => std::thread::available_parallelism().map_or(1, |p| p.get()),
+    };
+    wanted.min(programs.len()).max(1)
+}
+
+/// Expressions below which compiling on one thread is quicker than starting more.
+const EXPRS_PER_COMPILE_THREAD: usize = 2000;
 
 /// A program's operations per state, a `sin` or `cos` counted as 20.
 fn operations(p: &Program) -> usize {

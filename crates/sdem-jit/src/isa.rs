@@ -25,13 +25,19 @@ pub(crate) fn native() -> Result<&'static Native> {
         .map_err(|m| Error::Unsupported(m.clone()))
 }
 
-/// Settings: optimise for speed (the programs are already optimised DAGs, but
-/// instruction selection and register allocation profit), no IR verifier (the
-/// programs are verified before translation; it doubles compile time).
+/// Settings, as measured by the `jit_speed` bench on the 7-joint arm:
+/// - no mid-end optimisation (`opt_level` none): the programs are optimised DAGs
+///   already (common subexpressions shared, constants folded), so Cranelift's
+///   e-graph pass finds nothing to speed up, and compiling takes about 20% less;
+/// - the backtracking register allocator: the single-pass one compiles another
+///   25% faster but its code spills so much that it runs 2–3× slower;
+/// - no IR verifier (the programs are verified before translation; it doubles
+///   compile time).
 fn build() -> std::result::Result<Native, String> {
     let mut flags = settings::builder();
     for (name, value) in [
-        ("opt_level", "speed"),
+        ("opt_level", "none"),
+        ("regalloc_algorithm", "backtracking"),
         ("enable_verifier", "false"),
         ("is_pic", "false"),
     ] {

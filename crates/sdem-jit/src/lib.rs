@@ -132,6 +132,10 @@ pub struct Options {
     /// Fused multiply-adds where the host has them (as the generated C does
     /// unless `SDEM_NO_FMA` is defined); `false`: products and sums.
     pub fma: bool,
+    /// Threads that compile the programs of one [`compile`] call, each program
+    /// on its own ([`Threads::Auto`]: the machine's parallelism, for programs
+    /// large enough). The code is the same for any number.
+    pub threads: Threads,
 }
 
 impl Default for Options {
@@ -139,6 +143,7 @@ impl Default for Options {
         Options {
             trig: Trig::Inline,
             fma: true,
+            threads: Threads::Auto,
         }
     }
 }

@@ -162,9 +162,16 @@ fn same(a: f64, b: f64) -> bool {
 }
 
 fn jit<T: sdem_jit::Real>(p: &Program, trig: Trig, fma: bool) -> Function<T> {
-    compile::<T>(&[p], &Options { trig, fma })
-        .expect("a verified program compiles")
-        .remove(0)
+    compile::<T>(
+        &[p],
+        &Options {
+            trig,
+            fma,
+            ..Options::default()
+        },
+    )
+    .expect("a verified program compiles")
+    .remove(0)
 }
 
 fn run_jit(f: &Function<f64>, x: &[f64], y: &[f64]) -> Vec<f64> {
@@ -281,6 +288,29 @@ proptest! {
             let batch: Vec<f64> = m[4 * s..4 * s + 4].iter().chain(&v[3 * s..3 * s + 3]).copied().collect();
             for (a, b) in one.iter().zip(&batch) {
                 prop_assert!(same(*a, *b), "state {s}: {a:e} vs {b:e}");
+            }
+        }
+    }
+
+    #[test]
+    fn compiling_on_several_threads_gives_the_same_functions(
+        programs in prop::collection::vec(prop::collection::vec(op(), 1..30), 1..6),
+        threads in 2usize..5,
+        x in prop::collection::vec(input(), 3),
+        y in prop::collection::vec(input(), 2),
+    ) {
+        let programs: Vec<Program> = programs.iter().map(|ops| program(ops)).collect();
+        let refs: Vec<&Program> = programs.iter().collect();
+        let on = |threads| {
+            compile::<f64>(&refs, &Options { threads: Threads::Fixed(threads), ..Options::default() })
+                .expect("verified programs compile")
+        };
+        let (one, many) = (on(1), on(threads));
+        prop_assert_eq!(one.len(), programs.len());
+        for (a, b) in one.iter().zip(&many) {
+            prop_assert_eq!(a.name(), b.name());
+            for (u, v) in run_jit(a, &x, &y).iter().zip(&run_jit(b, &x, &y)) {
+                prop_assert!(same(*u, *v), "{u:e} vs {v:e}");
             }
         }
     }
