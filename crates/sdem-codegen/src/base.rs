@@ -22,23 +22,93 @@
 use sdem_dynamics::Robot;
 use sdem_poly::Poly;
 
-use crate::{Error, Result};
+use crate::Result;
+
+/// A base-parameter map that does not fit its regressor or is malformed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum BaseMapError {
+    /// The map's arrays disagree with its counts.
+    #[error(
+        "the base map has {coefficients} coefficients and {expressions} expressions for \
+         {base} base × {standard} standard parameters"
+    )]
+    Shape {
+        /// Entries of `K`.
+        coefficients: usize,
+        /// Symbolic expressions.
+        expressions: usize,
+        /// Base parameters.
+        base: usize,
+        /// Standard parameters.
+        standard: usize,
+    },
+    /// An independent column is out of range.
+    #[error("base parameter {base} names standard parameter {column} of {standard}")]
+    Column {
+        /// The base parameter.
+        base: usize,
+        /// The standard column it names.
+        column: usize,
+        /// Standard parameters.
+        standard: usize,
+    },
+    /// `K` is not the identity on the independent columns.
+    #[error("K is not the identity on the independent columns (K[{row}][{column}] = {value})")]
+    NotIdentity {
+        /// Row of `K`.
+        row: usize,
+        /// Column of `K`.
+        column: usize,
+        /// Its value.
+        value: f64,
+    },
+    /// The regressor's columns do not match the map.
+    #[error(
+        "the base map is for {standard} standard parameters; the regressor has {columns} \
+         columns ({friction} for friction)"
+    )]
+    Columns {
+        /// Standard parameters of the map.
+        standard: usize,
+        /// Columns of the regressor.
+        columns: usize,
+        /// Of which friction.
+        friction: usize,
+    },
+    /// `Y ≠ Y_b K`: the map was computed for another robot.
+    #[error(
+        "the base map does not reduce this regressor: row {row}, standard column {column} \
+         differs from Y_b K by {difference:e} (computed for another robot?)"
+    )]
+    DoesNotReduce {
+        /// Regressor row.
+        row: usize,
+        /// Standard column.
+        column: usize,
+        /// Largest coefficient of the difference.
+        difference: f64,
+    },
+}
 
 /// What computes a robot's base parameters for the [`crate::Builder`]: the numeric
 /// side (sdem-num) lives outside sdem-codegen, so the caller supplies it.
-/// `sdem::base::NumericBase` is one; any `Fn(&Robot) -> Result<BaseMap, String>`
-/// is another.
+/// `sdem::base::NumericBase` is one; any `Fn(&Robot) -> Result<BaseMap, E>` with an
+/// error `E` is another.
 pub trait BaseParameterSource {
     /// The base map of `robot` (its standard parameters in the regressor's order).
-    fn base_map(&self, robot: &Robot) -> std::result::Result<BaseMap, String>;
+    fn base_map(&self, robot: &Robot) -> std::result::Result<BaseMap, SourceError>;
 }
 
-impl<F> BaseParameterSource for F
+/// The error of a [`BaseParameterSource`]: whatever its numeric side returned.
+pub type SourceError = Box<dyn std::error::Error + Send + Sync>;
+
+impl<F, E> BaseParameterSource for F
 where
-    F: Fn(&Robot) -> std::result::Result<BaseMap, String>,
+    F: Fn(&Robot) -> std::result::Result<BaseMap, E>,
+    E: Into<SourceError>,
 {
-    fn base_map(&self, robot: &Robot) -> std::result::Result<BaseMap, String> {
-        self(robot)
+    fn base_map(&self, robot: &Robot) -> std::result::Result<BaseMap, SourceError> {
+        self(robot).map_err(Into::into)
     }
 }
 
@@ -69,26 +139,32 @@ impl BaseMap {
     pub fn validate(&self) -> Result<()> {
         let (nb, p) = (self.count(), self.standard);
         if self.combination.len() != nb * p || self.expressions.len() != nb {
-            return Err(Error::Function(format!(
-                "the base map has {} coefficients and {} expressions for {nb} base × {p} \
-                 standard parameters",
-                self.combination.len(),
-                self.expressions.len()
-            )));
+            return Err(BaseMapError::Shape {
+                coefficients: self.combination.len(),
+                expressions: self.expressions.len(),
+                base: nb,
+                standard: p,
+            }
+            .into());
         }
         for (k, &c) in self.independent.iter().enumerate() {
             if c >= p {
-                return Err(Error::Function(format!(
-                    "base parameter {k} names standard parameter {c} of {p}"
-                )));
+                return Err(BaseMapError::Column {
+                    base: k,
+                    column: c,
+                    standard: p,
+                }
+                .into());
             }
             for (m, &d) in self.independent.iter().enumerate() {
                 let want = if k == m { 1.0 } else { 0.0 };
                 if self.combination[k * p + d] != want {
-                    return Err(Error::Function(format!(
-                        "K is not the identity on the independent columns (K[{k}][{d}] = {})",
-                        self.combination[k * p + d]
-                    )));
+                    return Err(BaseMapError::NotIdentity {
+                        row: k,
+                        column: d,
+                        value: self.combination[k * p + d],
+                    }
+                    .into());
                 }
             }
         }
@@ -102,11 +178,12 @@ impl BaseMap {
         self.validate()?;
         let (nb, p) = (self.count(), self.standard);
         if cols != p + extra || y.len() != n * cols {
-            return Err(Error::Function(format!(
-                "the base map is for {p} standard parameters; the regressor has {} columns \
-                 ({extra} for friction)",
-                cols
-            )));
+            return Err(BaseMapError::Columns {
+                standard: p,
+                columns: cols,
+                friction: extra,
+            }
+            .into());
         }
         let mut yb = Vec::with_capacity(n * (nb + extra));
         for i in 0..n {
@@ -130,10 +207,12 @@ impl BaseMap {
                 let diff = &back - &y[i * cols + j];
                 let worst = diff.terms().map(|(c, _)| c.abs()).fold(0.0, f64::max);
                 if worst > BASE_TOLERANCE * largest.max(1.0) {
-                    return Err(Error::Function(format!(
-                        "the base map does not reduce this regressor: row {i}, standard column \
-                         {j} differs from Y_b K by {worst:e} (computed for another robot?)"
-                    )));
+                    return Err(BaseMapError::DoesNotReduce {
+                        row: i,
+                        column: j,
+                        difference: worst,
+                    }
+                    .into());
                 }
             }
         }

@@ -30,12 +30,12 @@ pub enum BuildError {
     #[error("{0}")]
     Description(Diagnostics),
     /// The base parameters could not be computed.
-    #[error("{path}: base parameters: {message}")]
+    #[error("{path}: base parameters: {source}")]
     BaseParameters {
         /// The description.
         path: String,
         /// What the source said.
-        message: String,
+        source: crate::base::SourceError,
     },
     /// Optimising or writing failed.
     #[error("{path}: {source}")]
@@ -350,9 +350,9 @@ impl Builder {
                 Some(
                     source
                         .base_map(&robot)
-                        .map_err(|message| BuildError::BaseParameters {
+                        .map_err(|source| BuildError::BaseParameters {
                             path: shown.clone(),
-                            message,
+                            source,
                         })?,
                 )
             }

@@ -66,20 +66,24 @@ impl FrictionOutputs {
         for (k, j) in robot.friction_joints().into_iter().enumerate() {
             let f = robot.joints[j].friction.unwrap_or_default();
             let coordinate = independent.iter().position(|&i| i == j).ok_or_else(|| {
-                Error::Function(format!(
-                    "joint `{}` has friction but is not an independent coordinate",
-                    robot.joints[j].name
-                ))
+                Error::FrictionOnDependent {
+                    joint: robot.joints[j].name.clone(),
+                }
             })?;
-            let qd = qd.get(coordinate).copied().flatten().ok_or_else(|| {
-                Error::Function(format!("no ring variable stands for qd[{coordinate}]"))
-            })?;
+            let qd =
+                qd.get(coordinate)
+                    .copied()
+                    .flatten()
+                    .ok_or_else(|| Error::NoRingVariable {
+                        array: "qd".into(),
+                        index: coordinate,
+                    })?;
             let next = first + k;
             if next >= MAX_PLAIN {
-                return Err(Error::Function(format!(
-                    "the friction of {} joints does not fit the ring's {MAX_PLAIN} plain variables",
-                    robot.friction_joints().len()
-                )));
+                return Err(Error::PlainVariables {
+                    what: format!("the friction of {} joints", robot.friction_joints().len()),
+                    max: MAX_PLAIN,
+                });
             }
             let sign = Var::Plain(next as u16);
             vars.insert(sign, Source::sign("qd", coordinate));

@@ -29,6 +29,25 @@ pub use crate::sop::Solve;
 use crate::sop::{Angle, Mono, SopFunction, SopOutput, SopPoly, Sym, Symbols, Term};
 use crate::{Error, Result};
 
+/// What is wrong with a [`Function`] description ([`Error::Description`]).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum Problem {
+    /// A variable stands for an input element the function does not have.
+    #[error("a variable refers to missing input element {array}[{index}]")]
+    MissingInput {
+        /// The input array.
+        array: String,
+        /// The element.
+        index: usize,
+    },
+    /// An output's shape and number of entries differ.
+    #[error("output {0:?}: shape and element count differ")]
+    Shape(String),
+    /// A ring variable has no source in the variable map.
+    #[error("variable {0} has no source")]
+    Unbound(String),
+}
+
 /// One input array of a function.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Input {
@@ -229,6 +248,14 @@ pub struct Function {
 }
 
 impl Function {
+    /// The error for a problem of this description.
+    fn problem(&self, problem: Problem) -> Error {
+        Error::Description {
+            function: self.name.clone(),
+            problem,
+        }
+    }
+
     /// The polynomial-stage form, with every variable resolved through `vars`.
     pub fn to_sop(&self, vars: &VarMap) -> Result<SopFunction> {
         let mut symbols = Symbols::new();
@@ -236,19 +263,16 @@ impl Function {
         let check = |array: &str, index: usize| -> Result<(u32, u32)> {
             match self.inputs.iter().position(|i| i.name == array) {
                 Some(k) if index < self.inputs[k].len => Ok((k as u32, index as u32)),
-                _ => Err(Error::Function(format!(
-                    "function {:?}: a variable refers to missing input element {array}[{index}]",
-                    self.name
-                ))),
+                _ => Err(self.problem(Problem::MissingInput {
+                    array: array.into(),
+                    index,
+                })),
             }
         };
         let mut outputs = Vec::with_capacity(self.outputs.len());
         for out in &self.outputs {
             if out.shape.iter().product::<usize>() != out.polys.len() {
-                return Err(Error::Function(format!(
-                    "output {:?}: shape and element count differ",
-                    out.name
-                )));
+                return Err(self.problem(Problem::Shape(out.name.clone())));
             }
             let mut polys = Vec::with_capacity(out.polys.len());
             for p in &out.polys {
@@ -260,7 +284,7 @@ impl Function {
                             Some(&id) => id,
                             None => {
                                 let source = vars.get(v).ok_or_else(|| {
-                                    Error::Function(format!("variable {v:?} has no source"))
+                                    self.problem(Problem::Unbound(format!("{v:?}")))
                                 })?;
                                 let sym = match source {
                                     Source::Value { array, index } => {

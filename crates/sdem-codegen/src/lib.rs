@@ -114,9 +114,145 @@ pub enum Error {
     /// Evaluation was called with arrays that do not fit the program.
     #[error("evaluation: {0}")]
     Eval(String),
-    /// A function description is inconsistent.
-    #[error("function: {0}")]
-    Function(String),
+    /// A symbolic output has the wrong number of entries.
+    #[error("{what} has {found} entries, expected {expected}")]
+    Size {
+        /// The output.
+        what: String,
+        /// Its number of entries.
+        found: usize,
+        /// The number it must have (e.g. `6` or `6×10`).
+        expected: String,
+    },
+    /// No ring variable stands for an input element.
+    #[error("no ring variable stands for {array}[{index}]")]
+    NoRingVariable {
+        /// The input array.
+        array: String,
+        /// The element.
+        index: usize,
+    },
+    /// A function needs a symbolic output that was not derived.
+    #[error("{function}: {what} was not derived")]
+    NotDerived {
+        /// The function (or the configuration step) asking.
+        function: String,
+        /// The missing output.
+        what: String,
+    },
+    /// A function has no Lagrange–Euler (polynomial) form.
+    #[error("{function} has no Lagrange-Euler form (it is composed of compiled programs)")]
+    NoPolynomialForm {
+        /// The function.
+        function: String,
+    },
+    /// A configuration step of [`robot::RobotOutputs`] came in the wrong order.
+    #[error("{0}")]
+    Order(#[from] robot::OrderError),
+    /// The robot and the symbolic model disagree on the number of coordinates.
+    #[error("the robot has {robot} coordinates, the model {model}")]
+    Coordinates {
+        /// The robot's.
+        robot: usize,
+        /// The model's.
+        model: usize,
+    },
+    /// A joint with friction is not an independent coordinate.
+    #[error("joint `{joint}` has friction but is not an independent coordinate")]
+    FrictionOnDependent {
+        /// The joint.
+        joint: String,
+    },
+    /// More plain ring variables are needed than the ring has.
+    #[error("{what} do not fit the ring's {max} plain variables")]
+    PlainVariables {
+        /// What needs them (e.g. "the friction of 9 joints").
+        what: String,
+        /// The ring's number of plain variables.
+        max: usize,
+    },
+    /// A robot without degrees of freedom has nothing to generate.
+    #[error("the robot has no degrees of freedom: nothing to generate")]
+    NoDegreesOfFreedom,
+    /// A constant is outside the range of the generated code's precision.
+    #[error("constant {value:?} does not fit in {precision}")]
+    ConstantRange {
+        /// The constant.
+        value: f64,
+        /// The type, as the target calls it (`an f32`, `a float`).
+        precision: &'static str,
+    },
+    /// A generated item needs a function that was not generated.
+    #[error("the {item} needs {function} among the generated functions")]
+    NeedsFunction {
+        /// The item (e.g. `DynamicsModel impl`).
+        item: &'static str,
+        /// The function.
+        function: String,
+    },
+    /// An operand reached a backend without a name (a scheduling bug).
+    #[error("operand without a name")]
+    UnnamedOperand,
+    /// The WGSL workgroup size is out of range.
+    #[error("workgroup size {size} is outside 1..={max} (WebGPU's default limit)")]
+    WorkgroupSize {
+        /// The size asked for.
+        size: u32,
+        /// The largest allowed.
+        max: u32,
+    },
+    /// No candidate lowering makes a function for this robot.
+    #[error("{function}: no route makes this function for this robot")]
+    NoRoute {
+        /// The function.
+        function: String,
+    },
+    /// The name is not one of the floating-base functions.
+    #[error("{name} is not a floating function ({})", known.join(", "))]
+    NotFloating {
+        /// The name as given.
+        name: String,
+        /// The floating functions.
+        known: Vec<String>,
+    },
+    /// A base-parameter map does not fit.
+    #[error("{0}")]
+    BaseMap(#[from] base::BaseMapError),
+    /// A polynomial function description is inconsistent.
+    #[error("function {function:?}: {problem}")]
+    Description {
+        /// The function.
+        function: String,
+        /// What is wrong.
+        problem: function::Problem,
+    },
+    /// A linear solve appended to a function does not fit it.
+    #[error("solve: {0}")]
+    Solve(#[from] lower::solve::SolveError),
+    /// A program lacks an input array a transformation needs.
+    #[error("{program}: no input {input:?}")]
+    NoInput {
+        /// The program.
+        program: String,
+        /// The input array.
+        input: String,
+    },
+    /// A program has an input array a transformation cannot feed.
+    #[error("{program}: unexpected input {input:?}")]
+    UnexpectedInput {
+        /// The program.
+        program: String,
+        /// The input array.
+        input: String,
+    },
+    /// A program lacks an output array a transformation needs.
+    #[error("{program}: no output {output:?}")]
+    NoOutput {
+        /// The program.
+        program: String,
+        /// The output array.
+        output: String,
+    },
     /// A selected function name is not one of the robot's.
     #[error("unknown function {name:?}; this robot has: {}", known.join(", "))]
     UnknownFunction {

@@ -38,9 +38,10 @@ pub fn parameter_vars(vars: &mut VarMap, p: usize) -> Result<Vec<Var>> {
         .max()
         .unwrap_or(0);
     if first + p > MAX_PLAIN {
-        return Err(Error::Function(format!(
-            "{p} runtime parameters do not fit the ring's {MAX_PLAIN} plain variables"
-        )));
+        return Err(Error::PlainVariables {
+            what: format!("{p} runtime parameters"),
+            max: MAX_PLAIN,
+        });
     }
     Ok((0..p)
         .map(|j| {
@@ -63,10 +64,11 @@ pub fn parametric_dynamics(
 ) -> Result<ParametricDynamics> {
     let p = pi.len();
     if y.len() != n * p || qd.len() != n || qdd.len() != n {
-        return Err(Error::Function(format!(
-            "the regressor has {} entries, expected {n}×{p}",
-            y.len()
-        )));
+        return Err(Error::Size {
+            what: "the regressor".into(),
+            found: y.len(),
+            expected: format!("{n}×{p}"),
+        });
     }
     let zero = Poly::zero();
     let set_zero = |poly: &Poly, vs: &[Option<Var>]| {

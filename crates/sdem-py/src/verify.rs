@@ -56,10 +56,10 @@ pub fn verify(
         let mut outs: Vec<&mut [f64]> = values.iter_mut().map(|v| v.as_mut_slice()).collect();
         engines[k]
             .eval(&ins, &mut outs)
-            .map_err(|e| e.to_string())?;
+            .map_err(|e| sdem_cli::verify::Error::Evaluate(e.to_string().into()))?;
         Ok(values.concat())
     })
-    .map_err(Error::Numeric)?;
+    .map_err(|e| Error::Numeric(e.to_string()))?;
     Ok(Verification {
         rows,
         tol,

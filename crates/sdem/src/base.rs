@@ -10,9 +10,9 @@
 //! builder.base_parameters(sdem::base::NumericBase);
 //! ```
 
-use sdem_codegen::base::{BaseMap, BaseParameterSource};
+use sdem_codegen::base::{BaseMap, BaseParameterSource, SourceError};
 use sdem_dynamics::Robot;
-use sdem_num::identify::BaseParameters;
+use sdem_num::identify::{BaseParameters, IdentifyError};
 
 /// The [`BaseMap`] of found base parameters.
 pub fn map_of(base: &BaseParameters) -> BaseMap {
@@ -28,9 +28,8 @@ pub fn map_of(base: &BaseParameters) -> BaseMap {
 }
 
 /// The base parameters of `robot`, found numerically, as a [`BaseMap`].
-pub fn base_map(robot: &Robot) -> Result<BaseMap, String> {
-    let base = BaseParameters::find(robot).map_err(|e| e.to_string())?;
-    Ok(map_of(&base))
+pub fn base_map(robot: &Robot) -> Result<BaseMap, IdentifyError> {
+    Ok(map_of(&BaseParameters::find(robot)?))
 }
 
 /// [`base_map`] as a [`BaseParameterSource`] for [`sdem_codegen::Builder::base_parameters`].
@@ -38,7 +37,7 @@ pub fn base_map(robot: &Robot) -> Result<BaseMap, String> {
 pub struct NumericBase;
 
 impl BaseParameterSource for NumericBase {
-    fn base_map(&self, robot: &Robot) -> Result<BaseMap, String> {
-        base_map(robot)
+    fn base_map(&self, robot: &Robot) -> Result<BaseMap, SourceError> {
+        Ok(base_map(robot)?)
     }
 }

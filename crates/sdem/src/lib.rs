@@ -6,6 +6,7 @@
 //! - [`compiled`]: a [`sdem_num::DynamicsModel`] backed by the code generator's
 //!   optimised programs, evaluated in process (what `sdem simulate` runs on by
 //!   default).
+//! - [`error`]: the typed errors of [`verify`] and [`base`].
 //! - [`verify`]: generated functions (in process, or compiled C) against the
 //!   numeric reference, as `sdem verify` prints them.
 //!
@@ -18,6 +19,7 @@
 
 pub mod base;
 pub mod compiled;
+pub mod error;
 pub mod verify;
 
 pub use sdem_codegen as codegen;

@@ -21,6 +21,8 @@ use sdem_codegen::ir::eval::Evaluator;
 use sdem_num::fixtures::SplitMix64;
 use sdem_num::{Alignment, Oracle};
 
+pub use crate::error::{Error, Result};
+
 /// One random state: positions, velocities, accelerations and torques.
 #[derive(Clone, Debug, PartialEq)]
 pub struct State {
@@ -111,60 +113,51 @@ pub fn expected(
     generated: &Generated,
     kind: &Kind,
     st: &State,
-) -> Result<Vec<f64>, String> {
-    let e = |e: sdem_num::OracleError| e.to_string();
+) -> Result<Vec<f64>> {
     Ok(match kind {
         Kind::InverseDynamics => oracle
-            .inverse_dynamics(&st.q, &st.qd, &st.qdd)
-            .map_err(e)?
+            .inverse_dynamics(&st.q, &st.qd, &st.qdd)?
             .as_slice()
             .to_vec(),
-        Kind::MassMatrix => row_major(&oracle.mass_matrix(&st.q).map_err(e)?),
-        Kind::Coriolis => oracle
-            .coriolis(&st.q, &st.qd)
-            .map_err(e)?
-            .as_slice()
-            .to_vec(),
-        Kind::Gravity => oracle.gravity(&st.q).map_err(e)?.as_slice().to_vec(),
+        Kind::MassMatrix => row_major(&oracle.mass_matrix(&st.q)?),
+        Kind::Coriolis => oracle.coriolis(&st.q, &st.qd)?.as_slice().to_vec(),
+        Kind::Gravity => oracle.gravity(&st.q)?.as_slice().to_vec(),
         Kind::ForwardDynamics => {
-            let m = oracle.mass_matrix(&st.q).map_err(e)?;
-            let b = DVector::from_column_slice(&st.tau) - oracle.bias(&st.q, &st.qd).map_err(e)?;
+            let m = oracle.mass_matrix(&st.q)?;
+            let b = DVector::from_column_slice(&st.tau) - oracle.bias(&st.q, &st.qd)?;
             m.lu()
                 .solve(&b)
-                .ok_or("the reference's mass matrix is singular")?
+                .ok_or(Error::SingularReference { floating: false })?
                 .as_slice()
                 .to_vec()
         }
         Kind::Fk(f) => {
-            let t = oracle.frame_pose(&st.q, &generated.frames[*f]).map_err(e)?;
+            let t = oracle.frame_pose(&st.q, &generated.frames[*f])?;
             row_major(&DMatrix::from_iterator(4, 4, t.iter().copied()))
         }
-        Kind::Jacobian(f) => row_major(
-            &oracle
-                .frame_jacobian(&st.q, &generated.frames[*f], Alignment::World)
-                .map_err(e)?,
-        ),
-        Kind::Regressor => row_major(&oracle.full_regressor(&st.q, &st.qd, &st.qdd).map_err(e)?),
-        Kind::Friction => oracle.friction(&st.qd).map_err(e)?.as_slice().to_vec(),
+        Kind::Jacobian(f) => {
+            row_major(&oracle.frame_jacobian(&st.q, &generated.frames[*f], Alignment::World)?)
+        }
+        Kind::Regressor => row_major(&oracle.full_regressor(&st.q, &st.qd, &st.qdd)?),
+        Kind::Friction => oracle.friction(&st.qd)?.as_slice().to_vec(),
         Kind::BaseRegressor => {
-            let columns = generated.base_columns.as_ref().ok_or("no base regressor")?;
-            let y = oracle.full_regressor(&st.q, &st.qd, &st.qdd).map_err(e)?;
+            let columns = generated
+                .base_columns
+                .as_ref()
+                .ok_or(Error::NoBaseColumns)?;
+            let y = oracle.full_regressor(&st.q, &st.qd, &st.qdd)?;
             row_major(&y.select_columns(columns))
         }
-        Kind::PotentialEnergy => vec![oracle.potential_energy(&st.q).map_err(e)?],
-        Kind::LoopResidual => oracle.loop_residual(&st.q).map_err(e)?.as_slice().to_vec(),
-        Kind::LoopJacobian => row_major(&oracle.loop_jacobian(&st.q).map_err(e)?),
-        Kind::LoopGamma => oracle
-            .loop_gamma(&st.q, &st.qd)
-            .map_err(e)?
-            .as_slice()
-            .to_vec(),
+        Kind::PotentialEnergy => vec![oracle.potential_energy(&st.q)?],
+        Kind::LoopResidual => oracle.loop_residual(&st.q)?.as_slice().to_vec(),
+        Kind::LoopJacobian => row_major(&oracle.loop_jacobian(&st.q)?),
+        Kind::LoopGamma => oracle.loop_gamma(&st.q, &st.qd)?.as_slice().to_vec(),
         Kind::InverseDynamicsDerivatives => {
             let mut tau = |q: &[f64], qd: &[f64]| {
                 oracle
                     .inverse_dynamics(q, qd, &st.qdd)
                     .map(|t| t.as_slice().to_vec())
-                    .map_err(e)
+                    .map_err(Error::from)
             };
             let mut out = tau(&st.q, &st.qd)?;
             let dq = central_difference(&st.q, |x| tau(x, &st.qd))?;
@@ -174,12 +167,12 @@ pub fn expected(
             out
         }
         Kind::ForwardDynamicsDerivatives => {
-            let mut qdd = |q: &[f64], qd: &[f64], tau: &[f64]| -> Result<Vec<f64>, String> {
-                let m = oracle.mass_matrix(q).map_err(e)?;
-                let b = DVector::from_column_slice(tau) - oracle.bias(q, qd).map_err(e)?;
+            let mut qdd = |q: &[f64], qd: &[f64], tau: &[f64]| -> Result<Vec<f64>> {
+                let m = oracle.mass_matrix(q)?;
+                let b = DVector::from_column_slice(tau) - oracle.bias(q, qd)?;
                 Ok(m.lu()
                     .solve(&b)
-                    .ok_or("the reference's mass matrix is singular")?
+                    .ok_or(Error::SingularReference { floating: false })?
                     .as_slice()
                     .to_vec())
             };
@@ -193,10 +186,10 @@ pub fn expected(
             out
         }
         Kind::Floating(name) => {
-            let tree = |x: &[f64]| -> Result<Vec<f64>, String> {
+            let tree = |x: &[f64]| -> Result<Vec<f64>> {
                 x.get(6..)
                     .map(<[f64]>::to_vec)
-                    .ok_or_else(|| "a floating base has six coordinates first".to_string())
+                    .ok_or(Error::BaseCoordinates)
             };
             let (q, qd, qdd) = (tree(&st.q)?, tree(&st.qd)?, tree(&st.qdd)?);
             match *name {
@@ -204,7 +197,7 @@ pub fn expected(
                     let (m, b) = floating_system(oracle, st)?;
                     m.lu()
                         .solve(&b)
-                        .ok_or("the reference's floating mass matrix is singular")?
+                        .ok_or(Error::SingularReference { floating: true })?
                         .as_slice()
                         .to_vec()
                 }
@@ -216,17 +209,15 @@ pub fn expected(
                         &q,
                         &qd,
                         &qdd,
-                    )
-                    .map_err(e)?
+                    )?
                     .as_slice()
                     .to_vec(),
-                "floating_mass_matrix" => row_major(&oracle.floating_mass_matrix(&q).map_err(e)?),
+                "floating_mass_matrix" => row_major(&oracle.floating_mass_matrix(&q)?),
                 "floating_bias" => oracle
-                    .floating_bias(&st.base_pose, &st.base_vel, &q, &qd)
-                    .map_err(e)?
+                    .floating_bias(&st.base_pose, &st.base_vel, &q, &qd)?
                     .as_slice()
                     .to_vec(),
-                other => return Err(format!("no reference for {other}")),
+                other => return Err(Error::NoReference(other.to_string())),
             }
         }
         Kind::JacobianDot(f) => {
@@ -238,7 +229,7 @@ pub fn expected(
                 oracle
                     .frame_jacobian(&q, name, Alignment::World)
                     .map(|j| row_major(&j))
-                    .map_err(e)
+                    .map_err(Error::from)
             };
             let (plus, minus) = (at(oracle, h)?, at(oracle, -h)?);
             plus.iter()
@@ -251,21 +242,15 @@ pub fn expected(
 
 /// The reference's floating-base system `M x = [base_wrench; tau] − bias` at
 /// `st` (the tree joints are the state's entries after the first six).
-pub fn floating_system(
-    oracle: &mut Oracle,
-    st: &State,
-) -> Result<(DMatrix<f64>, DVector<f64>), String> {
-    let e = |e: sdem_num::OracleError| e.to_string();
-    let tree = |x: &[f64]| -> Result<Vec<f64>, String> {
+pub fn floating_system(oracle: &mut Oracle, st: &State) -> Result<(DMatrix<f64>, DVector<f64>)> {
+    let tree = |x: &[f64]| -> Result<Vec<f64>> {
         x.get(6..)
             .map(<[f64]>::to_vec)
-            .ok_or_else(|| "a floating base has six coordinates first".to_string())
+            .ok_or(Error::BaseCoordinates)
     };
     let (q, qd, tau) = (tree(&st.q)?, tree(&st.qd)?, tree(&st.tau)?);
-    let m = oracle.floating_mass_matrix(&q).map_err(e)?;
-    let bias = oracle
-        .floating_bias(&st.base_pose, &st.base_vel, &q, &qd)
-        .map_err(e)?;
+    let m = oracle.floating_mass_matrix(&q)?;
+    let bias = oracle.floating_bias(&st.base_pose, &st.base_vel, &q, &qd)?;
     let forces: Vec<f64> = st.base_wrench.iter().chain(&tau).copied().collect();
     Ok((m, DVector::from_vec(forces) - bias))
 }
@@ -276,8 +261,8 @@ pub const FD_STEP: f64 = 1e-6;
 /// `∂f/∂x` by central differences, `f.len() × x.len()` row-major.
 fn central_difference(
     x: &[f64],
-    mut f: impl FnMut(&[f64]) -> Result<Vec<f64>, String>,
-) -> Result<Vec<f64>, String> {
+    mut f: impl FnMut(&[f64]) -> Result<Vec<f64>>,
+) -> Result<Vec<f64>> {
     let n = x.len();
     let mut cols = Vec::with_capacity(n);
     let mut y = x.to_vec();
@@ -366,8 +351,8 @@ pub fn compare(
     generated: &Generated,
     unit: &Unit,
     states: &[State],
-    mut values: impl FnMut(usize, usize) -> Result<Vec<f64>, String>,
-) -> Result<Vec<Row>, String> {
+    mut values: impl FnMut(usize, usize) -> Result<Vec<f64>>,
+) -> Result<Vec<Row>> {
     let mut rows: Vec<Row> = unit
         .functions
         .iter()
@@ -378,9 +363,8 @@ pub fn compare(
             let want = expected(oracle, generated, kind, st)?;
             let got = values(si, k)?;
             if *kind == Kind::ForwardDynamics {
-                let m = oracle.mass_matrix(&st.q).map_err(|e| e.to_string())?;
-                let b = DVector::from_column_slice(&st.tau)
-                    - oracle.bias(&st.q, &st.qd).map_err(|e| e.to_string())?;
+                let m = oracle.mass_matrix(&st.q)?;
+                let b = DVector::from_column_slice(&st.tau) - oracle.bias(&st.q, &st.qd)?;
                 rows[k].record(si, &got, &want, Some((&m, &b)));
             } else if *kind == Kind::Floating("floating_forward_dynamics") {
                 let (m, b) = floating_system(oracle, st)?;
@@ -395,7 +379,7 @@ pub fn compare(
 
 /// The inputs of function k at a state, in parameter order: an array shorter
 /// than the state's takes its last entries (the floating functions' tree joints).
-pub fn inputs<'a>(unit: &Unit, k: usize, st: &'a State) -> Result<Vec<&'a [f64]>, String> {
+pub fn inputs<'a>(unit: &Unit, k: usize, st: &'a State) -> Result<Vec<&'a [f64]>> {
     unit.functions[k]
         .program
         .inputs
@@ -403,21 +387,24 @@ pub fn inputs<'a>(unit: &Unit, k: usize, st: &'a State) -> Result<Vec<&'a [f64]>
         .map(|a| {
             let x = st
                 .array(&a.name)
-                .ok_or_else(|| format!("unknown input array `{}`", a.name))?;
+                .ok_or_else(|| Error::UnknownInput(a.name.clone()))?;
             x.get(x.len().saturating_sub(a.len)..)
                 .filter(|t| t.len() == a.len)
-                .ok_or_else(|| format!("input `{}` needs {} values", a.name, a.len))
+                .ok_or_else(|| Error::InputLength {
+                    name: a.name.clone(),
+                    len: a.len,
+                })
         })
         .collect()
 }
 
 /// Evaluates every function of `unit` at every state in process.
-pub fn evaluate_in_process(unit: &Unit, states: &[State]) -> Result<Vec<Vec<Vec<f64>>>, String> {
+pub fn evaluate_in_process(unit: &Unit, states: &[State]) -> Result<Vec<Vec<Vec<f64>>>> {
     let mut evaluators = unit
         .functions
         .iter()
-        .map(|f| Evaluator::new(&f.program).map_err(|e| e.to_string()))
-        .collect::<Result<Vec<_>, _>>()?;
+        .map(|f| Evaluator::new(&f.program).map_err(Error::from))
+        .collect::<Result<Vec<_>>>()?;
     states
         .iter()
         .map(|st| {
@@ -425,9 +412,7 @@ pub fn evaluate_in_process(unit: &Unit, states: &[State]) -> Result<Vec<Vec<Vec<
                 .iter_mut()
                 .enumerate()
                 .map(|(k, e)| {
-                    let out = e
-                        .eval_to_vecs(&inputs(unit, k, st)?)
-                        .map_err(|e| e.to_string())?;
+                    let out = e.eval_to_vecs(&inputs(unit, k, st)?)?;
                     Ok(out.concat())
                 })
                 .collect()
@@ -445,23 +430,26 @@ pub fn evaluate_generated_c(
     options: &c::Options,
     compiler: &str,
     states: &[State],
-) -> Result<Vec<Vec<Vec<f64>>>, String> {
+) -> Result<Vec<Vec<Vec<f64>>>> {
     let prefix = c::writer::symbols(unit, options).prefix;
     let header = dir.join(format!("{prefix}.h"));
     let source = dir.join(format!("{prefix}.c"));
     for f in [&header, &source] {
         if !f.is_file() {
-            return Err(format!(
-                "`{}` not found: run `sdem build` for this robot with `-o {}` (and the same --name)",
-                f.display(),
-                dir.display()
-            ));
+            return Err(Error::SourcesMissing {
+                file: f.clone(),
+                dir: dir.to_path_buf(),
+            });
         }
     }
     let work = scratch_dir()?;
     let result = (|| {
-        std::fs::write(work.join("driver.c"), c::harness::source(unit, options))
-            .map_err(|e| e.to_string())?;
+        std::fs::write(work.join("driver.c"), c::harness::source(unit, options)).map_err(
+            |source| Error::Io {
+                what: format!("writing `{}`", work.join("driver.c").display()),
+                source,
+            },
+        )?;
         let exe = work.join("driver");
         let out = Command::new(compiler)
             .args(["-std=c99", "-O1", "-o"])
@@ -472,13 +460,16 @@ pub fn evaluate_generated_c(
             .arg(&source)
             .arg("-lm")
             .output()
-            .map_err(|e| format!("cannot run the C compiler `{compiler}`: {e}"))?;
+            .map_err(|source| Error::Io {
+                what: format!("cannot run the C compiler `{compiler}`"),
+                source,
+            })?;
         if !out.status.success() {
-            return Err(format!(
-                "`{compiler}` failed on `{}`:\n{}",
-                source.display(),
-                String::from_utf8_lossy(&out.stderr)
-            ));
+            return Err(Error::Compile {
+                compiler: compiler.to_string(),
+                source_file: source.clone(),
+                stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
+            });
         }
         let mut input = String::new();
         for st in states {
@@ -495,12 +486,10 @@ pub fn evaluate_generated_c(
         let lines = run(&exe, &input)?;
         let per_state = unit.functions.len();
         if lines.len() != states.len() * per_state {
-            return Err(format!(
-                "the compiled code printed {} results for {} calls (functions missing or \
-                 with other signatures than this robot's?)",
-                lines.len(),
-                states.len() * per_state
-            ));
+            return Err(Error::ResultCount {
+                printed: lines.len(),
+                calls: states.len() * per_state,
+            });
         }
         Ok(lines.chunks(per_state).map(<[Vec<f64>]>::to_vec).collect())
     })();
@@ -508,7 +497,7 @@ pub fn evaluate_generated_c(
     result
 }
 
-fn scratch_dir() -> Result<PathBuf, String> {
+fn scratch_dir() -> Result<PathBuf> {
     let base = std::env::temp_dir();
     for attempt in 0..100u32 {
         let dir = base.join(format!("sdem-verify-{}-{attempt}", std::process::id()));
@@ -516,26 +505,32 @@ fn scratch_dir() -> Result<PathBuf, String> {
             return Ok(dir);
         }
     }
-    Err(format!(
-        "cannot create a scratch directory in `{}`",
-        base.display()
-    ))
+    Err(Error::ScratchDir(base))
 }
 
-fn run(exe: &Path, input: &str) -> Result<Vec<Vec<f64>>, String> {
+fn run(exe: &Path, input: &str) -> Result<Vec<Vec<f64>>> {
     use std::io::Write;
     let mut child = Command::new(exe)
         .stdin(Stdio::piped())
         .stdout(Stdio::piped())
         .spawn()
-        .map_err(|e| format!("cannot run the compiled driver: {e}"))?;
-    let mut stdin = child.stdin.take().ok_or("no stdin for the driver")?;
+        .map_err(|source| Error::Io {
+            what: "cannot run the compiled driver".into(),
+            source,
+        })?;
+    let mut stdin = child
+        .stdin
+        .take()
+        .ok_or_else(|| Error::Driver("has no stdin".into()))?;
     let text = input.to_string();
     let writer = std::thread::spawn(move || stdin.write_all(text.as_bytes()));
-    let out = child.wait_with_output().map_err(|e| e.to_string())?;
+    let out = child.wait_with_output().map_err(|source| Error::Io {
+        what: "waiting for the compiled driver".into(),
+        source,
+    })?;
     let _ = writer.join();
     if !out.status.success() {
-        return Err(format!("the compiled driver failed ({})", out.status));
+        return Err(Error::Driver(format!("failed ({})", out.status)));
     }
     String::from_utf8_lossy(&out.stdout)
         .lines()
@@ -543,7 +538,7 @@ fn run(exe: &Path, input: &str) -> Result<Vec<Vec<f64>>, String> {
             l.split_whitespace()
                 .map(|x| {
                     x.parse::<f64>()
-                        .map_err(|_| format!("the driver printed `{x}`"))
+                        .map_err(|_| Error::Driver(format!("printed `{x}`")))
                 })
                 .collect()
         })

@@ -7,6 +7,7 @@
 //! is drawn on stderr when stderr is a terminal (nothing when piped). Exits 1 on
 //! any error.
 
+use super::failure::Failure;
 use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -91,16 +92,11 @@ pub struct Args {
 pub fn run(args: &Args) -> ExitCode {
     match build(args) {
         Ok(()) => ExitCode::SUCCESS,
-        Err(message) => {
-            if !message.is_empty() {
-                eprintln!("error: {message}");
-            }
-            ExitCode::from(1)
-        }
+        Err(failure) => failure.report(),
     }
 }
 
-fn build(args: &Args) -> Result<(), String> {
+fn build(args: &Args) -> Result<(), Failure> {
     if args.no_std && args.target != Target::Rust {
         return Err("--no-std applies to --target rust only".into());
     }
@@ -109,7 +105,7 @@ fn build(args: &Args) -> Result<(), String> {
          drop --precision or pass --precision f32",
     )?;
     if let Some(bad) = args.emit.iter().find(|e| e.as_str() != "ir") {
-        return Err(format!("unknown --emit kind {bad:?} (available: ir)"));
+        return Err(format!("unknown --emit kind {bad:?} (available: ir)").into());
     }
     let mut phases: Vec<(&str, Duration)> = Vec::new();
     let t = Instant::now();
@@ -119,7 +115,7 @@ fn build(args: &Args) -> Result<(), String> {
     };
     let loaded = model::load_with(&args.path, &args.load.options()).map_err(|d| {
         eprint!("{}", d.render(render));
-        String::new()
+        Failure::Reported
     })?;
     if !loaded.warnings.items.is_empty() {
         eprint!("{}", loaded.warnings.render(render));
@@ -151,7 +147,7 @@ fn build(args: &Args) -> Result<(), String> {
     if let Ok(mut line) = line.lock() {
         line.finish();
     }
-    let (unit, report) = generated.map_err(|e| e.to_string())?;
+    let (unit, report) = generated?;
     for note in &report.notes {
         eprintln!("note: {note}");
     }
@@ -174,11 +170,11 @@ fn build(args: &Args) -> Result<(), String> {
     };
     let (mut files, prefix) = match args.target {
         Target::C => (
-            c::write(&unit, &options).map_err(|e| e.to_string())?,
+            c::write(&unit, &options)?,
             c::writer::symbols(&unit, &options).prefix,
         ),
         Target::Rust => (
-            rust::write(&unit, &rust_options).map_err(|e| e.to_string())?,
+            rust::write(&unit, &rust_options)?,
             rust::writer::symbols(&unit, &rust_options).name,
         ),
         Target::Wgsl => {
@@ -187,7 +183,7 @@ fn build(args: &Args) -> Result<(), String> {
                 name: args.name.clone(),
             };
             (
-                wgsl::write(&unit, &wgsl_options).map_err(|e| e.to_string())?,
+                wgsl::write(&unit, &wgsl_options)?,
                 wgsl::writer::file_stem(&unit, &wgsl_options),
             )
         }
@@ -200,14 +196,14 @@ fn build(args: &Args) -> Result<(), String> {
             });
         }
     }
-    write_files(&args.out, &files).map_err(|e| e.to_string())?;
+    write_files(&args.out, &files)?;
     phases.push(("write", t.elapsed()));
 
     if args.print_pass_stats {
         for r in &reports {
             println!("{r}");
         }
-        print!("{}", sdem_codegen::passes::legend(&reports));
+        print!("{}", sdem_codegen::api::legend(&reports));
     }
     print!("{}", summary(&unit.robot, &reports, args.generate.opt));
     for f in &files {
@@ -228,7 +224,7 @@ fn base_map(
     robot: &Robot,
     functions: &[String],
     params: Parameters,
-) -> Result<Option<sdem_codegen::base::BaseMap>, String> {
+) -> Result<Option<sdem_codegen::base::BaseMap>, Failure> {
     let wanted = params == Parameters::RuntimeBase
         || functions
             .iter()
@@ -238,7 +234,7 @@ fn base_map(
     }
     sdem_cli::base::base_map(robot)
         .map(Some)
-        .map_err(|e| format!("base parameters: {e}"))
+        .map_err(|e| format!("base parameters: {e}").into())
 }
 
 /// The operation-count table printed at the end of every build.

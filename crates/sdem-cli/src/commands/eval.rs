@@ -30,6 +30,7 @@
 //! (the base wrench, root frame) and `tau_<joint>`, each where the function
 //! takes it.
 
+use super::failure::Failure;
 use std::fmt::Write;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -286,7 +287,7 @@ pub fn evaluate(
     format: Format,
     generate_args: &GenerateArgs,
     emit_ir: Option<&Path>,
-) -> Result<String, String> {
+) -> Result<String, Failure> {
     let (frame, jacobians) = match function {
         Function::Generated(name) => {
             return evaluate_generated(
@@ -307,7 +308,7 @@ pub fn evaluate(
         jacobians,
         ..DeriveOptions::none()
     };
-    let model = Model::derive(robot, &options).map_err(|e| e.to_string())?;
+    let model = Model::derive(robot, &options)?;
     let joints = model.symbols.coordinate_names();
     let states = parse_states(states_text, file, &joints, &["q"])?;
     let (polys, names) = polynomials(&model, function);
@@ -315,8 +316,7 @@ pub fn evaluate(
     for i in 0..states.q.len() {
         let p: Point = model
             .symbols
-            .point(&states.q[i], &states.qd[i], &states.qdd[i])
-            .map_err(|e| e.to_string())?;
+            .point(&states.q[i], &states.qd[i], &states.qdd[i])?;
         rows.push(polys.iter().map(|e| e.eval(&p)).collect::<Vec<f64>>());
     }
     let joints: Vec<String> = joints.iter().map(|j| j.to_string()).collect();
@@ -338,9 +338,9 @@ fn evaluate_generated(
     format: Format,
     generate_args: &GenerateArgs,
     emit_ir: Option<&Path>,
-) -> Result<String, String> {
+) -> Result<String, Failure> {
     let options = generate_args.options(&[name.to_string()]);
-    let (unit, _) = generate(robot, &options).map_err(|e| e.to_string())?;
+    let (unit, _) = generate(robot, &options)?;
     if let Some(dir) = emit_ir {
         super::generate_args::emit_ir(dir, &unit)?;
     }
@@ -359,21 +359,19 @@ fn evaluate_generated(
             "{}: inputs {} cannot be read from a state file",
             program.name,
             arrays.join(", ")
-        ));
+        )
+        .into());
     }
     let names = column_names(program, &joints)?;
     let joint_refs: Vec<&str> = joints.iter().map(String::as_str).collect();
     let states = parse_states(states_text, file, &joint_refs, &arrays)?;
     let keep = kept_values(program);
-    let mut ev = Evaluator::new(program).map_err(|e| e.to_string())?;
+    let mut ev = Evaluator::new(program)?;
     let mut rows = Vec::with_capacity(states.q.len());
     for i in 0..states.q.len() {
         let all = [&states.q[i], &states.qd[i], &states.qdd[i]];
         let inputs: Vec<&[f64]> = all[..arrays.len()].iter().map(|v| v.as_slice()).collect();
-        let out = ev
-            .eval_to_vecs(&inputs)
-            .map_err(|e| e.to_string())?
-            .concat();
+        let out = ev.eval_to_vecs(&inputs)?.concat();
         rows.push(keep.iter().map(|&k| out[k]).collect());
     }
     Ok(render(robot, &program.name, &joints, &names, &rows, format))
@@ -466,7 +464,7 @@ fn evaluate_floating(
     text: &str,
     file: &str,
     format: Format,
-) -> Result<String, String> {
+) -> Result<String, Failure> {
     let name = program.name.as_str();
     let joints: Vec<String> = robot.joints[6..].iter().map(|j| j.name.clone()).collect();
     let mut columns: Vec<Vec<String>> = Vec::new();
@@ -480,7 +478,7 @@ fn evaluate_floating(
         });
     }
     let table = read_columns(text, file, &columns.concat())?;
-    let mut evaluator = Evaluator::new(program).map_err(|e| e.to_string())?;
+    let mut evaluator = Evaluator::new(program)?;
     let mut rows = Vec::with_capacity(table.len());
     for row in &table {
         let mut at = 0;
@@ -492,7 +490,7 @@ fn evaluate_floating(
                 a
             })
             .collect();
-        let out = evaluator.eval_to_vecs(&arrays).map_err(|e| e.to_string())?;
+        let out = evaluator.eval_to_vecs(&arrays)?;
         rows.push(out.concat());
     }
     let coordinates: Vec<String> = [
@@ -639,7 +637,7 @@ fn json_string(s: &str) -> String {
     out
 }
 
-fn fail(message: &str) -> ExitCode {
+fn fail(message: impl std::fmt::Display) -> ExitCode {
     eprintln!("error: {message}");
     ExitCode::from(1)
 }

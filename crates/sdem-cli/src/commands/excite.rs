@@ -10,6 +10,7 @@
 //! `sdem identify`. Each joint's position range is printed beside its limits, with a
 //! warning where the trajectory leaves them.
 
+use super::failure::Failure;
 use std::fmt::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -50,7 +51,7 @@ pub struct Args {
 }
 
 /// The chosen trajectory, its report and its CSV.
-pub fn excite(robot: &Robot, args: &Args) -> Result<(String, String), String> {
+pub fn excite(robot: &Robot, args: &Args) -> Result<(String, String), Failure> {
     let positive = |x: f64, what: &str| {
         if x.is_finite() && x > 0.0 {
             Ok(())
@@ -64,8 +65,8 @@ pub fn excite(robot: &Robot, args: &Args) -> Result<(String, String), String> {
     if args.harmonics == 0 {
         return Err("--harmonics must be at least 1".into());
     }
-    let mut oracle = Oracle::new(robot).map_err(|e| e.to_string())?;
-    let base = BaseParameters::find(robot).map_err(|e| e.to_string())?;
+    let mut oracle = Oracle::new(robot)?;
+    let base = BaseParameters::find(robot)?;
     let period = 1.0 / args.frequency;
     let samples = ((period * args.rate).round() as usize).max(1);
     // The condition number is evaluated on at most 500 points per period.
@@ -78,8 +79,7 @@ pub fn excite(robot: &Robot, args: &Args) -> Result<(String, String), String> {
         args.candidates,
         samples.min(500),
         args.seed,
-    )
-    .map_err(|e| e.to_string())?;
+    )?;
     let joints: Vec<usize> = robot.independent_joints();
     let names: Vec<&str> = joints
         .iter()

@@ -2,6 +2,7 @@
 //! `verify`, `simulate`), one clap struct flattened into each, so that the
 //! same flags mean the same programs everywhere.
 
+use super::failure::Failure;
 use sdem_codegen::api::{Budget, Method, Options};
 use sdem_codegen::OptLevel;
 
@@ -51,7 +52,7 @@ impl GenerateArgs {
 /// Writes the IR text of every program of `unit` into `dir` as `FUNCTION.ir`
 /// (`--emit-ir` of `eval` and `verify`: the programs they ran, to compare with
 /// what `sdem build --emit ir` writes).
-pub fn emit_ir(dir: &std::path::Path, unit: &sdem_codegen::backend::Unit) -> Result<(), String> {
+pub fn emit_ir(dir: &std::path::Path, unit: &sdem_codegen::backend::Unit) -> Result<(), Failure> {
     use sdem_codegen::backend::namer::Namer;
     let files: Vec<sdem_codegen::backend::File> = unit
         .functions
@@ -61,5 +62,5 @@ pub fn emit_ir(dir: &std::path::Path, unit: &sdem_codegen::backend::Unit) -> Res
             content: sdem_codegen::ir::text::print(&f.program),
         })
         .collect();
-    sdem_codegen::backend::write_files(dir, &files).map_err(|e| e.to_string())
+    Ok(sdem_codegen::backend::write_files(dir, &files)?)
 }

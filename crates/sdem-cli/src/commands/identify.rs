@@ -33,6 +33,7 @@
 //! cannot see keeps its prior value. A file that `sdem check` would reject (a body that
 //! is not physically consistent) is not written: the command says to use `--consistent`.
 
+use super::failure::Failure;
 use std::fmt::Write;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -267,31 +268,28 @@ pub fn identify(
     data: &Data,
     options: Options,
     description: Option<&Description>,
-) -> Result<Outcome, String> {
+) -> Result<Outcome, Failure> {
     let Options {
         consistent,
         friction,
         weighted,
     } = options;
-    let mut oracle = Oracle::new(robot)
-        .map_err(|e| e.to_string())?
-        .with_friction(friction);
-    let base = BaseParameters::find(robot).map_err(|e| e.to_string())?;
+    let mut oracle = Oracle::new(robot)?.with_friction(friction);
+    let base = BaseParameters::find(robot)?;
     let observation = if friction && robot.friction_joints().is_empty() {
         observe_with_friction(&mut oracle, &base, &data.samples)
     } else {
         observe(&mut oracle, &base, &data.samples)
-    }
-    .map_err(|e| e.to_string())?;
-    let mut fit = least_squares(&observation).map_err(|e| e.to_string())?;
+    }?;
+    let mut fit = least_squares(&observation)?;
     let mut noise = None;
     // With weights, the consistent fit works on the weighted rows as well.
     let (mut fitted, mut fitted_fit) = (observation.clone(), fit.clone());
     if weighted {
         let (weights, sigma) = noise_weights(&observation, &fit);
-        fitted = observation.weighted(&weights).map_err(|e| e.to_string())?;
-        fitted_fit = least_squares(&fitted).map_err(|e| e.to_string())?;
-        fit = weighted_least_squares(&observation, &weights).map_err(|e| e.to_string())?;
+        fitted = observation.weighted(&weights)?;
+        fitted_fit = least_squares(&fitted)?;
+        fit = weighted_least_squares(&observation, &weights)?;
         noise = Some(sigma);
     }
     let prior = oracle.parameters();
@@ -311,8 +309,7 @@ pub fn identify(
                 c.residual_rms = rms;
                 c.joint_rms = joints;
                 c
-            })
-            .map_err(|e| e.to_string())?,
+            })?,
         )
     } else {
         None
@@ -424,8 +421,7 @@ pub fn identify(
             let (standard, friction) = match &consistent {
                 Some(c) => (c.standard.clone(), c.friction.clone()),
                 None => (
-                    base.to_standard(&fit.parameters.as_slice()[..nb], prior.as_slice())
-                        .map_err(|e| e.to_string())?,
+                    base.to_standard(&fit.parameters.as_slice()[..nb], prior.as_slice())?,
                     fit.parameters
                         .rows(nb, fit.parameters.len() - nb)
                         .into_owned(),
@@ -466,7 +462,7 @@ fn write_identified(
     standard: &DVector<f64>,
     prior: &DVector<f64>,
     friction: &[(&str, Friction)],
-) -> Result<String, String> {
+) -> Result<String, Failure> {
     let mut description = description.clone();
     for &(name, f) in friction {
         if f.viscous < 0.0 || f.coulomb < 0.0 {
@@ -474,7 +470,8 @@ fn write_identified(
                 "the least-squares friction of joint `{name}` is negative (viscous {:.3e}, \
                  Coulomb {:.3e}), which no joint dissipates; rerun with --consistent",
                 f.viscous, f.coulomb
-            ));
+            )
+            .into());
         }
         let joint = description
             .joints
@@ -494,7 +491,8 @@ fn write_identified(
                  semi-definite (smallest eigenvalue {smallest:.3e}), so it is not a physical body; \
                  rerun with --consistent",
                 body.name
-            ));
+            )
+            .into());
         }
         match description
             .links
@@ -517,7 +515,8 @@ fn write_identified(
                         "body `{}` (generated from a composite joint) has identified parameters \
                          but no link in the description to hold them",
                         body.name
-                    ));
+                    )
+                    .into());
                 }
             }
         }
@@ -543,7 +542,7 @@ fn read_description(path: &Path, load: &LoadOptions) -> Result<Description, Stri
     description.ok_or_else(|| format!("`{name}` gave no description"))
 }
 
-fn fail(message: &str) -> ExitCode {
+fn fail(message: impl std::fmt::Display) -> ExitCode {
     eprintln!("error: {message}");
     ExitCode::from(1)
 }

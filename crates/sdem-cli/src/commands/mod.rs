@@ -4,6 +4,7 @@ pub mod build;
 pub mod check;
 pub mod eval;
 pub mod excite;
+pub mod failure;
 pub mod generate_args;
 pub mod identify;
 pub mod import;

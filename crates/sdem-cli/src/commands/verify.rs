@@ -8,6 +8,7 @@
 //! the system compiler (`$CC`, else `cc`) and run on the same states. What the
 //! errors mean is documented in `sdem_cli::verify`.
 
+use super::failure::Failure;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -61,14 +62,11 @@ pub fn run(args: &Args) -> ExitCode {
     match verify(args) {
         Ok(true) => ExitCode::SUCCESS,
         Ok(false) => ExitCode::from(1),
-        Err(message) => {
-            eprintln!("error: {message}");
-            ExitCode::from(1)
-        }
+        Err(failure) => failure.report(),
     }
 }
 
-fn verify(args: &Args) -> Result<bool, String> {
+fn verify(args: &Args) -> Result<bool, Failure> {
     if args.states == 0 {
         return Err("--states must be at least 1".into());
     }
@@ -87,16 +85,14 @@ fn verify(args: &Args) -> Result<bool, String> {
         base,
         ..args.generate.options(&args.functions)
     };
-    let (unit, generated) = generate(&robot, &options).map_err(|e| e.to_string())?;
+    let (unit, generated) = generate(&robot, &options)?;
     for note in &generated.notes {
         eprintln!("note: {note}");
     }
     if let Some(dir) = &args.emit_ir {
         super::generate_args::emit_ir(dir, &unit)?;
     }
-    let mut oracle = Oracle::new(&robot)
-        .map_err(|e| e.to_string())?
-        .with_friction(args.generate.friction);
+    let mut oracle = Oracle::new(&robot)?.with_friction(args.generate.friction);
     let states = random_states(robot.dof(), args.states, args.seed);
 
     let values = evaluate_in_process(&unit, &states)?;

@@ -7,6 +7,7 @@
 //! drawn ([`sdem_cli::view::html`]). The file is written atomically. Errors print a
 //! message on stderr and exit with status 1.
 
+use super::failure::Failure;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -55,26 +56,23 @@ fn format_of(path: &Path) -> Result<Format, String> {
 pub fn run(args: &Args) -> ExitCode {
     match view(args) {
         Ok(()) => ExitCode::SUCCESS,
-        Err(message) => {
-            eprintln!("error: {message}");
-            ExitCode::from(1)
-        }
+        Err(failure) => failure.report(),
     }
 }
 
-fn view(args: &Args) -> Result<(), String> {
+fn view(args: &Args) -> Result<(), Failure> {
     let format = format_of(&args.output)?;
     let robot = super::load_robot(&args.path, &args.load)?;
-    let configuration = config::parse(&robot, &args.q).map_err(|e| e.to_string())?;
+    let configuration = config::parse(&robot, &args.q)?;
     for w in &configuration.warnings {
         eprintln!("warning: {w}");
     }
-    let scene = Scene::at(&robot, &configuration.q).map_err(|e| e.to_string())?;
+    let scene = Scene::at(&robot, &configuration.q)?;
     let text = match format {
         Format::Svg => svg::render(&robot, &scene),
         Format::Html => {
-            let dynamics = Dynamics::at(&robot, &configuration.q).map_err(|e| e.to_string())?;
-            html::render(&robot, &scene, &dynamics).map_err(|e| e.to_string())?
+            let dynamics = Dynamics::at(&robot, &configuration.q)?;
+            html::render(&robot, &scene, &dynamics)?
         }
     };
     super::import::write_atomically(&args.output, text.as_bytes())

@@ -27,18 +27,11 @@ pub struct Dynamics {
     pub condition_at_q: f64,
 }
 
-fn dynamics(e: impl std::fmt::Display) -> ViewError {
-    ViewError::Dynamics(e.to_string())
-}
-
 /// Checks that `program` reads nothing but `q`, which the page supplies.
 fn reads_only_q(robot: &Robot, program: Program) -> Result<Program> {
     let dof = robot.dof();
     if program.inputs.len() != 1 || program.inputs[0].name != "q" || program.inputs[0].len != dof {
-        return Err(dynamics(format!(
-            "`{}` reads more than q, which the page cannot supply",
-            program.name
-        )));
+        return Err(ViewError::ReadsMoreThanQ(program.name));
     }
     Ok(program)
 }
@@ -59,17 +52,16 @@ pub fn condition_number(m: &[f64], n: usize) -> f64 {
 impl Dynamics {
     /// Derives and optimises both functions for `robot` and evaluates them at `q`.
     pub fn at(robot: &Robot, q: &[f64]) -> Result<Dynamics> {
-        let (unit, _) =
-            generate(robot, &Options::functions(["mass_matrix", "gravity"])).map_err(dynamics)?;
+        let (unit, _) = generate(robot, &Options::functions(["mass_matrix", "gravity"]))?;
         let mut programs = unit.functions.into_iter().map(|f| f.program);
         let (Some(mass_matrix), Some(gravity)) = (programs.next(), programs.next()) else {
-            return Err(dynamics("the code generator left out a function"));
+            return Err(ViewError::LeftOut);
         };
         let gravity = reads_only_q(robot, gravity)?;
         let mass_matrix = reads_only_q(robot, mass_matrix)?;
         let eval = |p: &Program| -> Result<Vec<f64>> {
-            let mut e = Evaluator::new(p).map_err(dynamics)?;
-            let mut out = e.eval_to_vecs(&[q]).map_err(dynamics)?;
+            let mut e = Evaluator::new(p)?;
+            let mut out = e.eval_to_vecs(&[q])?;
             Ok(out.swap_remove(0))
         };
         let gravity_at_q = eval(&gravity)?;

@@ -39,7 +39,7 @@ use super::dynamics::{program_json, Dynamics};
 use super::json;
 use super::scene::Scene;
 use super::svg::escape;
-use super::{Result, ViewError};
+use super::Result;
 
 /// The page's script.
 const SCRIPT: &str = include_str!("page.js");
@@ -51,11 +51,9 @@ fn matrix(t: &Transform) -> String {
 
 /// The model the page's script reads, as JSON.
 pub fn model_json(robot: &Robot, scene: &Scene, dynamics: &Dynamics) -> Result<String> {
-    let oracle = Oracle::new(robot).map_err(|e| ViewError::Kinematics(e.to_string()))?;
+    let oracle = Oracle::new(robot)?;
     let gains = oracle.coupling_matrix();
-    let offsets = oracle
-        .expand_positions(&vec![0.0; robot.dof()])
-        .map_err(|e| ViewError::Kinematics(e.to_string()))?;
+    let offsets = oracle.expand_positions(&vec![0.0; robot.dof()])?;
     let mut out = String::from("{");
     let _ = write!(
         out,

@@ -65,10 +65,22 @@ pub enum ViewError {
     },
     /// The numeric reference rejected the robot or the configuration.
     #[error("forward kinematics: {0}")]
-    Kinematics(String),
+    Kinematics(#[from] sdem_num::OracleError),
     /// Deriving or compiling the dynamics the page evaluates failed.
     #[error("deriving the gravity torques and the mass matrix: {0}")]
-    Dynamics(String),
+    Dynamics(#[from] sdem_codegen::Error),
+    /// A generated function reads more than `q`, which the page cannot supply.
+    #[error(
+        "deriving the gravity torques and the mass matrix: `{0}` reads more than q, which \
+         the page cannot supply"
+    )]
+    ReadsMoreThanQ(String),
+    /// The code generator made fewer functions than asked for.
+    #[error(
+        "deriving the gravity torques and the mass matrix: the code generator left out a \
+         function"
+    )]
+    LeftOut,
 }
 
 /// The result of the drawing functions.

@@ -18,7 +18,7 @@ use nalgebra::{Matrix3, Matrix4, Vector3, Vector4};
 use sdem_dynamics::{JointKind, LoopKind, Robot};
 use sdem_num::Oracle;
 
-use super::{Result, ViewError};
+use super::Result;
 
 /// Points closer than this (metres) are the same point.
 pub const COINCIDENT: f64 = 1e-9;
@@ -115,18 +115,13 @@ fn rotation(t: &Matrix4<f64>) -> Matrix3<f64> {
     t.fixed_view::<3, 3>(0, 0).into_owned()
 }
 
-fn kinematics(e: impl std::fmt::Display) -> ViewError {
-    ViewError::Kinematics(e.to_string())
-}
-
 impl Scene {
     /// The scene of `robot` at `q` (one value per independent coordinate).
     pub fn at(robot: &Robot, q: &[f64]) -> Result<Scene> {
-        let mut oracle = Oracle::new(robot).map_err(kinematics)?;
+        let mut oracle = Oracle::new(robot)?;
         let bodies = (0..robot.bodies.len())
             .map(|b| oracle.body_pose(q, b))
-            .collect::<std::result::Result<Vec<_>, _>>()
-            .map_err(kinematics)?;
+            .collect::<std::result::Result<Vec<_>, _>>()?;
         let joints: Vec<JointGlyph> = robot
             .joints
             .iter()
@@ -146,7 +141,7 @@ impl Scene {
             .frames
             .iter()
             .map(|f| {
-                let t = oracle.frame_pose(q, &f.name).map_err(kinematics)?;
+                let t = oracle.frame_pose(q, &f.name)?;
                 Ok(FrameGlyph {
                     name: f.name.clone(),
                     origin: origin(&t),

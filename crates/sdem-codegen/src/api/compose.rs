@@ -56,7 +56,10 @@ pub(super) fn with_friction(outputs: &RobotOutputs, program: Program) -> Result<
         .inputs
         .iter()
         .position(|i| i.name == "qd")
-        .ok_or_else(|| Error::Function(format!("{} has no input qd", program.name)))?;
+        .ok_or_else(|| Error::NoInput {
+            program: program.name.clone(),
+            input: "qd".into(),
+        })?;
     let mut b = crate::ir::Builder::new(program.name.clone(), program.inputs.clone());
     let arrays: Vec<usize> = (0..program.inputs.len()).collect();
     let values = b.import(&program, &arrays);

@@ -9,10 +9,10 @@
 //! ones are fallbacks; [`choose`] makes the candidates of the first tier that has
 //! any and keeps the cheapest, recording every comparison as a pass of the
 //! kept report (its [`PassInfo`] is the candidate's row of the pass table,
-//! [`crate::passes::TABLE`]).
+//! [`super::table::TABLE`]).
 //!
 //! To add a lowering of a kind: push a [`Candidate`] with its route and table
-//! entry in [`candidates`] (and its entry into `passes::TABLE`); if it makes
+//! entry in [`candidates`] (and its entry into `table::TABLE`); if it makes
 //! the kind without the Lagrange–Euler polynomials, say so in
 //! [`has_recursive_route`], so the driver neither derives them nor drops the
 //! kind from the default selection of a robot over the budget.
@@ -279,11 +279,8 @@ pub fn choose(outputs: &RobotOutputs, kind: &Kind, pipeline: &Pipeline) -> Resul
             .collect();
         return Ok(keep_cheapest(first, rest));
     }
-    Err(budget_error.unwrap_or_else(|| {
-        Error::Function(format!(
-            "{}: no route makes this function for this robot",
-            outputs.function_name(kind)
-        ))
+    Err(budget_error.unwrap_or_else(|| Error::NoRoute {
+        function: outputs.function_name(kind),
     }))
 }
 
@@ -292,7 +289,9 @@ pub fn floating(outputs: &RobotOutputs, name: &str, pipeline: &Pipeline) -> Resu
     let tree = outputs
         .tree
         .as_ref()
-        .ok_or_else(|| Error::Function(format!("{name}: the robot has no floating-base tree")))?;
+        .ok_or_else(|| Error::NeedsFloatingBase {
+            name: name.to_string(),
+        })?;
     let program = crate::floating::program(tree, name)?;
     let (program, mut report) = pipeline.run_program(program)?;
     report.route = Route::Recursive;

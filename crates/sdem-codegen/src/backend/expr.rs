@@ -31,9 +31,7 @@ pub(crate) fn operand(
 ) -> Result<String> {
     match p.exprs[h] {
         Expr::Const(c) => syntax.operand_literal(c),
-        _ => names[h.index()]
-            .clone()
-            .ok_or_else(|| Error::Function("operand without a name".into())),
+        _ => names[h.index()].clone().ok_or(Error::UnnamedOperand),
     }
 }
 

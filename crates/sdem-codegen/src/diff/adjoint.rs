@@ -31,10 +31,10 @@ type H = Handle<Expr>;
 
 /// The table entry of the reverse-mode choice for `inverse_dynamics_derivatives`
 /// in the pass statistics.
-pub const INFO: crate::passes::PassInfo = crate::passes::PassInfo {
+pub const INFO: crate::passes::info::PassInfo = crate::passes::info::PassInfo {
     name: "adjoint",
     purpose: "dtau/dq, dtau/dqd by reverse mode (a sweep per joint), when cheaper than tangents",
-    level: crate::passes::OptLevel::O2,
+    level: crate::passes::info::OptLevel::O2,
 };
 
 /// What an operand's adjoint gains from its user's adjoint `ū`.
@@ -170,9 +170,10 @@ pub fn jacobians(
 ) -> Result<Program> {
     let mut b = Builder::new(name, program.inputs.clone());
     let map = copy(&mut b, program, |b, a, i| b.input(a as usize, i as usize));
-    let out = program
-        .output(output)
-        .ok_or_else(|| Error::Function(format!("{}: no output {output:?}", program.name)))?;
+    let out = program.output(output).ok_or_else(|| Error::NoOutput {
+        program: program.name.clone(),
+        output: output.to_string(),
+    })?;
     let arrays = wrt
         .iter()
         .map(|(array, _)| {
@@ -180,7 +181,10 @@ pub fn jacobians(
                 .inputs
                 .iter()
                 .position(|i| i.name == *array)
-                .ok_or_else(|| Error::Function(format!("{}: no input {array:?}", program.name)))
+                .ok_or_else(|| Error::NoInput {
+                    program: program.name.clone(),
+                    input: array.to_string(),
+                })
         })
         .collect::<Result<Vec<usize>>>()?;
     // The input element (array, index) of each expression that reads one.

@@ -86,12 +86,14 @@ pub fn time_derivative(vars: &VarMap, p: &Poly, qd: &[Var]) -> Poly {
 /// variable's element k. Inputs after `q, qd, tau` are the inverse-dynamics
 /// program's other inputs (the runtime parameters `pi`), in its order.
 pub fn forward_dynamics_derivatives(mass_matrix: &Program, inverse: &Program) -> Result<Program> {
-    let missing = |what: &str| Error::Function(format!("forward_dynamics_derivatives: {what}"));
     let n = inverse
         .inputs
         .iter()
         .find(|i| i.name == "q")
-        .ok_or_else(|| missing("the inverse-dynamics program has no input q"))?
+        .ok_or_else(|| Error::NoInput {
+            program: inverse.name.clone(),
+            input: "q".into(),
+        })?
         .len;
     let mut inputs: Vec<InputArray> = ["q", "qd", "tau"]
         .iter()
@@ -128,13 +130,16 @@ pub fn forward_dynamics_derivatives(mass_matrix: &Program, inverse: &Program) ->
             .iter()
             .find(|i| i.name != "qdd" && position(&i.name).is_none())
         {
-            return Err(missing(&format!("unexpected input {:?}", i.name)));
+            return Err(Error::UnexpectedInput {
+                program: p.name.clone(),
+                input: i.name.clone(),
+            });
         }
     }
     let map = tangent::copy(&mut b, mass_matrix, feed(mass_matrix, &[]));
     let m = tangent::output_values(mass_matrix, &map, "M")?;
     if m.len() != n * n {
-        return Err(missing("M is not n x n"));
+        return Err(square(&mass_matrix.name, "M", m.len(), n));
     }
     let zero = b.constant(0.0);
     let map = tangent::copy(&mut b, inverse, feed(inverse, &vec![zero; n]));
@@ -179,7 +184,7 @@ pub fn forward_dynamics_derivatives(mass_matrix: &Program, inverse: &Program) ->
     for (from, to) in [("dtau_dq", "dqdd_dq"), ("dtau_dqd", "dqdd_dqd")] {
         let d = tangent::output_values(inverse, &map, from)?;
         if d.len() != n * n {
-            return Err(missing(&format!("{from} is not n x n")));
+            return Err(square(&inverse.name, from, d.len(), n));
         }
         solve_columns(&mut b, to, &|b, i, k| match b.constant_of(d[i * n + k]) {
             Some(0.0) => None,
@@ -194,4 +199,13 @@ pub fn forward_dynamics_derivatives(mass_matrix: &Program, inverse: &Program) ->
     let p = crate::passes::dce::run(&b.finish());
     crate::ir::verify::verify(&p)?;
     Ok(p)
+}
+
+/// The error for a matrix output that is not n × n.
+fn square(program: &str, output: &str, found: usize, n: usize) -> Error {
+    Error::Size {
+        what: format!("{program}'s {output}"),
+        found,
+        expected: format!("{n}×{n}"),
+    }
 }

@@ -34,18 +34,18 @@ type H = Handle<Expr>;
 
 /// The table entry of the recursive route of `inverse_dynamics_derivatives` in the
 /// pass statistics.
-pub const INFO: crate::passes::PassInfo = crate::passes::PassInfo {
+pub const INFO: crate::passes::info::PassInfo = crate::passes::info::PassInfo {
     name: "tangent",
     purpose: "dtau/dq, dtau/dqd on the Newton-Euler DAG (forward or reverse mode), when cheaper",
-    level: crate::passes::OptLevel::O2,
+    level: crate::passes::info::OptLevel::O2,
 };
 
 /// The table entry of `jacobian_dot_FRAME` as the time derivative of the optimised
 /// Jacobian program ([`time_derivative`]) in the pass statistics.
-pub const JDOT_INFO: crate::passes::PassInfo = crate::passes::PassInfo {
+pub const JDOT_INFO: crate::passes::info::PassInfo = crate::passes::info::PassInfo {
     name: "jdot-dag",
     purpose: "Jdot by one tangent along qd on the optimised Jacobian's DAG, when cheaper",
-    level: crate::passes::OptLevel::O2,
+    level: crate::passes::info::OptLevel::O2,
 };
 
 /// Copies the live expressions of `program` into `b`, reading input element
@@ -75,9 +75,10 @@ pub fn copy(
 
 /// The values of `output` after [`copy`]: the new handle of each element.
 pub fn output_values(program: &Program, map: &[Option<H>], output: &str) -> Result<Vec<H>> {
-    let o = program
-        .output(output)
-        .ok_or_else(|| Error::Function(format!("{}: no output {output:?}", program.name)))?;
+    let o = program.output(output).ok_or_else(|| Error::NoOutput {
+        program: program.name.clone(),
+        output: output.to_string(),
+    })?;
     Ok(o.values
         .iter()
         .map(|v| map[v.index()].expect("outputs are live"))
@@ -186,16 +187,20 @@ pub fn jacobians(
 ) -> Result<Program> {
     let mut b = Builder::new(name, program.inputs.clone());
     let map = copy(&mut b, program, |b, a, i| b.input(a as usize, i as usize));
-    let out = program
-        .output(output)
-        .ok_or_else(|| Error::Function(format!("{}: no output {output:?}", program.name)))?;
+    let out = program.output(output).ok_or_else(|| Error::NoOutput {
+        program: program.name.clone(),
+        output: output.to_string(),
+    })?;
     let mut derivatives = Vec::with_capacity(wrt.len());
     for (array, dname) in wrt {
         let a = program
             .inputs
             .iter()
             .position(|i| i.name == *array)
-            .ok_or_else(|| Error::Function(format!("{}: no input {array:?}", program.name)))?;
+            .ok_or_else(|| Error::NoInput {
+                program: program.name.clone(),
+                input: array.to_string(),
+            })?;
         let n = program.inputs[a].len;
         let zero = b.constant(0.0);
         let mut columns = Vec::with_capacity(n);
@@ -246,12 +251,14 @@ pub fn time_derivative(
     output: &str,
     dname: &str,
 ) -> Result<Program> {
-    let missing = |what: &str| Error::Function(format!("{}: no {what}", program.name));
     let q = program
         .inputs
         .iter()
         .position(|i| i.name == "q")
-        .ok_or_else(|| missing("input q"))?;
+        .ok_or_else(|| Error::NoInput {
+            program: program.name.clone(),
+            input: "q".into(),
+        })?;
     let mut inputs = program.inputs.clone();
     inputs.push(crate::ir::InputArray {
         name: "qd".into(),
@@ -260,9 +267,10 @@ pub fn time_derivative(
     let qd = inputs.len() - 1;
     let mut b = Builder::new(name, inputs);
     let map = copy(&mut b, program, |b, a, i| b.input(a as usize, i as usize));
-    let out = program
-        .output(output)
-        .ok_or_else(|| missing(&format!("output {output:?}")))?;
+    let out = program.output(output).ok_or_else(|| Error::NoOutput {
+        program: program.name.clone(),
+        output: output.to_string(),
+    })?;
     let t = along(&mut b, program, &map, |b, a, i| {
         (a as usize == q).then(|| b.input(qd, i as usize))
     });

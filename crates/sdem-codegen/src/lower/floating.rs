@@ -51,10 +51,10 @@ use crate::passes::fold::simplify;
 use crate::rnea::{body_wrench, newton_euler, u_matrix, Arrays, State};
 
 /// The table entry of these lowerings in the pass statistics.
-pub const INFO: crate::passes::PassInfo = crate::passes::PassInfo {
+pub const INFO: crate::passes::info::PassInfo = crate::passes::info::PassInfo {
     name: "floating",
     purpose: "floating-base dynamics by the recursions with a free root body",
-    level: crate::passes::OptLevel::O0,
+    level: crate::passes::info::OptLevel::O0,
 };
 
 /// The function names, in API order.
@@ -182,22 +182,18 @@ pub fn summary(name: &str, n: usize) -> String {
 pub fn program(robot: &Robot, name: &str) -> crate::Result<Program> {
     let chain = free_tree(robot)
         .and_then(|tree| Chain::with_root(&tree))
-        .ok_or_else(|| {
-            crate::Error::Function(format!(
-                "{name} needs a floating base (`base = \"floating\"`) and no couplings; `{}` \
-                 has neither or both",
-                robot.name
-            ))
+        .ok_or_else(|| crate::Error::NeedsFloatingBase {
+            name: name.to_string(),
         })?;
     match name {
         "floating_inverse_dynamics" => Ok(newton_euler_program(&chain, true)),
         "floating_bias" => Ok(newton_euler_program(&chain, false)),
         "floating_mass_matrix" => Ok(mass_matrix_program(&chain)),
         "floating_forward_dynamics" => forward_dynamics_program(&chain),
-        other => Err(crate::Error::Function(format!(
-            "{other} is not a floating function ({})",
-            FUNCTIONS.join(", ")
-        ))),
+        other => Err(crate::Error::NotFloating {
+            name: other.to_string(),
+            known: FUNCTIONS.iter().map(|f| f.to_string()).collect(),
+        }),
     }
 }
 

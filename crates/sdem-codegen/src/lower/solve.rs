@@ -17,6 +17,31 @@ use crate::ir::{Builder, Expr, Handle, OutputArray};
 use crate::sop::Solve;
 use crate::{Error, Result};
 
+/// A solve that does not fit its function ([`Error::Solve`]).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum SolveError {
+    /// The matrix has not n × n entries.
+    #[error("the matrix is not n x n")]
+    NotSquare,
+    /// A pivot is a structural zero (the matrix is singular for every state).
+    #[error("pivot {0} is structurally zero")]
+    ZeroPivot(usize),
+    /// The solve names an output the function does not have.
+    #[error("no output {0:?}")]
+    MissingOutput(String),
+    /// The matrix and the bias have different sizes.
+    #[error("matrix and bias disagree")]
+    Disagree,
+    /// The forces input is missing or has another length.
+    #[error("no input {name:?} of length {len}")]
+    Forces {
+        /// The input's name.
+        name: String,
+        /// Its length.
+        len: usize,
+    },
+}
+
 /// An entry of a matrix or vector being solved for: `None` is a structural zero.
 pub type Entry = Option<Handle<Expr>>;
 
@@ -42,7 +67,7 @@ impl Factorisation {
     /// Factors the `n × n` matrix `m` (row-major handles; the lower triangle is read).
     pub fn new(b: &mut Builder, m: &[Handle<Expr>], n: usize) -> Result<Factorisation> {
         if m.len() != n * n {
-            return Err(Error::Function("solve: the matrix is not n x n".into()));
+            return Err(SolveError::NotSquare.into());
         }
         // h[i][j] for j <= i: the working lower triangle, read from M's lower triangle.
         let mut h: Vec<Vec<Entry>> = (0..n)
@@ -51,8 +76,7 @@ impl Factorisation {
         let one = b.constant(1.0);
         let mut recip: Vec<Handle<Expr>> = vec![one; n];
         for k in (0..n).rev() {
-            let d = h[k][k]
-                .ok_or_else(|| Error::Function(format!("solve: pivot {k} is structurally zero")))?;
+            let d = h[k][k].ok_or(Error::Solve(SolveError::ZeroPivot(k)))?;
             recip[k] = b.add(Expr::Div(one, d));
             for i in (0..k).rev() {
                 let Some(hki) = h[k][i] else { continue };
@@ -117,19 +141,22 @@ pub fn lower_solve(
         outputs
             .iter()
             .position(|o| o.name == name)
-            .ok_or_else(|| Error::Function(format!("solve names a missing output {name:?}")))
+            .ok_or_else(|| Error::Solve(SolveError::MissingOutput(name.to_string())))
     };
     let (mi, ri) = (find(&solve.matrix)?, find(&solve.bias)?);
     let n = outputs[ri].values.len();
     if outputs[mi].shape != [n, n] {
-        return Err(Error::Function("solve: matrix and bias disagree".into()));
+        return Err(SolveError::Disagree.into());
     }
     let fi = b
         .inputs()
         .iter()
         .position(|i| i.name == solve.forces && i.len == n)
         .ok_or_else(|| {
-            Error::Function(format!("solve: no input {:?} of length {n}", solve.forces))
+            Error::Solve(SolveError::Forces {
+                name: solve.forces.clone(),
+                len: n,
+            })
         })?;
     // rhs = forces − bias (built before the factorisation: node order as ever)
     let mut rhs: Vec<Entry> = Vec::with_capacity(n);

@@ -6,7 +6,7 @@
 use sdem_dynamics::{JointKind as RobotJointKind, Model, Robot, Symbol};
 use sdem_poly::{Poly, Var};
 
-use super::{FrameOutputs, LoopOutputs, Method, RobotOutputs};
+use super::{FrameOutputs, LoopOutputs, Method, OrderError, RobotOutputs};
 use crate::backend::{JointKind, UnitJoint};
 use crate::base::{BaseMap, BaseOutputs};
 use crate::friction::FrictionOutputs;
@@ -131,10 +131,9 @@ impl RobotOutputs {
     /// the robot has a free tree ([`crate::floating::free_tree`]).
     pub fn floating_only(robot: &Robot) -> Result<RobotOutputs> {
         if !crate::floating::applies(robot) {
-            return Err(Error::Function(format!(
-                "{}: the floating functions need a floating base and no couplings",
-                robot.name
-            )));
+            return Err(Error::NeedsFloatingBase {
+                name: robot.name.clone(),
+            });
         }
         let joints = robot
             .joints
@@ -186,8 +185,9 @@ impl RobotOutputs {
     /// regressor; drops the Newton–Euler route (its inertias are constants) and
     /// the potential energy (not expressible through `Y`).
     pub fn with_runtime_parameters(self) -> Result<Self> {
-        let (y, p) = self.regressor.clone().ok_or_else(|| {
-            Error::Function("runtime parameters need the regressor to be derived".into())
+        let (y, p) = self.regressor.clone().ok_or_else(|| Error::NotDerived {
+            function: "runtime parameters".into(),
+            what: "the regressor".into(),
         })?;
         self.runtime_from(y, p)
     }
@@ -199,10 +199,7 @@ impl RobotOutputs {
     /// the base regressor's columns: the base parameters, then the friction
     /// coefficients of the joints with friction.
     pub fn with_runtime_base_parameters(self) -> Result<Self> {
-        let b = self
-            .base
-            .clone()
-            .ok_or_else(|| Error::Function("runtime base parameters need a base map".into()))?;
+        let b = self.base.clone().ok_or(Error::NeedsBaseMap)?;
         let mut out = self.runtime_from(b.regressor, b.count)?;
         out.runtime_base = true;
         Ok(out)
@@ -212,7 +209,7 @@ impl RobotOutputs {
     /// polynomials in the state and the runtime input `pi` (p).
     fn runtime_from(mut self, y: Vec<Poly>, p: usize) -> Result<Self> {
         if self.runtime_parameters.is_some() {
-            return Err(Error::Function("runtime parameters are already set".into()));
+            return Err(OrderError::RuntimeTwice.into());
         }
         let n = self.dof();
         let find = |array: &str| -> Vec<Option<Var>> {
@@ -246,13 +243,12 @@ impl RobotOutputs {
     /// it after [`RobotOutputs::with_friction`]. Fails when the map does not reduce
     /// this robot's regressor (`Y ≠ Y_b K`) or there is no regressor.
     pub fn with_base_parameters(mut self, map: &BaseMap) -> Result<Self> {
-        let (y, cols) = self.regressor.as_ref().ok_or_else(|| {
-            Error::Function("the base regressor needs the regressor to be derived".into())
+        let (y, cols) = self.regressor.as_ref().ok_or_else(|| Error::NotDerived {
+            function: "the base regressor".into(),
+            what: "the regressor".into(),
         })?;
         if self.runtime_parameters.is_some() {
-            return Err(Error::Function(
-                "give the base map before making the parameters runtime inputs".into(),
-            ));
+            return Err(OrderError::BaseAfterRuntime.into());
         }
         let n = self.dof();
         let extra = self.dynamics_friction().parameters();
@@ -296,16 +292,13 @@ impl RobotOutputs {
             return Ok(self);
         }
         if self.runtime_parameters.is_some() || self.base.is_some() || !self.friction.is_empty() {
-            return Err(Error::Function(
-                "friction must be added once, before the base map and runtime parameters".into(),
-            ));
+            return Err(OrderError::Friction.into());
         }
         if robot.dof() != self.dof() {
-            return Err(Error::Function(format!(
-                "the robot has {} coordinates, the model {}",
-                robot.dof(),
-                self.dof()
-            )));
+            return Err(Error::Coordinates {
+                robot: robot.dof(),
+                model: self.dof(),
+            });
         }
         let n = self.dof();
         let qd: Vec<Option<Var>> = (0..n)

@@ -21,10 +21,55 @@ fn check(what: &str, polys: &[Poly], len: usize) -> Result<()> {
     if polys.len() == len {
         Ok(())
     } else {
-        Err(Error::Function(format!(
-            "{what} has {} entries, expected {len}",
-            polys.len()
-        )))
+        Err(Error::Size {
+            what: what.into(),
+            found: polys.len(),
+            expected: len.to_string(),
+        })
+    }
+}
+
+/// What every polynomial function of one kind shares: its name, the number of
+/// coordinates and the runtime parameters' length.
+struct Shape {
+    n: usize,
+    name: String,
+    pi: Option<usize>,
+}
+
+impl Shape {
+    fn q(&self) -> Input {
+        Input::new("q", self.n)
+    }
+
+    fn qd(&self) -> Input {
+        Input::outer("qd", self.n)
+    }
+
+    fn qdd(&self) -> Input {
+        Input::outer("qdd", self.n)
+    }
+
+    /// `inputs` followed by `pi` when the parameters are runtime inputs.
+    fn with_pi(&self, mut inputs: Vec<Input>) -> Vec<Input> {
+        inputs.extend(self.pi.map(|p| Input::new("pi", p)));
+        inputs
+    }
+
+    fn f(&self, inputs: Vec<Input>, outputs: Vec<Output>) -> Function {
+        Function {
+            name: self.name.clone(),
+            inputs,
+            outputs,
+            solve: None,
+        }
+    }
+
+    fn missing(&self, what: &str) -> Error {
+        Error::NotDerived {
+            function: self.name.clone(),
+            what: what.into(),
+        }
     }
 }
 
@@ -32,7 +77,10 @@ impl RobotOutputs {
     fn value_var(&self, array: &str, k: usize) -> Result<Var> {
         self.vars
             .find(&Source::value(array, k))
-            .ok_or_else(|| Error::Function(format!("no ring variable stands for {array}[{k}]")))
+            .ok_or_else(|| Error::NoRingVariable {
+                array: array.into(),
+                index: k,
+            })
     }
 
     /// Fails unless M, c and g have their sizes.
@@ -103,33 +151,46 @@ impl RobotOutputs {
     /// The function for `kind` as polynomials (its Lagrange–Euler form), and its
     /// summary.
     pub fn function(&self, kind: &Kind) -> Result<(Function, String)> {
-        let n = self.dof();
-        let q = || Input::new("q", n);
-        let qd = || Input::outer("qd", n);
-        let qdd = || Input::outer("qdd", n);
-        let with_pi = |mut inputs: Vec<Input>| {
-            inputs.extend(self.runtime_parameters.map(|p| Input::new("pi", p)));
-            inputs
+        let shape = Shape {
+            n: self.dof(),
+            name: self.function_name(kind),
+            pi: self.runtime_parameters,
         };
-        let name = self.function_name(kind);
-        let f = |inputs: Vec<Input>, outputs: Vec<Output>| Function {
-            name: name.clone(),
-            inputs,
-            outputs,
-            solve: None,
-        };
-        let missing = |what: &str| Error::Function(format!("{name}: {what} was not derived"));
         let function = match kind {
-            Kind::InverseDynamics => f(
-                with_pi(vec![q(), qd(), qdd()]),
+            Kind::ForwardDynamicsDerivatives | Kind::Floating(_) => {
+                return Err(Error::NoPolynomialForm {
+                    function: shape.name,
+                })
+            }
+            Kind::InverseDynamics
+            | Kind::InverseDynamicsDerivatives
+            | Kind::MassMatrix
+            | Kind::Coriolis
+            | Kind::Gravity
+            | Kind::ForwardDynamics
+            | Kind::Friction => self.dynamics_function(kind, &shape)?,
+            Kind::LoopResidual | Kind::LoopJacobian | Kind::LoopGamma => {
+                self.loop_function(kind, &shape)?
+            }
+            _ => self.kinematics_function(kind, &shape)?,
+        };
+        Ok((function, self.summary(kind)))
+    }
+
+    /// The dynamics functions' polynomial forms (and friction's).
+    fn dynamics_function(&self, kind: &Kind, s: &Shape) -> Result<Function> {
+        let n = s.n;
+        Ok(match kind {
+            Kind::InverseDynamics => s.f(
+                s.with_pi(vec![s.q(), s.qd(), s.qdd()]),
                 vec![Output::vector("tau", self.tau_polys()?)],
             ),
             Kind::InverseDynamicsDerivatives => {
                 let tau = self.tau_polys()?;
                 let dq = crate::derivatives::jacobian(&self.vars, &tau, "q", n);
                 let dqd = crate::derivatives::jacobian(&self.vars, &tau, "qd", n);
-                f(
-                    with_pi(vec![q(), qd(), qdd()]),
+                s.f(
+                    s.with_pi(vec![s.q(), s.qd(), s.qdd()]),
                     vec![
                         Output::vector("tau", tau),
                         Output::matrix("dtau_dq", n, n, dq),
@@ -137,51 +198,31 @@ impl RobotOutputs {
                     ],
                 )
             }
-            Kind::ForwardDynamicsDerivatives | Kind::Floating(_) => {
-                return Err(Error::Function(format!(
-                    "{name} has no Lagrange-Euler form (it is composed of compiled programs)"
-                )))
-            }
-            Kind::JacobianDot(k) => {
-                let j = self.frames[*k]
-                    .jacobian
-                    .as_ref()
-                    .ok_or_else(|| missing("the Jacobian"))?;
-                check("a frame Jacobian", j, 6 * n)?;
-                let qdv = (0..n)
-                    .map(|k| self.value_var("qd", k))
-                    .collect::<Result<Vec<_>>>()?;
-                let jdot = j
-                    .iter()
-                    .map(|p| crate::derivatives::time_derivative(&self.vars, p, &qdv))
-                    .collect();
-                f(vec![q(), qd()], vec![Output::matrix("Jdot", 6, n, jdot)])
-            }
             Kind::MassMatrix => {
                 self.check_dynamics()?;
-                f(
-                    with_pi(vec![q()]),
+                s.f(
+                    s.with_pi(vec![s.q()]),
                     vec![Output::matrix("M", n, n, self.mass_matrix.clone()).symmetric()],
                 )
             }
             Kind::Coriolis => {
                 self.check_dynamics()?;
-                f(
-                    with_pi(vec![q(), qd()]),
+                s.f(
+                    s.with_pi(vec![s.q(), s.qd()]),
                     vec![Output::vector("c", self.coriolis.clone())],
                 )
             }
             Kind::Gravity => {
                 self.check_dynamics()?;
-                f(
-                    with_pi(vec![q()]),
+                s.f(
+                    s.with_pi(vec![s.q()]),
                     vec![Output::vector("g", self.gravity.clone())],
                 )
             }
             Kind::ForwardDynamics => {
                 self.check_dynamics()?;
-                let mut func = f(
-                    with_pi(vec![q(), qd(), Input::outer("tau", n)]),
+                let mut func = s.f(
+                    s.with_pi(vec![s.q(), s.qd(), Input::outer("tau", n)]),
                     vec![
                         Output::matrix("M", n, n, self.mass_matrix.clone()).symmetric(),
                         Output::vector("bias", self.bias_polys()),
@@ -195,83 +236,109 @@ impl RobotOutputs {
                 });
                 func
             }
+            _ => {
+                let inputs = if self.friction_in_dynamics {
+                    s.with_pi(vec![s.qd()])
+                } else {
+                    vec![s.qd()]
+                };
+                s.f(
+                    inputs,
+                    vec![Output::vector("tau_f", self.friction.torque.clone())],
+                )
+            }
+        })
+    }
+
+    /// The kinematic functions' polynomial forms, the regressors' and the
+    /// potential energy's.
+    fn kinematics_function(&self, kind: &Kind, s: &Shape) -> Result<Function> {
+        let n = s.n;
+        let jacobian = |k: usize| -> Result<&Vec<Poly>> {
+            let j = self.frames[k]
+                .jacobian
+                .as_ref()
+                .ok_or_else(|| s.missing("the Jacobian"))?;
+            check("a frame Jacobian", j, 6 * n)?;
+            Ok(j)
+        };
+        Ok(match kind {
+            Kind::JacobianDot(k) => {
+                let j = jacobian(*k)?;
+                let qdv = (0..n)
+                    .map(|k| self.value_var("qd", k))
+                    .collect::<Result<Vec<_>>>()?;
+                let jdot = j
+                    .iter()
+                    .map(|p| crate::derivatives::time_derivative(&self.vars, p, &qdv))
+                    .collect();
+                s.f(
+                    vec![s.q(), s.qd()],
+                    vec![Output::matrix("Jdot", 6, n, jdot)],
+                )
+            }
             Kind::Fk(k) => {
                 let fr = &self.frames[*k];
                 check("a frame transform", &fr.transform, 16)?;
-                f(
-                    vec![q()],
+                s.f(
+                    vec![s.q()],
                     vec![Output::matrix("T", 4, 4, fr.transform.clone())],
                 )
             }
-            Kind::Jacobian(k) => {
-                let j = self.frames[*k]
-                    .jacobian
-                    .as_ref()
-                    .ok_or_else(|| missing("the Jacobian"))?;
-                check("a frame Jacobian", j, 6 * n)?;
-                f(vec![q()], vec![Output::matrix("J", 6, n, j.clone())])
-            }
+            Kind::Jacobian(k) => s.f(
+                vec![s.q()],
+                vec![Output::matrix("J", 6, n, jacobian(*k)?.clone())],
+            ),
             Kind::Regressor => {
                 let (y, p) = self
                     .regressor
                     .as_ref()
-                    .ok_or_else(|| missing("the regressor"))?;
+                    .ok_or_else(|| s.missing("the regressor"))?;
                 check("the regressor", y, n * p)?;
-                f(
-                    vec![q(), qd(), qdd()],
+                s.f(
+                    vec![s.q(), s.qd(), s.qdd()],
                     vec![Output::matrix("Y", n, *p, y.clone())],
                 )
             }
             Kind::BaseRegressor => {
                 let b = self.base.as_ref().ok_or(Error::NeedsBaseMap)?;
                 check("the base regressor", &b.regressor, n * b.count)?;
-                f(
-                    vec![q(), qd(), qdd()],
+                s.f(
+                    vec![s.q(), s.qd(), s.qdd()],
                     vec![Output::matrix("Yb", n, b.count, b.regressor.clone())],
                 )
             }
-            Kind::Friction => {
-                let inputs = if self.friction_in_dynamics {
-                    with_pi(vec![qd()])
-                } else {
-                    vec![qd()]
-                };
-                f(
-                    inputs,
-                    vec![Output::vector("tau_f", self.friction.torque.clone())],
-                )
-            }
-            Kind::PotentialEnergy => {
+            _ => {
                 let v = self
                     .potential_energy
                     .clone()
-                    .ok_or_else(|| missing("the potential energy"))?;
-                f(vec![q()], vec![Output::vector("V", vec![v])])
+                    .ok_or_else(|| s.missing("the potential energy"))?;
+                s.f(vec![s.q()], vec![Output::vector("V", vec![v])])
             }
-            Kind::LoopResidual | Kind::LoopJacobian | Kind::LoopGamma => {
-                let l = self
-                    .loops
-                    .as_ref()
-                    .ok_or_else(|| missing("the loop-closure equations"))?;
-                let m = l.residual.len();
-                check("the loop Jacobian", &l.jacobian, m * n)?;
-                check("the loop acceleration term", &l.gamma, m)?;
-                match kind {
-                    Kind::LoopResidual => {
-                        f(vec![q()], vec![Output::vector("phi", l.residual.clone())])
-                    }
-                    Kind::LoopJacobian => f(
-                        vec![q()],
-                        vec![Output::matrix("phi_q", m, n, l.jacobian.clone())],
-                    ),
-                    _ => f(
-                        vec![q(), qd()],
-                        vec![Output::vector("gam", l.gamma.clone())],
-                    ),
-                }
-            }
-        };
-        Ok((function, self.summary(kind)))
+        })
+    }
+
+    /// The loop-closure functions' polynomial forms.
+    fn loop_function(&self, kind: &Kind, s: &Shape) -> Result<Function> {
+        let n = s.n;
+        let l = self
+            .loops
+            .as_ref()
+            .ok_or_else(|| s.missing("the loop-closure equations"))?;
+        let m = l.residual.len();
+        check("the loop Jacobian", &l.jacobian, m * n)?;
+        check("the loop acceleration term", &l.gamma, m)?;
+        Ok(match kind {
+            Kind::LoopResidual => s.f(vec![s.q()], vec![Output::vector("phi", l.residual.clone())]),
+            Kind::LoopJacobian => s.f(
+                vec![s.q()],
+                vec![Output::matrix("phi_q", m, n, l.jacobian.clone())],
+            ),
+            _ => s.f(
+                vec![s.q(), s.qd()],
+                vec![Output::vector("gam", l.gamma.clone())],
+            ),
+        })
     }
 
     /// The summary of `function` (made by any route) with the meaning of its

@@ -33,6 +33,20 @@ pub mod build;
 pub mod compile;
 pub mod functions;
 
+/// A `with_` step of [`RobotOutputs`] that came in the wrong order.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+pub enum OrderError {
+    /// The parameters were made runtime inputs twice.
+    #[error("runtime parameters are already set")]
+    RuntimeTwice,
+    /// The base map came after the runtime parameters.
+    #[error("give the base map before making the parameters runtime inputs")]
+    BaseAfterRuntime,
+    /// Friction came twice, or after the base map or the runtime parameters.
+    #[error("friction must be added once, before the base map and runtime parameters")]
+    Friction,
+}
+
 use sdem_dynamics::Robot;
 use sdem_poly::Poly;
 

@@ -11,6 +11,7 @@
 
 mod plot;
 
+use crate::commands::failure::Failure;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -148,7 +149,7 @@ fn vector(
     }
 }
 
-fn execute(args: &Args) -> Result<(), String> {
+fn execute(args: &Args) -> Result<(), Failure> {
     let robot = super::load_robot(&args.path, &args.load)?;
     let mut model: Box<dyn DynamicsModel> = match args.engine {
         EngineArg::Compiled => Box::new(
@@ -162,9 +163,7 @@ fn execute(args: &Args) -> Result<(), String> {
             )
             .map_err(|e| format!("compiling the dynamics: {e}"))?,
         ),
-        EngineArg::Oracle => {
-            Box::new(OracleModel::with_friction(&robot, args.friction).map_err(|e| e.to_string())?)
-        }
+        EngineArg::Oracle => Box::new(OracleModel::with_friction(&robot, args.friction)?),
     };
     let model = model.as_mut();
     let n = model.dof();
@@ -238,7 +237,7 @@ fn execute(args: &Args) -> Result<(), String> {
         );
     }
     let mut csv = Vec::new();
-    trajectory.write_csv(&mut csv).map_err(|e| e.to_string())?;
+    trajectory.write_csv(&mut csv)?;
     write_atomically(&args.out, &csv)
         .map_err(|e| format!("cannot write `{}`: {e}", args.out.display()))?;
     if let Some(path) = &args.plot {
@@ -285,7 +284,7 @@ fn reduction_basis(
     model: &mut dyn DynamicsModel,
     q0: &[f64],
     names: &[String],
-) -> Result<Basis, String> {
+) -> Result<Basis, Failure> {
     if let Some(chosen) = &args.independent {
         let mut indices = Vec::new();
         for name in chosen {
@@ -293,13 +292,14 @@ fn reduction_basis(
                 return Err(format!(
                     "--independent: no coordinate named `{name}` (coordinates: {})",
                     names.join(", ")
-                ));
+                )
+                .into());
             };
             indices.push(i);
         }
         return Ok(Basis::Joints(indices));
     }
-    let mobility = analyse(model, q0).map_err(|e| e.to_string())?.mobility;
+    let mobility = analyse(model, q0)?.mobility;
     let actuated = sdem_num::constrained::inverse::ClosedChainInverse::actuated_coordinates(robot);
     Ok(if actuated.len() == mobility && mobility > 0 {
         Basis::Joints(actuated)

@@ -60,9 +60,7 @@ fn symbols_and_scope(unit: &Unit, options: &Options) -> (Symbols, Namer) {
 /// Writes the header and the source for `unit`.
 pub fn write(unit: &Unit, options: &Options) -> Result<Vec<File>> {
     if unit.joints.is_empty() {
-        return Err(Error::Function(
-            "the robot has no degrees of freedom: nothing to generate".into(),
-        ));
+        return Err(Error::NoDegreesOfFreedom);
     }
     for f in &unit.functions {
         verify(&f.program)?;
@@ -347,9 +345,10 @@ impl Writer<'_> {
             Precision::F32 => {
                 let f = c as f32;
                 if !f.is_finite() {
-                    return Err(Error::Function(format!(
-                        "constant {c:?} does not fit in a float"
-                    )));
+                    return Err(Error::ConstantRange {
+                        value: c,
+                        precision: "a float",
+                    });
                 }
                 format!("{f:?}f")
             }

@@ -67,9 +67,7 @@ fn symbols_and_scope(unit: &Unit, options: &Options) -> (Symbols, Namer) {
 /// Writes the module for `unit`.
 pub fn write(unit: &Unit, options: &Options) -> Result<Vec<File>> {
     if unit.joints.is_empty() {
-        return Err(Error::Function(
-            "the robot has no degrees of freedom: nothing to generate".into(),
-        ));
+        return Err(Error::NoDegreesOfFreedom);
     }
     for f in &unit.functions {
         verify(&f.program)?;
@@ -370,10 +368,9 @@ impl Writer<'_> {
     /// `struct Model` and its `sdem_num::DynamicsModel` impl over the generated
     /// functions (see [`Options::model_impl`]).
     fn model_impl(&self, s: &mut String) -> Result<()> {
-        let missing = |what: &str| {
-            Error::Function(format!(
-                "the DynamicsModel impl needs {what} among the generated functions"
-            ))
+        let missing = |what: &str| Error::NeedsFunction {
+            item: "DynamicsModel impl",
+            function: what.to_string(),
         };
         let mass = self
             .generated("mass_matrix")
@@ -527,9 +524,10 @@ impl Writer<'_> {
             Precision::F32 => {
                 let f = c as f32;
                 if !f.is_finite() {
-                    return Err(Error::Function(format!(
-                        "constant {c:?} does not fit in an f32"
-                    )));
+                    return Err(Error::ConstantRange {
+                        value: c,
+                        precision: "an f32",
+                    });
                 }
                 format!("{f:?}")
             }

@@ -112,15 +112,13 @@ pub fn file_stem(unit: &Unit, options: &Options) -> String {
 /// Writes the module for `unit`.
 pub fn write(unit: &Unit, options: &Options) -> Result<Vec<File>> {
     if unit.joints.is_empty() {
-        return Err(Error::Function(
-            "the robot has no degrees of freedom: nothing to generate".into(),
-        ));
+        return Err(Error::NoDegreesOfFreedom);
     }
     if !(1..=MAX_WORKGROUP_SIZE).contains(&options.workgroup_size) {
-        return Err(Error::Function(format!(
-            "workgroup size {} is outside 1..={MAX_WORKGROUP_SIZE} (WebGPU's default limit)",
-            options.workgroup_size
-        )));
+        return Err(Error::WorkgroupSize {
+            size: options.workgroup_size,
+            max: MAX_WORKGROUP_SIZE,
+        });
     }
     for f in &unit.functions {
         verify(&f.program)?;
@@ -345,9 +343,10 @@ impl Writer<'_> {
 fn literal(c: f64) -> Result<String> {
     let f = c as f32;
     if !f.is_finite() {
-        return Err(Error::Function(format!(
-            "constant {c:?} does not fit in an f32"
-        )));
+        return Err(Error::ConstantRange {
+            value: c,
+            precision: "an f32",
+        });
     }
     Ok(format!("{f:?}f"))
 }
