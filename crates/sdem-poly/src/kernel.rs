@@ -4,7 +4,28 @@
 //! `[u64; N]` arrays, so comparisons, hashing and the word-wise addition that
 //! multiplies monomials unroll completely.
 
-use crate::poly::settle;
+/// Relative zero tolerance of merged coefficients.
+///
+/// When terms with equal monomials are summed (in `+`, `-`, `*`,
+/// [`crate::Poly::add_product`], …) the result `r = Σ c_k` is dropped when
+/// `|r| <= ZERO_TOLERANCE · Σ |c_k|`. The rule is relative to the summands
+/// of that one sum, so a genuinely small coefficient (say `1e-20` standing
+/// alone, or `1e-9` from `1 - 0.999999999`) survives, while the rounding
+/// residue of a symbolic cancellation (`0.1·3 - 0.3`, off by an ulp, or
+/// products of rounded constants summed along different paths) vanishes.
+/// The bound is 64 ulps so that residue of coefficients that each went
+/// through a few dozen rounded operations is caught.
+pub const ZERO_TOLERANCE: f64 = 64.0 * f64::EPSILON;
+
+/// Applies the zero tolerance to a sum `sum` of summands with `Σ|c| = mag`.
+#[inline(always)]
+pub(crate) fn settle(sum: f64, mag: f64) -> Option<f64> {
+    if sum == 0.0 || sum.abs() <= ZERO_TOLERANCE * mag {
+        None
+    } else {
+        Some(sum)
+    }
+}
 
 /// Calls `$f::<N>(args)` with `N` the given stride (one of `layout::STRIDES`).
 macro_rules! by_stride {

@@ -78,9 +78,10 @@ mod var;
 
 pub use display::PolyDisplay;
 pub use eval::Point;
+pub use kernel::ZERO_TOLERANCE;
 pub use monomial::Monomial;
 pub use names::Names;
 pub use parse::{ParseError, MAX_NESTING};
-pub use poly::{Poly, ZERO_TOLERANCE};
+pub use poly::Poly;
 pub use term_matrix::{tree_sdem_columns, TermMatrix, TermMatrixError};
 pub use var::{Var, MAX_EXPONENT, MAX_PLAIN, MAX_TRIG};

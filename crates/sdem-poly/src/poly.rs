@@ -9,19 +9,6 @@ use crate::layout::{bit_len, Layout};
 use crate::monomial::{checked_exponent, Monomial};
 use crate::var::Var;
 
-/// Relative zero tolerance of merged coefficients.
-///
-/// When terms with equal monomials are summed (in `+`, `-`, `*`,
-/// [`Poly::add_product`], …) the result `r = Σ c_k` is dropped when
-/// `|r| <= ZERO_TOLERANCE · Σ |c_k|`. The rule is relative to the summands
-/// of that one sum, so a genuinely small coefficient (say `1e-20` standing
-/// alone, or `1e-9` from `1 - 0.999999999`) survives, while the rounding
-/// residue of a symbolic cancellation (`0.1·3 - 0.3`, off by an ulp, or
-/// products of rounded constants summed along different paths) vanishes.
-/// The bound is 64 ulps so that residue of coefficients that each went
-/// through a few dozen rounded operations is caught.
-pub const ZERO_TOLERANCE: f64 = 64.0 * f64::EPSILON;
-
 /// A sparse polynomial in trig pairs `c_i, s_i` and plain variables `x_i`, with
 /// `f64` coefficients, always in canonical form: terms sorted by decreasing
 /// [`Monomial`], equal monomials merged, no zero coefficients and no
@@ -379,16 +366,6 @@ impl Poly {
                 }
             }
         }
-    }
-}
-
-/// Applies the zero tolerance to a sum `sum` of summands with `Σ|c| = mag`.
-#[inline(always)]
-pub(crate) fn settle(sum: f64, mag: f64) -> Option<f64> {
-    if sum == 0.0 || sum.abs() <= ZERO_TOLERANCE * mag {
-        None
-    } else {
-        Some(sum)
     }
 }
 

@@ -29,7 +29,9 @@ pub mod compose;
 pub mod driver;
 pub mod options;
 pub mod routes;
+pub mod table;
 
 pub use catalogue::{Catalogue, Kind};
 pub use driver::{generate, Generated};
 pub use options::{Budget, Method, Options, Parameters, ProgressFn};
+pub use table::{legend, TABLE};

@@ -5,7 +5,7 @@ use std::sync::Arc;
 
 use crate::backend::Precision;
 use crate::base::BaseMap;
-use crate::passes::OptLevel;
+use crate::passes::info::OptLevel;
 
 /// Which derivation `inverse_dynamics`, `mass_matrix`, `coriolis`, `gravity` and
 /// `forward_dynamics` come from (`sdem build --method le|ne|aba|auto`).

@@ -38,10 +38,10 @@ use crate::ir::{Builder, Expr, InputArray, OutputArray, Program};
 use crate::passes::fold::simplify;
 
 /// The table entry of this lowering in the pass statistics.
-pub const INFO: crate::passes::PassInfo = crate::passes::PassInfo {
+pub const INFO: crate::passes::info::PassInfo = crate::passes::info::PassInfo {
     name: "aba",
     purpose: "forward dynamics by the articulated-body algorithm, when that is cheaper",
-    level: crate::passes::OptLevel::O2,
+    level: crate::passes::info::OptLevel::O2,
 };
 
 /// A symmetric 6×6 spatial (articulated) inertia, both triangles, rows and

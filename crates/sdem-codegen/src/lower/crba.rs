@@ -23,10 +23,10 @@ use crate::ir::{Builder, InputArray, OutputArray, Program};
 use sdem_dynamics::{JointKind, Robot};
 
 /// The table entry of this lowering in the pass statistics.
-pub const INFO: crate::passes::PassInfo = crate::passes::PassInfo {
+pub const INFO: crate::passes::info::PassInfo = crate::passes::info::PassInfo {
     name: "crba",
     purpose: "the mass matrix by the composite-rigid-body recursion, when that is cheaper",
-    level: crate::passes::OptLevel::O2,
+    level: crate::passes::info::OptLevel::O2,
 };
 
 /// A composite inertia under construction: mass, first moment, inertia about

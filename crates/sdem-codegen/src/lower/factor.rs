@@ -15,7 +15,7 @@
 
 use crate::ir::{Expr, Handle};
 use crate::lower::Lowerer;
-use crate::passes::{OptLevel, PassInfo};
+use crate::passes::info::{OptLevel, PassInfo};
 use crate::sop::{Mono, SymId, Term};
 
 /// The pass's table entry.

@@ -41,10 +41,10 @@ use crate::ir::{OutputArray, Program};
 use crate::Result;
 
 /// The table entry of these lowerings in the pass statistics.
-pub const INFO: crate::passes::PassInfo = crate::passes::PassInfo {
+pub const INFO: crate::passes::info::PassInfo = crate::passes::info::PassInfo {
     name: "recursive-kinematics",
     purpose: "fk, jacobian, jacobian_dot by the chain of frame products, when cheaper",
-    level: crate::passes::OptLevel::O2,
+    level: crate::passes::info::OptLevel::O2,
 };
 
 /// Where the frame named `name` is fixed: a frame of the robot, else a body (its own

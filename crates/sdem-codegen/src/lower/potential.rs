@@ -22,10 +22,10 @@ use crate::chain::{Chain, Motion, Sym, V};
 use crate::ir::{OutputArray, Program};
 
 /// The table entry of this lowering in the pass statistics.
-pub const INFO: crate::passes::PassInfo = crate::passes::PassInfo {
+pub const INFO: crate::passes::info::PassInfo = crate::passes::info::PassInfo {
     name: "recursive-potential",
     purpose: "potential_energy from composite first moments, when cheaper",
-    level: crate::passes::OptLevel::O2,
+    level: crate::passes::info::OptLevel::O2,
 };
 
 /// `potential_energy` (input `q`, output `V` of one element) of a tree without

@@ -41,10 +41,10 @@ use crate::ir::{Expr, OutputArray, Program};
 use crate::rnea::{link_states, Arrays, State};
 
 /// The table entry of this lowering in the pass statistics.
-pub const INFO: crate::passes::PassInfo = crate::passes::PassInfo {
+pub const INFO: crate::passes::info::PassInfo = crate::passes::info::PassInfo {
     name: "recursive-regressor",
     purpose: "regressor by the body-frame Newton-Euler construction, when cheaper",
-    level: crate::passes::OptLevel::O2,
+    level: crate::passes::info::OptLevel::O2,
 };
 
 /// The six (r, s) pairs of the symmetric inertia, in parameter order.

@@ -34,10 +34,10 @@ use crate::crba::force_to_parent;
 use crate::ir::{OutputArray, Program};
 
 /// The table entry of this lowering in the pass statistics.
-pub const INFO: crate::passes::PassInfo = crate::passes::PassInfo {
+pub const INFO: crate::passes::info::PassInfo = crate::passes::info::PassInfo {
     name: "recursive",
     purpose: "tau, c or g by the Newton-Euler recursion, when that is cheaper",
-    level: crate::passes::OptLevel::O2,
+    level: crate::passes::info::OptLevel::O2,
 };
 
 /// Which terms of `τ = M(q) q̈ + c(q, q̇) + g(q)` a recursion computes.

@@ -13,6 +13,7 @@
 pub mod cse;
 pub mod dce;
 pub mod fold;
+pub mod info;
 pub mod merge;
 pub mod schedule;
 pub mod structure;
@@ -28,70 +29,7 @@ pub use crate::lower::factor;
 use crate::lower::{lower, Strategy};
 use crate::sop::SopFunction;
 use crate::Result;
-
-/// A pass's name and what it does, for the pass table and the statistics.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct PassInfo {
-    /// Short name (`fold`, `cse`, …).
-    pub name: &'static str,
-    /// One line: what it does.
-    pub purpose: &'static str,
-    /// The lowest optimisation level that runs it.
-    pub level: OptLevel,
-}
-
-/// The passes in the order the pipeline runs them.
-pub const PASSES: [PassInfo; 9] = [
-    merge::INFO,
-    structure::INFO,
-    trig::INFO,
-    factor::INFO,
-    fold::INFO,
-    cse::INFO,
-    dce::INFO,
-    schedule::INFO,
-    sum_order::INFO,
-];
-
-/// Every row a report can hold: the pipeline's passes, then the comparisons
-/// between a function's candidate routes and forms ([`crate::api::routes`]).
-/// Reports, `sdem build --print-pass-stats` ([`legend`]) and the docs read it.
-pub const TABLE: [PassInfo; 20] = [
-    merge::INFO,
-    structure::INFO,
-    trig::INFO,
-    factor::INFO,
-    fold::INFO,
-    cse::INFO,
-    dce::INFO,
-    schedule::INFO,
-    sum_order::INFO,
-    crate::api::routes::LAGRANGE_EULER,
-    crate::rnea::INFO,
-    crate::crba::INFO,
-    crate::aba::INFO,
-    crate::floating::INFO,
-    crate::tangent::INFO,
-    crate::adjoint::INFO,
-    crate::tangent::JDOT_INFO,
-    crate::lower::kinematics::INFO,
-    crate::lower::potential::INFO,
-    crate::lower::regressor::INFO,
-];
-
-/// The rows of [`TABLE`] that `reports` use, one line each (`name: purpose`).
-pub fn legend(reports: &[Report]) -> String {
-    let used = |info: &PassInfo| {
-        reports
-            .iter()
-            .any(|r| r.passes.iter().any(|p| p.info.name == info.name))
-    };
-    let mut s = String::from("passes:\n");
-    for info in TABLE.iter().filter(|i| used(i)) {
-        s.push_str(&format!("  {:<14} {}\n", info.name, info.purpose));
-    }
-    s
-}
+pub use info::{OptLevel, PassInfo};
 
 /// An optimised program and its report.
 pub type Made = (Program, Report);
@@ -126,30 +64,6 @@ pub fn keep_cheapest(first: Made, rest: Vec<(Made, PassInfo, Option<Route>)>) ->
         }
     }
     (program, report)
-}
-
-/// How hard to optimise.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Default)]
-pub enum OptLevel {
-    /// No passes: literal lowering.
-    O0,
-    /// Cleanups: merging, symmetry, constant folding, dead code.
-    O1,
-    /// Everything (the default).
-    #[default]
-    O2,
-}
-
-impl std::str::FromStr for OptLevel {
-    type Err = String;
-    fn from_str(s: &str) -> std::result::Result<Self, String> {
-        match s.trim_start_matches('-') {
-            "O0" | "0" => Ok(OptLevel::O0),
-            "O1" | "1" => Ok(OptLevel::O1),
-            "O2" | "2" => Ok(OptLevel::O2),
-            other => Err(format!("unknown optimisation level {other:?} (O0, O1, O2)")),
-        }
-    }
 }
 
 /// A snapshot of a program's size.

@@ -10,8 +10,10 @@
 //! and leave `Option`al what the author may omit and what validation needs to know
 //! was given (offsets, limits, the actuated flag).
 
+use nalgebra::{Matrix3, Vector3};
+
 use super::diagnostic::Span;
-use crate::robot::{Base, Friction, Limits, LoopKind};
+use crate::robot::{Base, Friction, Inertia, Limits, LoopKind};
 
 /// A value and where it was written (`None` when the front end cannot tell).
 #[derive(Clone, Debug, PartialEq)]
@@ -286,4 +288,38 @@ pub struct LoopDesc {
     pub kind: Located<LoopKind>,
     /// Where the closure is declared.
     pub span: Option<Span>,
+}
+
+impl InertialDesc {
+    /// The inertial data as an [`Inertia`] (a pseudo-inertia is converted).
+    pub fn inertia(&self) -> Inertia {
+        match self {
+            InertialDesc::Parameters { mass, com, inertia } => {
+                let [xx, yy, zz, xy, xz, yz] = inertia.value;
+                Inertia {
+                    mass: mass.value,
+                    com: Vector3::from(com.value),
+                    inertia_com: Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz),
+                }
+            }
+            InertialDesc::PseudoInertia(j) => {
+                let j = j.value;
+                let mass = j[3][3];
+                let first = Vector3::new(j[0][3], j[1][3], j[2][3]);
+                let com = if mass > 0.0 {
+                    first / mass
+                } else {
+                    Vector3::zeros()
+                };
+                let sigma = Matrix3::from_fn(|r, c| j[r][c]);
+                let origin = Matrix3::identity() * sigma.trace() - sigma;
+                let shift = (Matrix3::identity() * com.dot(&com) - com * com.transpose()) * mass;
+                Inertia {
+                    mass,
+                    com,
+                    inertia_com: origin - shift,
+                }
+            }
+        }
+    }
 }

@@ -26,7 +26,7 @@ use std::collections::HashMap;
 
 use nalgebra::{Matrix3, Vector3};
 
-use super::description::{Description, DhParams, Geometry, InertialDesc, JointDesc, JointType};
+use super::description::{Description, DhParams, Geometry, JointDesc, JointType};
 use super::diagnostic::Diagnostic;
 use super::validate::{component_suffixes, coupling_applies, WORLD};
 use crate::robot::{
@@ -58,38 +58,6 @@ pub fn dh_modified(p: &DhParams) -> Transform {
         .compose(&Transform::translation(p.a, 0.0, 0.0))
         .compose(&rot_z(p.theta))
         .compose(&Transform::translation(0.0, 0.0, p.d))
-}
-
-/// A link's inertial data as an [`Inertia`] (a pseudo-inertia is converted).
-pub fn inertia_of(inertial: &InertialDesc) -> Inertia {
-    match inertial {
-        InertialDesc::Parameters { mass, com, inertia } => {
-            let [xx, yy, zz, xy, xz, yz] = inertia.value;
-            Inertia {
-                mass: mass.value,
-                com: Vector3::from(com.value),
-                inertia_com: Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz),
-            }
-        }
-        InertialDesc::PseudoInertia(j) => {
-            let j = j.value;
-            let mass = j[3][3];
-            let first = Vector3::new(j[0][3], j[1][3], j[2][3]);
-            let com = if mass > 0.0 {
-                first / mass
-            } else {
-                Vector3::zeros()
-            };
-            let sigma = Matrix3::from_fn(|r, c| j[r][c]);
-            let origin = Matrix3::identity() * sigma.trace() - sigma;
-            let shift = (Matrix3::identity() * com.dot(&com) - com * com.transpose()) * mass;
-            Inertia {
-                mass,
-                com,
-                inertia_com: origin - shift,
-            }
-        }
-    }
 }
 
 /// Combines rigidly attached bodies into one: `parts` are inertias each in its own
@@ -343,7 +311,7 @@ pub fn lower(desc: &Description) -> Result<Robot, Diagnostic> {
         .collect();
     let mut parts: Vec<Vec<(Inertia, Transform)>> = vec![Vec::new(); n];
     for (l, link) in desc.links.iter().enumerate() {
-        parts[host[l].0].push((inertia_of(&link.inertial), host[l].1));
+        parts[host[l].0].push((link.inertial.inertia(), host[l].1));
     }
     let inertias: Vec<Inertia> = parts.iter().map(|p| combine_inertias(p)).collect();
 

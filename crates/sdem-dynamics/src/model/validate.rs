@@ -237,7 +237,7 @@ impl<'d> Validator<'d> {
         let mut inertia_scale = 0.0f64;
         let mut mass_scale = 0.0f64;
         for link in &desc.links {
-            let inertia = super::lower::inertia_of(&link.inertial);
+            let inertia = link.inertial.inertia();
             let m = inertia.inertia_com;
             if m.iter().all(|x| x.is_finite()) && inertia.mass.is_finite() {
                 inertia_scale = inertia_scale.max(principal_moments(&m)[2]);
