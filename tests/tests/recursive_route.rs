@@ -9,7 +9,7 @@ use sdem_codegen::ir::eval::Evaluator;
 use sdem_codegen::passes::{OptLevel, Pipeline, Route};
 use sdem_codegen::rnea::{self, Terms};
 use sdem_codegen::robot::{Kind, Method, RobotOutputs};
-use sdem_codegen::{crba, Program};
+use sdem_codegen::{crba, generate, Error, Options, Program};
 use sdem_dynamics::{DeriveOptions, Model, Robot};
 use sdem_num::fixtures::{random_chain, random_floating_tree, random_tree, SplitMix64};
 use sdem_num::Oracle;
@@ -220,6 +220,42 @@ fn the_size_budget_stops_large_lagrange_euler_forms() {
         .unwrap_err()
         .to_string();
     assert!(err.contains("raise --max-terms"), "{err}");
+}
+
+/// `--max-terms` is checked while deriving: under `--method le` the derivation stops
+/// at the first entry of the mass matrix over the limit (the error names the entry,
+/// the limit and `--method ne`); `auto` derives again without the Lagrange–Euler
+/// dynamics, says so, and the recursions make the function.
+#[test]
+fn max_terms_stops_the_derivation() {
+    let robot = random_chain(7, 5);
+    let mut options = Options::functions(["mass_matrix"]);
+    options.method = Method::LagrangeEuler;
+    options.budget.max_terms = Some(200);
+    let err = generate(&robot, &options).unwrap_err();
+    assert!(
+        matches!(&err, Error::Budget { function, limit: 200, .. }
+            if function.starts_with("the mass matrix entry D[")),
+        "{err:?}"
+    );
+    let text = err.to_string();
+    assert!(
+        text.contains("over the budget of 200 (--max-terms)") && text.contains("try --method ne"),
+        "{text}"
+    );
+    // Auto, with the estimate's budget lifted so that the polynomials are planned.
+    options.method = Method::Auto;
+    options.budget.lagrange_euler_terms = f64::INFINITY;
+    let (_, generated) = generate(&robot, &options).unwrap();
+    assert!(
+        generated
+            .notes
+            .iter()
+            .any(|n| n.contains("over the limit of 200") && n.contains("recursions")),
+        "{:?}",
+        generated.notes
+    );
+    assert_eq!(generated.functions[0].route, Route::Recursive);
 }
 
 /// Compiles the dynamics functions of `robot` as `sdem build --method ne` does:

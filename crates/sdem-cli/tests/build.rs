@@ -167,7 +167,8 @@ fn build_method_and_size_budget() {
     assert!(!o.status.success());
     let stderr = String::from_utf8(o.stderr).unwrap();
     assert!(
-        stderr.contains("mass_matrix: the Lagrange-Euler form has")
+        stderr.contains("the mass matrix entry D[")
+            && stderr.contains("over the budget of 3 (--max-terms)")
             && stderr.contains("--method ne"),
         "{stderr}"
     );

@@ -14,10 +14,10 @@
 
 use std::time::{Duration, Instant};
 
-use sdem_dynamics::{DeriveOptions, DeriveReport, FrameSelection, Model, Robot};
+use sdem_dynamics::{DeriveError, DeriveOptions, DeriveReport, FrameSelection, Model, Robot};
 
 use super::catalogue::{Catalogue, Kind};
-use super::options::{Options, Parameters};
+use super::options::{Method, Options, Parameters};
 use super::routes;
 use crate::backend::{Precision, Unit};
 use crate::passes::{sum_order, Pipeline, Report};
@@ -123,7 +123,50 @@ pub fn plan(robot: &Robot, kinds: &[Kind], options: &Options) -> DeriveOptions {
             || options.parameters != Parameters::Constant
             || options.base.is_some(),
         loops: any(&|k| matches!(k, Kind::LoopResidual | Kind::LoopJacobian | Kind::LoopGamma)),
+        max_terms: options.budget.max_terms,
         ..DeriveOptions::none()
+    }
+}
+
+/// Derives `plan`, reporting progress where `options` asks.
+fn derive(
+    robot: &Robot,
+    plan: &DeriveOptions,
+    options: &Options,
+) -> std::result::Result<Model, DeriveError> {
+    match &options.progress {
+        Some(tell) => Model::derive_with_progress(robot, plan, &mut |p| tell(p)),
+        None => Model::derive(robot, plan),
+    }
+}
+
+/// Whether a derivation stopped by `--max-terms` is retried without the
+/// Lagrange–Euler dynamics: under [`Method::Auto`], where the recursions apply.
+fn falls_back(robot: &Robot, options: &Options) -> bool {
+    options.method == Method::Auto
+        && options.parameters == Parameters::Constant
+        && RobotOutputs::recursion_applies(robot)
+}
+
+/// The deriver's error, a stop at `--max-terms` made the budget error with what to do.
+fn over_budget(robot: &Robot, e: DeriveError) -> Error {
+    match e {
+        DeriveError::TermLimit {
+            group,
+            entry,
+            terms,
+            limit,
+        } => Error::Budget {
+            function: format!("the {} entry {entry}", group.name()),
+            terms,
+            limit,
+            hint: if RobotOutputs::recursion_applies(robot) {
+                "try --method ne (or auto), or raise --max-terms".into()
+            } else {
+                "raise --max-terms (with couplings no recursion makes the dynamics)".into()
+            },
+        },
+        other => Error::Derive(other),
     }
 }
 
@@ -155,7 +198,7 @@ pub fn generate(robot: &Robot, options: &Options) -> Result<(Unit, Generated)> {
     if options.parameters == Parameters::RuntimeBase && options.base.is_none() {
         return Err(Error::NeedsBaseMap);
     }
-    let (catalogue, kinds, notes) = select(robot, options)?;
+    let (catalogue, kinds, mut notes) = select(robot, options)?;
     let t = Instant::now();
     let floating_only = !kinds.is_empty()
         && kinds.iter().all(|k| matches!(k, Kind::Floating(_)))
@@ -163,11 +206,21 @@ pub fn generate(robot: &Robot, options: &Options) -> Result<(Unit, Generated)> {
     let (outputs, derivation) = if floating_only {
         (RobotOutputs::floating_only(robot)?, None)
     } else {
-        let plan = plan(robot, &kinds, options);
-        let model = match &options.progress {
-            Some(tell) => Model::derive_with_progress(robot, &plan, &mut |p| tell(p)),
-            None => Model::derive(robot, &plan),
-        }?;
+        let mut plan = plan(robot, &kinds, options);
+        let model = match derive(robot, &plan, options) {
+            Err(e @ DeriveError::TermLimit { .. }) if falls_back(robot, options) => {
+                notes.push(format!(
+                    "{e}: the Lagrange-Euler dynamics are left out, the recursions make them"
+                ));
+                plan.mass_matrix = false;
+                plan.coriolis = false;
+                plan.gravity = false;
+                plan.inverse_dynamics = false;
+                derive(robot, &plan, options)
+            }
+            other => other,
+        }
+        .map_err(|e| over_budget(robot, e))?;
         let report = model.report.clone();
         (outputs(robot, &model, options)?, Some(report))
     };
@@ -176,10 +229,10 @@ pub fn generate(robot: &Robot, options: &Options) -> Result<(Unit, Generated)> {
     // The outputs list the robot's frames in its order, as the catalogue did.
     let available = outputs.catalogue().all();
     if let Some(k) = kinds.iter().find(|k| !available.contains(k)) {
-        return Err(Error::Function(format!(
-            "{}: its polynomials were not derived",
-            catalogue.function_name(k)
-        )));
+        return Err(Error::NotDerived {
+            function: catalogue.function_name(k),
+            what: "its polynomials".into(),
+        });
     }
     let pipeline = Pipeline {
         level: options.level,

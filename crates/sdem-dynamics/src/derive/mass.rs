@@ -128,8 +128,9 @@ pub(crate) fn mass_matrix(
     robot: &Robot,
     kin: &Kinematics,
     comps: &[Composite],
+    max_terms: Option<usize>,
     mut progress: impl FnMut(usize, usize),
-) -> PolyMatrix {
+) -> crate::derive::Result<PolyMatrix> {
     let n = robot.joints.len();
     let mut d = PolyMatrix::zeros(n, n);
     for k in 0..n {
@@ -143,6 +144,8 @@ pub(crate) fn mass_matrix(
             let s = &twists[pos];
             let mut e = dot(&s.angular, &nk);
             e += &dot(&s.linear, &fk);
+            let entry = || format!("D[{i}][{k}]");
+            super::within(max_terms, crate::OutputGroup::MassMatrix, entry, &e)?;
             if i != k {
                 *d.get_mut(k, i) = e.clone();
             }
@@ -150,5 +153,5 @@ pub(crate) fn mass_matrix(
         }
         progress(k + 1, n);
     }
-    d
+    Ok(d)
 }

@@ -85,6 +85,40 @@ pub enum DeriveError {
     /// The robot violates an invariant of the IR.
     #[error("invalid robot: {0}")]
     InvalidRobot(String),
+    /// A derived polynomial has more terms than [`DeriveOptions::max_terms`]: the
+    /// derivation stopped there.
+    #[error(
+        "{} entry {entry} has {terms} terms, over the limit of {limit} (--max-terms)",
+        .group.name()
+    )]
+    TermLimit {
+        /// The output it belongs to.
+        group: OutputGroup,
+        /// Which entry (e.g. `D[2][3]`, `h[1]`).
+        entry: String,
+        /// Its number of terms.
+        terms: usize,
+        /// The limit.
+        limit: usize,
+    },
+}
+
+/// Fails with [`DeriveError::TermLimit`] when `p` has more terms than `limit`.
+pub(crate) fn within(
+    limit: Option<usize>,
+    group: OutputGroup,
+    entry: impl FnOnce() -> String,
+    p: &Poly,
+) -> Result<()> {
+    match limit {
+        Some(limit) if p.len() > limit => Err(DeriveError::TermLimit {
+            group,
+            entry: entry(),
+            terms: p.len(),
+            limit,
+        }),
+        _ => Ok(()),
+    }
 }
 
 /// Result alias of the deriver.
@@ -133,6 +167,10 @@ pub struct DeriveOptions {
     pub regressor: bool,
     /// Loop-closure equations.
     pub loops: bool,
+    /// The most terms one polynomial of `D`, `h`, `g` or `τ` may have: the
+    /// derivation stops with [`DeriveError::TermLimit`] at the first entry over
+    /// it, before the next group is expanded (`None`: no limit).
+    pub max_terms: Option<usize>,
 }
 
 impl Default for DeriveOptions {
@@ -149,6 +187,7 @@ impl Default for DeriveOptions {
             jacobians: true,
             regressor: true,
             loops: true,
+            max_terms: None,
         }
     }
 }
@@ -167,6 +206,7 @@ impl DeriveOptions {
             jacobians: false,
             regressor: false,
             loops: false,
+            max_terms: None,
         }
     }
 
@@ -325,9 +365,9 @@ impl Model {
             let mut d_full = None;
             if let (true, Some(comps)) = (needs_d, comps.as_ref()) {
                 let start = Instant::now();
-                let d = mass::mass_matrix(robot, &kin, comps, |a, b| {
+                let d = mass::mass_matrix(robot, &kin, comps, options.max_terms, |a, b| {
                     tick(OutputGroup::MassMatrix, a, b)
-                });
+                })?;
                 let time = start.elapsed() + comp_time.take().unwrap_or_default();
                 report.push(
                     OutputGroup::MassMatrix,
@@ -353,6 +393,14 @@ impl Model {
                     ),
                 };
                 let h = coriolis::velocity_vector(&symbols, &tensor);
+                for (i, p) in h.iter().enumerate() {
+                    within(
+                        options.max_terms,
+                        OutputGroup::Coriolis,
+                        || format!("h[{i}]"),
+                        p,
+                    )?;
+                }
                 let terms = h.iter().map(Poly::len).sum::<usize>();
                 report.push(OutputGroup::Coriolis, h.len(), terms, start.elapsed());
                 if options.christoffel_tensor {
@@ -366,6 +414,14 @@ impl Model {
                 let start = Instant::now();
                 tick(OutputGroup::Gravity, 0, 1);
                 let g = gravity::gravity(robot, &kin, comps);
+                for (i, p) in g.iter().enumerate() {
+                    within(
+                        options.max_terms,
+                        OutputGroup::Gravity,
+                        || format!("g[{i}]"),
+                        p,
+                    )?;
+                }
                 tick(OutputGroup::Gravity, 1, 1);
                 let terms = g.iter().map(Poly::len).sum::<usize>();
                 let time = start.elapsed() + comp_time.take().unwrap_or_default();
@@ -393,6 +449,10 @@ impl Model {
                         sum_tree(parts)
                     })
                     .collect();
+                for (i, p) in tau_full.iter().enumerate() {
+                    let entry = || format!("tau[{i}]");
+                    within(options.max_terms, OutputGroup::InverseDynamics, entry, p)?;
+                }
                 tick(OutputGroup::InverseDynamics, 1, 1);
                 let tau = reducer.vector(&tau_full);
                 let terms = tau.iter().map(Poly::len).sum::<usize>();
