@@ -223,7 +223,7 @@ fn the_size_budget_stops_large_lagrange_euler_forms() {
 }
 
 /// `--max-terms` is checked while deriving: under `--method le` the derivation stops
-/// at the first entry of the mass matrix over the limit (the error names the entry,
+/// at the first entry of D, h, g or τ over the limit (the error names the entry,
 /// the limit and `--method ne`); `auto` derives again without the Lagrange–Euler
 /// dynamics, says so, and the recursions make the function.
 #[test]
@@ -235,7 +235,7 @@ fn max_terms_stops_the_derivation() {
     let err = generate(&robot, &options).unwrap_err();
     assert!(
         matches!(&err, Error::Budget { function, limit: 200, .. }
-            if function.starts_with("the mass matrix entry D[")),
+            if function.starts_with("the ") && function.contains(" entry ")),
         "{err:?}"
     );
     let text = err.to_string();

@@ -76,53 +76,7 @@ pub fn run(p: &Program) -> Program {
         }
     }
 
-    // Pair extraction: pair k has id n + k.
-    let mut pairs: Vec<(u32, u32)> = Vec::new();
-    for _ in 0..MAX_ROUNDS {
-        let mut counts: HashMap<(u32, u32), u32> = HashMap::new();
-        for c in &chains {
-            let f = &c.factors;
-            let mut seen: Vec<(u32, u32)> = Vec::new();
-            for x in 0..f.len() {
-                for y in x + 1..f.len() {
-                    seen.push((f[x], f[y]));
-                }
-            }
-            seen.sort_unstable();
-            seen.dedup();
-            for key in seen {
-                *counts.entry(key).or_insert(0) += 1;
-            }
-        }
-        let mut candidates: Vec<((u32, u32), u32)> =
-            counts.into_iter().filter(|&(_, c)| c >= 2).collect();
-        if candidates.is_empty() {
-            break;
-        }
-        candidates.sort_unstable_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
-        let mut changed = false;
-        for ((a, b), _) in candidates {
-            let holders: Vec<usize> = (0..chains.len())
-                .filter(|&k| contains_pair(&chains[k].factors, a, b))
-                .collect();
-            if holders.len() < 2 {
-                continue;
-            }
-            let id = (n + pairs.len()) as u32;
-            pairs.push((a, b));
-            for k in holders {
-                let f = &mut chains[k].factors;
-                remove_one(f, a);
-                remove_one(f, b);
-                f.push(id);
-                f.sort_unstable();
-            }
-            changed = true;
-        }
-        if !changed {
-            break;
-        }
-    }
+    let pairs = extract_pairs(&mut chains, n);
 
     // Rebuild.
     let mut b = Builder::new(p.name.clone(), p.inputs.clone());
@@ -171,6 +125,59 @@ pub fn run(p: &Program) -> Program {
         });
     }
     b.finish()
+}
+
+/// Replaces every pair of factors that two or more chains share by a new factor,
+/// most shared first, for up to [`MAX_ROUNDS`] rounds; pair k gets id `n + k`.
+/// Returns the pairs.
+fn extract_pairs(chains: &mut [Chain], n: usize) -> Vec<(u32, u32)> {
+    let mut pairs: Vec<(u32, u32)> = Vec::new();
+    for _ in 0..MAX_ROUNDS {
+        let mut counts: HashMap<(u32, u32), u32> = HashMap::new();
+        for c in chains.iter() {
+            let f = &c.factors;
+            let mut seen: Vec<(u32, u32)> = Vec::new();
+            for x in 0..f.len() {
+                for y in x + 1..f.len() {
+                    seen.push((f[x], f[y]));
+                }
+            }
+            seen.sort_unstable();
+            seen.dedup();
+            for key in seen {
+                *counts.entry(key).or_insert(0) += 1;
+            }
+        }
+        let mut candidates: Vec<((u32, u32), u32)> =
+            counts.into_iter().filter(|&(_, c)| c >= 2).collect();
+        if candidates.is_empty() {
+            break;
+        }
+        candidates.sort_unstable_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
+        let mut changed = false;
+        for ((a, b), _) in candidates {
+            let holders: Vec<usize> = (0..chains.len())
+                .filter(|&k| contains_pair(&chains[k].factors, a, b))
+                .collect();
+            if holders.len() < 2 {
+                continue;
+            }
+            let id = (n + pairs.len()) as u32;
+            pairs.push((a, b));
+            for k in holders {
+                let f = &mut chains[k].factors;
+                remove_one(f, a);
+                remove_one(f, b);
+                f.push(id);
+                f.sort_unstable();
+            }
+            changed = true;
+        }
+        if !changed {
+            break;
+        }
+    }
+    pairs
 }
 
 /// Collects the factors of the chain rooted at `i` (constants into the coefficient).

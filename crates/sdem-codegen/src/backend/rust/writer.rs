@@ -376,33 +376,7 @@ impl Writer<'_> {
             .generated("mass_matrix")
             .ok_or_else(|| missing("mass_matrix"))?;
         let id = self.generated("inverse_dynamics");
-        let bias: Vec<String> = match (self.generated("coriolis"), self.generated("gravity"), id) {
-            (Some(c), Some(g), _) => {
-                let mut lines = vec![
-                    "let (mut c, mut g) = ([0.0; DOF], [0.0; DOF]);".into(),
-                    format!("{c}(&q, &qd, &mut c);"),
-                    format!("{g}(&q, &mut g);"),
-                ];
-                // Joint friction belongs to the bias (M qdd = tau - bias).
-                if let Some(f) = self.generated("friction") {
-                    lines.push("let mut f = [0.0; DOF];".into());
-                    lines.push(format!("{f}(&qd, &mut f);"));
-                    lines.push("for (c, f) in c.iter_mut().zip(&f) {".into());
-                    lines.push("    *c += f;".into());
-                    lines.push("}".into());
-                }
-                lines.push("for (o, (c, g)) in out.iter_mut().zip(c.iter().zip(&g)) {".into());
-                lines.push(format!("    *o = {};", self.widen("c + g")));
-                lines.push("}".into());
-                lines
-            }
-            (_, _, Some(id)) => vec![
-                "let mut tau = [0.0; DOF];".into(),
-                format!("{id}(&q, &qd, &[0.0; DOF], &mut tau);"),
-                "model_store(&tau, out);".into(),
-            ],
-            _ => return Err(missing("coriolis and gravity, or inverse_dynamics")),
-        };
+        let bias = self.model_bias()?;
         let gravity = match (self.generated("gravity"), id) {
             (Some(g), _) => format!("{g}(&q, &mut g);"),
             (None, Some(id)) => format!("{id}(&q, &[0.0; DOF], &[0.0; DOF], &mut g);"),
@@ -422,12 +396,86 @@ impl Writer<'_> {
                 "))".into(),
             ],
         };
+        let (equations, residual, jacobian, gamma) = self.model_loops()?;
+        let ty = self.ty();
+        let narrow = match self.options.precision {
+            Precision::F64 => "x[i]",
+            Precision::F32 => "x[i] as f32",
+        };
+        let term = match self.options.precision {
+            Precision::F64 => "mij * x * y",
+            Precision::F32 => "f64::from(*mij) * x * y",
+        };
+        let text = MODEL_IMPL
+            .replace("{ty}", ty)
+            .replace("{narrow}", narrow)
+            .replace("{store}", &self.widen("*x"))
+            .replace("{mass}", mass)
+            .replace("{bias}", &bias.join("\n        "))
+            .replace("{gravity}", &gravity)
+            .replace("{term}", term)
+            .replace("{equations}", &equations.to_string())
+            .replace("{potential}", &potential.join("\n        "))
+            .replace("{residual}", &residual.join("\n        "))
+            .replace("{jacobian}", &jacobian.join("\n        "))
+            .replace("{gamma}", &gamma.join("\n        "));
+        let _ = writeln!(s);
+        s.push_str(&text);
+        Ok(())
+    }
+
+    /// The bias lines of the `DynamicsModel` impl: `c + g` (with friction), or
+    /// inverse dynamics at zero acceleration.
+    fn model_bias(&self) -> Result<Vec<String>> {
+        let missing = |what: &str| Error::NeedsFunction {
+            item: "DynamicsModel impl",
+            function: what.to_string(),
+        };
+        let id = self.generated("inverse_dynamics");
+        Ok(
+            match (self.generated("coriolis"), self.generated("gravity"), id) {
+                (Some(c), Some(g), _) => {
+                    let mut lines = vec![
+                        "let (mut c, mut g) = ([0.0; DOF], [0.0; DOF]);".into(),
+                        format!("{c}(&q, &qd, &mut c);"),
+                        format!("{g}(&q, &mut g);"),
+                    ];
+                    // Joint friction belongs to the bias (M qdd = tau - bias).
+                    if let Some(f) = self.generated("friction") {
+                        lines.push("let mut f = [0.0; DOF];".into());
+                        lines.push(format!("{f}(&qd, &mut f);"));
+                        lines.push("for (c, f) in c.iter_mut().zip(&f) {".into());
+                        lines.push("    *c += f;".into());
+                        lines.push("}".into());
+                    }
+                    lines.push("for (o, (c, g)) in out.iter_mut().zip(c.iter().zip(&g)) {".into());
+                    lines.push(format!("    *o = {};", self.widen("c + g")));
+                    lines.push("}".into());
+                    lines
+                }
+                (_, _, Some(id)) => vec![
+                    "let mut tau = [0.0; DOF];".into(),
+                    format!("{id}(&q, &qd, &[0.0; DOF], &mut tau);"),
+                    "model_store(&tau, out);".into(),
+                ],
+                _ => return Err(missing("coriolis and gravity, or inverse_dynamics")),
+            },
+        )
+    }
+
+    /// The loop-closure parts of the `DynamicsModel` impl: the number of
+    /// equations and the bodies of the residual, Jacobian and γ methods.
+    fn model_loops(&self) -> Result<(usize, Vec<String>, Vec<String>, Vec<String>)> {
+        let missing = |what: &str| Error::NeedsFunction {
+            item: "DynamicsModel impl",
+            function: what.to_string(),
+        };
         let loops = (
             self.generated("loop_residual"),
             self.generated("loop_jacobian"),
             self.generated("loop_gamma"),
         );
-        let (equations, residual, jacobian, gamma) = match loops {
+        Ok(match loops {
             (Some(r), Some(j), Some(g)) => {
                 let k = self
                     .unit
@@ -482,32 +530,7 @@ impl Writer<'_> {
                 ],
             ),
             _ => return Err(missing("all three loop functions or none")),
-        };
-        let ty = self.ty();
-        let narrow = match self.options.precision {
-            Precision::F64 => "x[i]",
-            Precision::F32 => "x[i] as f32",
-        };
-        let term = match self.options.precision {
-            Precision::F64 => "mij * x * y",
-            Precision::F32 => "f64::from(*mij) * x * y",
-        };
-        let text = MODEL_IMPL
-            .replace("{ty}", ty)
-            .replace("{narrow}", narrow)
-            .replace("{store}", &self.widen("*x"))
-            .replace("{mass}", mass)
-            .replace("{bias}", &bias.join("\n        "))
-            .replace("{gravity}", &gravity)
-            .replace("{term}", term)
-            .replace("{equations}", &equations.to_string())
-            .replace("{potential}", &potential.join("\n        "))
-            .replace("{residual}", &residual.join("\n        "))
-            .replace("{jacobian}", &jacobian.join("\n        "))
-            .replace("{gamma}", &gamma.join("\n        "));
-        let _ = writeln!(s);
-        s.push_str(&text);
-        Ok(())
+        })
     }
 
     /// `x` (of this module's scalar type) as an `f64` expression.
