@@ -156,6 +156,8 @@ fn build_method_and_size_budget() {
     let o = run(&["--method", "le", "--functions", "mass_matrix"]);
     let stdout = String::from_utf8(o.stdout).unwrap();
     assert!(stdout.contains("L-E"), "{stdout}");
+    // Every entry of this robot's M has at most 3 terms, so the deriver goes on
+    // and the function's sum (7 terms) is refused after it.
     let o = run(&[
         "--method",
         "le",
@@ -167,7 +169,7 @@ fn build_method_and_size_budget() {
     assert!(!o.status.success());
     let stderr = String::from_utf8(o.stderr).unwrap();
     assert!(
-        stderr.contains("the mass matrix entry D[")
+        stderr.contains("mass_matrix: the Lagrange-Euler form has")
             && stderr.contains("over the budget of 3 (--max-terms)")
             && stderr.contains("--method ne"),
         "{stderr}"
