@@ -662,7 +662,7 @@ pub fn run(args: &Args) -> ExitCode {
     let file = display(&args.states);
     let text = match std::fs::read_to_string(&args.states) {
         Ok(t) => t,
-        Err(e) => return fail(&format!("cannot read {file}: {e}")),
+        Err(e) => return fail(format!("cannot read {file}: {e}")),
     };
     let emit_ir = args.emit_ir.as_deref();
     match evaluate(

@@ -563,7 +563,7 @@ pub fn run(args: &Args) -> ExitCode {
     let file = args.data.display().to_string();
     let text = match std::fs::read_to_string(&args.data) {
         Ok(t) => t,
-        Err(e) => return fail(&format!("cannot read {file}: {e}")),
+        Err(e) => return fail(format!("cannot read {file}: {e}")),
     };
     let joints: Vec<&str> = robot
         .independent_joints()
@@ -618,7 +618,7 @@ pub fn run(args: &Args) -> ExitCode {
             return fail("the identified description does not validate; nothing written");
         }
         if let Err(e) = super::import::write_atomically(path, text.as_bytes()) {
-            return fail(&format!("cannot write `{shown}`: {e}"));
+            return fail(format!("cannot write `{shown}`: {e}"));
         }
         println!("wrote {shown}");
     }

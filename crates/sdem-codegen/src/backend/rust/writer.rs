@@ -165,6 +165,10 @@ struct Writer<'a> {
     sincos: Option<String>,
 }
 
+/// The loop parts of the `DynamicsModel` impl: the number of equations and the
+/// bodies of the residual, Jacobian and γ methods.
+type LoopBodies = (usize, Vec<String>, Vec<String>, Vec<String>);
+
 impl Writer<'_> {
     fn ty(&self) -> &'static str {
         match self.options.precision {
@@ -465,7 +469,7 @@ impl Writer<'_> {
 
     /// The loop-closure parts of the `DynamicsModel` impl: the number of
     /// equations and the bodies of the residual, Jacobian and γ methods.
-    fn model_loops(&self) -> Result<(usize, Vec<String>, Vec<String>, Vec<String>)> {
+    fn model_loops(&self) -> Result<LoopBodies> {
         let missing = |what: &str| Error::NeedsFunction {
             item: "DynamicsModel impl",
             function: what.to_string(),
