@@ -8,6 +8,7 @@
 //!   default).
 //! - [`engine`]: what runs optimised programs in process, the JIT
 //!   ([`sdem_jit`]) or the IR interpreter, for every in-process caller.
+//! - [`error`]: the typed errors of [`verify`] and [`base`].
 //! - [`verify`]: generated functions (in process, or compiled C) against the
 //!   numeric reference, as `sdem verify` prints them.
 //!
@@ -21,6 +22,7 @@
 pub mod base;
 pub mod compiled;
 pub mod engine;
+pub mod error;
 pub mod verify;
 
 pub use sdem_codegen as codegen;

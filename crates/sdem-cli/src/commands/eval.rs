@@ -31,6 +31,7 @@
 //! (the base wrench, root frame) and `tau_<joint>`, each where the function
 //! takes it.
 
+use super::failure::Failure;
 use std::fmt::Write;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -236,8 +237,8 @@ pub fn parse_states(
 }
 
 /// `program` prepared for evaluation by `engine`.
-fn executable(program: &Program, engine: Engine) -> Result<Executable, String> {
-    let mut e = engine.compile(&[program]).map_err(|e| e.to_string())?;
+fn executable(program: &Program, engine: Engine) -> Result<Executable, Failure> {
+    let mut e = engine.compile(&[program])?;
     Ok(e.remove(0))
 }
 
@@ -295,7 +296,7 @@ pub fn evaluate(
     states_text: &str,
     file: &str,
     args: &Args,
-) -> Result<String, String> {
+) -> Result<String, Failure> {
     let format = args.format;
     let (frame, jacobians) = match function {
         Function::Generated(name) => {
@@ -311,14 +312,15 @@ pub fn evaluate(
             .iter()
             .map(|&j| robot.joints[j].name.clone())
             .collect();
-        return evaluate_program(robot, &program, &joints, states_text, file, format);
+        let engine = Engine::from(args.engine);
+        return evaluate_program(robot, &program, &joints, states_text, file, format, engine);
     }
     let options = DeriveOptions {
         frames: FrameSelection::Named(vec![frame.clone()]),
         jacobians,
         ..DeriveOptions::none()
     };
-    let model = Model::derive(robot, &options).map_err(|e| e.to_string())?;
+    let model = Model::derive(robot, &options)?;
     let joints = model.symbols.coordinate_names();
     let states = parse_states(states_text, file, &joints, &["q"])?;
     let (polys, names) = polynomials(&model, function);
@@ -326,8 +328,7 @@ pub fn evaluate(
     for i in 0..states.q.len() {
         let p: Point = model
             .symbols
-            .point(&states.q[i], &states.qd[i], &states.qdd[i])
-            .map_err(|e| e.to_string())?;
+            .point(&states.q[i], &states.qd[i], &states.qdd[i])?;
         rows.push(polys.iter().map(|e| e.eval(&p)).collect::<Vec<f64>>());
     }
     let joints: Vec<String> = joints.iter().map(|j| j.to_string()).collect();
@@ -347,11 +348,11 @@ fn evaluate_generated(
     states_text: &str,
     file: &str,
     args: &Args,
-) -> Result<String, String> {
+) -> Result<String, Failure> {
     let (format, generate_args, emit_ir) = (args.format, &args.generate, args.emit_ir.as_deref());
     let engine = Engine::from(args.engine);
     let options = generate_args.options(&[name.to_string()]);
-    let (unit, _) = generate(robot, &options).map_err(|e| e.to_string())?;
+    let (unit, _) = generate(robot, &options)?;
     if let Some(dir) = emit_ir {
         super::generate_args::emit_ir(dir, &unit)?;
     }
@@ -364,7 +365,7 @@ fn evaluate_generated(
         return evaluate_floating(robot, program, states_text, file, format, engine);
     }
     let joints: Vec<String> = unit.joints.iter().map(|j| j.name.clone()).collect();
-    evaluate_program(robot, program, &joints, states_text, file, format)
+    evaluate_program(robot, program, &joints, states_text, file, format, engine)
 }
 
 /// A body's pose or world-aligned Jacobian by the chain of frame products
@@ -392,14 +393,16 @@ fn evaluate_program(
     states_text: &str,
     file: &str,
     format: Format,
-) -> Result<String, String> {
+    engine: Engine,
+) -> Result<String, Failure> {
     let arrays: Vec<&str> = program.inputs.iter().map(|i| i.name.as_str()).collect();
     if arrays.len() > 3 || arrays.contains(&"pi") {
         return Err(format!(
             "{}: inputs {} cannot be read from a state file",
             program.name,
             arrays.join(", ")
-        ));
+        )
+        .into());
     }
     let names = column_names(program, joints)?;
     let joint_refs: Vec<&str> = joints.iter().map(String::as_str).collect();
@@ -410,10 +413,7 @@ fn evaluate_program(
     for i in 0..states.q.len() {
         let all = [&states.q[i], &states.qd[i], &states.qdd[i]];
         let inputs: Vec<&[f64]> = all[..arrays.len()].iter().map(|v| v.as_slice()).collect();
-        let out = ev
-            .eval_to_vecs(&inputs)
-            .map_err(|e| e.to_string())?
-            .concat();
+        let out = ev.eval_to_vecs(&inputs)?.concat();
         rows.push(keep.iter().map(|&k| out[k]).collect());
     }
     Ok(render(robot, &program.name, joints, &names, &rows, format))
@@ -507,7 +507,7 @@ fn evaluate_floating(
     file: &str,
     format: Format,
     engine: Engine,
-) -> Result<String, String> {
+) -> Result<String, Failure> {
     let name = program.name.as_str();
     let joints: Vec<String> = robot.joints[6..].iter().map(|j| j.name.clone()).collect();
     let mut columns: Vec<Vec<String>> = Vec::new();
@@ -533,7 +533,7 @@ fn evaluate_floating(
                 a
             })
             .collect();
-        let out = evaluator.eval_to_vecs(&arrays).map_err(|e| e.to_string())?;
+        let out = evaluator.eval_to_vecs(&arrays)?;
         rows.push(out.concat());
     }
     let coordinates: Vec<String> = [
@@ -680,7 +680,7 @@ fn json_string(s: &str) -> String {
     out
 }
 
-fn fail(message: &str) -> ExitCode {
+fn fail(message: impl std::fmt::Display) -> ExitCode {
     eprintln!("error: {message}");
     ExitCode::from(1)
 }
@@ -705,7 +705,7 @@ pub fn run(args: &Args) -> ExitCode {
     let file = display(&args.states);
     let text = match std::fs::read_to_string(&args.states) {
         Ok(t) => t,
-        Err(e) => return fail(&format!("cannot read {file}: {e}")),
+        Err(e) => return fail(format!("cannot read {file}: {e}")),
     };
     match evaluate(&robot, &function, &text, &file, args) {
         Ok(out) => {

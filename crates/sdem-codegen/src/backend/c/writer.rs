@@ -351,9 +351,10 @@ impl Writer<'_> {
             Precision::F32 => {
                 let f = c as f32;
                 if !f.is_finite() {
-                    return Err(Error::Function(format!(
-                        "constant {c:?} does not fit in a float"
-                    )));
+                    return Err(Error::ConstantRange {
+                        value: c,
+                        precision: "a float",
+                    });
                 }
                 format!("{f:?}f")
             }
