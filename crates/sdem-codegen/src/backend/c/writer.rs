@@ -155,6 +155,16 @@ impl Writer<'_> {
         }
     }
 
+    /// The length of the joint-name array: the DOF macro, or 1 (one null pointer)
+    /// for a robot without joints, since C has no arrays of length 0.
+    fn names_len(&self) -> String {
+        if self.unit.joints.is_empty() {
+            "1".to_string()
+        } else {
+            self.dof.clone()
+        }
+    }
+
     /// Parameter names of a function, in order (inputs, then outputs).
     fn params(&self, p: &Program, scope: &mut Namer) -> Vec<String> {
         p.inputs
@@ -266,7 +276,7 @@ impl Writer<'_> {
         let _ = writeln!(s);
         let _ = writeln!(s, "/* The joint names, in coordinate order. */");
         // C has no arrays of length 0: without joints the array holds one null pointer.
-        let _ = writeln!(s, "extern const char *const {}[{}];", self.names, n.max(1));
+        let _ = writeln!(s, "extern const char *const {}[{}];", self.names, self.names_len());
         for (k, f) in self.unit.functions.iter().enumerate() {
             let mut scope = self.global.clone();
             let params = self.params(&f.program, &mut scope);
@@ -309,7 +319,7 @@ impl Writer<'_> {
             s,
             "const char *const {}[{}] = {{",
             self.names,
-            self.unit.joints.len().max(1)
+            self.names_len()
         );
         for j in &self.unit.joints {
             let _ = writeln!(s, "    {},", c_string(&j.name));
