@@ -276,7 +276,12 @@ impl Writer<'_> {
         let _ = writeln!(s);
         let _ = writeln!(s, "/* The joint names, in coordinate order. */");
         // C has no arrays of length 0: without joints the array holds one null pointer.
-        let _ = writeln!(s, "extern const char *const {}[{}];", self.names, self.names_len());
+        let _ = writeln!(
+            s,
+            "extern const char *const {}[{}];",
+            self.names,
+            self.names_len()
+        );
         for (k, f) in self.unit.functions.iter().enumerate() {
             let mut scope = self.global.clone();
             let params = self.params(&f.program, &mut scope);
