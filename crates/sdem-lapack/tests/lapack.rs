@@ -372,7 +372,7 @@ struct Eigen<T> {
 }
 
 /// Calls `?syevr` the way clarabel does: a workspace query (`LWORK = LIWORK = −1`), then
-/// the call with the sizes it returned; `Z` is a one-element placeholder when
+/// the call with the sizes it returned; `Z` is a one-element array, never read, when
 /// `jobz = 'N'`.
 #[allow(clippy::too_many_arguments)]
 fn eigen_by_query(
