@@ -1,7 +1,7 @@
 //! The generation API: what every caller uses to make programs.
 //!
-//! - [`catalogue`]: one table of function kinds (name, inputs, outputs,
-//!   summary) and which kinds a robot has;
+//! - [`kinds`]: one table of function kinds (name, inputs, outputs, summary);
+//!   [`catalogue`]: which kinds a robot has, and selection by name;
 //! - [`options`]: [`Options`], one plain value holding every choice;
 //! - [`routes`]: each kind's candidate lowerings, chosen among by the one
 //!   [`crate::passes::keep_cheapest`]; [`compose`]: the lowerings made of others;
@@ -27,6 +27,7 @@
 pub mod catalogue;
 pub mod compose;
 pub mod driver;
+pub mod kinds;
 pub mod options;
 pub mod routes;
 pub mod table;
