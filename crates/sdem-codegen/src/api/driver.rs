@@ -195,14 +195,20 @@ pub fn plan(robot: &Robot, kinds: &[Kind], options: &Options) -> DeriveOptions {
             FrameSelection::Named(Vec::new())
         },
         jacobians: frames && any(&|k| matches!(k, Kind::Jacobian(_) | Kind::JacobianDot(_))),
-        regressor: polynomial(Kind::Regressor)
-            || any(&|k| *k == Kind::BaseRegressor)
-            || options.parameters != Parameters::Constant
-            || options.base.is_some(),
+        regressor: polynomial(Kind::Regressor) || needs_regressor_polynomials(kinds, options),
         loops: any(&|k| matches!(k, Kind::LoopResidual | Kind::LoopJacobian | Kind::LoopGamma)),
         max_terms: options.budget.max_terms,
         ..DeriveOptions::none()
     }
+}
+
+/// Whether the regressor's polynomials are needed whatever the route: by the base
+/// regressor, a base map or runtime parameters (the recursive regressor serves
+/// the `regressor` function alone).
+fn needs_regressor_polynomials(kinds: &[Kind], options: &Options) -> bool {
+    kinds.contains(&Kind::BaseRegressor)
+        || options.parameters != Parameters::Constant
+        || options.base.is_some()
 }
 
 /// Derives `plan`, reporting progress where `options` asks.
@@ -293,6 +299,7 @@ pub fn generate(robot: &Robot, options: &Options) -> Result<(Unit, Generated)> {
                 plan.coriolis = false;
                 plan.gravity = false;
                 plan.inverse_dynamics = false;
+                plan.regressor = needs_regressor_polynomials(&kinds, options);
                 derive(robot, &plan, options)
             }
             other => other,

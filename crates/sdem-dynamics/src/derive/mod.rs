@@ -55,12 +55,15 @@
 mod coriolis;
 mod frames;
 mod gravity;
+mod groups;
 mod loops;
 mod mass;
 mod parallel;
 mod regressor;
 
-use std::time::Instant;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::thread::ScopedJoinHandle;
+use std::time::{Duration, Instant};
 
 use sdem_poly::{Poly, Var};
 
@@ -101,6 +104,10 @@ pub enum DeriveError {
         /// The limit.
         limit: usize,
     },
+    /// A part of the derivation run beside another was stopped because the other
+    /// failed; the other's error is the one reported.
+    #[error("the derivation was stopped")]
+    Cancelled,
 }
 
 /// Fails with [`DeriveError::TermLimit`] when `p` has more terms than `limit`.
@@ -282,6 +289,65 @@ pub struct Model {
     pub report: DeriveReport,
 }
 
+/// The regressor's job, run beside the other groups: its matrix and time.
+type RegressorJob<'s> = ScopedJoinHandle<'s, Result<(PolyMatrix, Duration)>>;
+
+/// The regressor's error once it has stopped the derivation (it sets `cancel` when
+/// it fails); `Ok` while it runs or when there is none.
+fn regressor_failure(cancel: &AtomicBool, job: &mut Option<RegressorJob<'_>>) -> Result<()> {
+    if !cancel.load(Ordering::Relaxed) {
+        return Ok(());
+    }
+    match job.take().map(|j| j.join().expect("the regressor thread")) {
+        Some(Err(e)) => Err(e),
+        _ => Err(DeriveError::Cancelled),
+    }
+}
+
+/// Sets its flag when dropped unless disarmed: a derivation that returns early
+/// with an error stops the regressor beside it instead of waiting for it.
+struct CancelOnDrop<'a>(&'a AtomicBool);
+
+impl Drop for CancelOnDrop<'_> {
+    fn drop(&mut self) {
+        self.0.store(true, Ordering::Relaxed);
+    }
+}
+
+/// The joints' transforms (and twists where anything needs them), reported as
+/// the kinematics group.
+fn kinematics(
+    robot: &Robot,
+    symbols: &Symbols,
+    options: &DeriveOptions,
+    needs: groups::Needs,
+    frames: bool,
+    report: &mut DeriveReport,
+    tick: &mut groups::Tick<'_>,
+) -> Kinematics {
+    let start = Instant::now();
+    tick(OutputGroup::Kinematics, 0, 1);
+    let twists = needs.d || needs.g || options.regressor || (options.jacobians && frames);
+    let kin = if twists {
+        Kinematics::new(robot, symbols)
+    } else {
+        Kinematics::transforms_only(robot, symbols)
+    };
+    tick(OutputGroup::Kinematics, 1, 1);
+    let terms: usize = kin
+        .joint_transforms
+        .iter()
+        .map(PolyTransform::term_count)
+        .sum();
+    report.push(
+        OutputGroup::Kinematics,
+        12 * kin.joint_transforms.len(),
+        terms,
+        start.elapsed(),
+    );
+    kin
+}
+
 impl Model {
     /// Derives the selected outputs.
     pub fn derive(robot: &Robot, options: &DeriveOptions) -> Result<Model> {
@@ -308,268 +374,81 @@ impl Model {
         let mut tick = |group: OutputGroup, done: usize, total: usize| {
             progress(&Progress { group, done, total });
         };
-
-        let start = Instant::now();
-        tick(OutputGroup::Kinematics, 0, 1);
-        let needs_d = options.mass_matrix
-            || options.coriolis
-            || options.inverse_dynamics
-            || options.christoffel_tensor;
-        let needs_h = options.coriolis || options.inverse_dynamics || options.christoffel_tensor;
-        let needs_g = options.gravity || options.inverse_dynamics;
-        let needs_twists = needs_d
-            || needs_g
-            || options.regressor
-            || (options.jacobians && !frames_wanted.is_empty());
-        let kin = if needs_twists {
-            Kinematics::new(robot, &symbols)
-        } else {
-            Kinematics::transforms_only(robot, &symbols)
-        };
-        tick(OutputGroup::Kinematics, 1, 1);
-        let kin_terms: usize = kin
-            .joint_transforms
-            .iter()
-            .map(PolyTransform::term_count)
-            .sum();
-        report.push(
-            OutputGroup::Kinematics,
-            12 * kin.joint_transforms.len(),
-            kin_terms,
-            start.elapsed(),
+        let needs = groups::Needs::of(options);
+        let kin = kinematics(
+            robot,
+            &symbols,
+            options,
+            needs,
+            !frames_wanted.is_empty(),
+            &mut report,
+            &mut tick,
         );
         // The regressor needs only the kinematics: it runs beside the other groups.
+        // Whichever side fails first stops the other: the regressor through
+        // `cancel` at its next column, the other groups at the next group.
         let (tick_regressor, regressor_ticks) = std::sync::mpsc::channel();
+        let cancel = AtomicBool::new(false);
         std::thread::scope(|scope| {
-            let regressor_job = options.regressor.then(|| {
+            let _stop_on_failure = CancelOnDrop(&cancel);
+            let mut regressor_job = options.regressor.then(|| {
                 let (kin, symbols, reducer) = (&kin, &symbols, &reducer);
+                let bounds = regressor::Bounds {
+                    max_terms: options.max_terms,
+                    cancel: &cancel,
+                };
                 scope.spawn(move || {
                     let start = Instant::now();
-                    let y = regressor::regressor(robot, symbols, kin, |a, b| {
+                    let y = regressor::regressor(robot, symbols, kin, bounds, |a, b| {
                         let _ = tick_regressor.send((a, b));
-                    });
-                    (reducer.matrix_rows(&y), start.elapsed())
+                    })?;
+                    Ok((reducer.matrix_rows(&y), start.elapsed()))
                 })
             });
+            let ctx = groups::Context {
+                robot,
+                options,
+                symbols: &symbols,
+                kin: &kin,
+                reducer: &reducer,
+            };
             // Composite inertias are charged to the mass matrix (or to gravity without it),
             // world poses to the frames (or to the loops without them).
             let start = Instant::now();
-            let comps = (needs_d || needs_g).then(|| mass::composites(robot, &kin));
-            let mut comp_time = Some(start.elapsed());
+            let comps = (needs.d || needs.g).then(|| mass::composites(robot, &kin));
+            let comp_time = start.elapsed();
             let start = Instant::now();
-            let needs_poses =
-                !frames_wanted.is_empty() || (options.loops && !robot.loops.is_empty());
-            let poses = needs_poses.then(|| kin.body_poses(robot));
+            let with_loops = options.loops && !robot.loops.is_empty();
+            let poses = (!frames_wanted.is_empty() || with_loops).then(|| kin.body_poses(robot));
             let mut pose_time = Some(start.elapsed());
-
-            let mut d_full = None;
-            if let (true, Some(comps)) = (needs_d, comps.as_ref()) {
-                let start = Instant::now();
-                let d = mass::mass_matrix(robot, &kin, comps, options.max_terms, |a, b| {
-                    tick(OutputGroup::MassMatrix, a, b)
-                })?;
-                let time = start.elapsed() + comp_time.take().unwrap_or_default();
-                report.push(
-                    OutputGroup::MassMatrix,
-                    d.rows() * d.cols(),
-                    d.term_count(),
-                    time,
-                );
-                d_full = Some(d);
-            }
-
-            let mut h_full = None;
-            let mut christoffel = None;
-            if let (true, Some(d)) = (needs_h, d_full.as_ref()) {
-                let start = Instant::now();
-                let mut tick_h = |a, b| tick(OutputGroup::Coriolis, a, b);
-                let tensor = match options.coriolis_method {
-                    CoriolisMethod::Christoffel => coriolis::christoffel(&symbols, d, &mut tick_h),
-                    CoriolisMethod::Direct => coriolis::direct(
-                        robot,
-                        &kin,
-                        comps.as_ref().expect("composites"),
-                        &mut tick_h,
-                    ),
-                };
-                let h = coriolis::velocity_vector(&symbols, &tensor);
-                for (i, p) in h.iter().enumerate() {
-                    within(
-                        options.max_terms,
-                        OutputGroup::Coriolis,
-                        || format!("h[{i}]"),
-                        p,
-                    )?;
-                }
-                let terms = h.iter().map(Poly::len).sum::<usize>();
-                report.push(OutputGroup::Coriolis, h.len(), terms, start.elapsed());
-                if options.christoffel_tensor {
-                    christoffel = Some(reducer.tensor(&tensor));
-                }
-                h_full = Some(h);
-            }
-
-            let mut g_full = None;
-            if let (true, Some(comps)) = (needs_g, comps.as_ref()) {
-                let start = Instant::now();
-                tick(OutputGroup::Gravity, 0, 1);
-                let g = gravity::gravity(robot, &kin, comps);
-                for (i, p) in g.iter().enumerate() {
-                    within(
-                        options.max_terms,
-                        OutputGroup::Gravity,
-                        || format!("g[{i}]"),
-                        p,
-                    )?;
-                }
-                tick(OutputGroup::Gravity, 1, 1);
-                let terms = g.iter().map(Poly::len).sum::<usize>();
-                let time = start.elapsed() + comp_time.take().unwrap_or_default();
-                report.push(OutputGroup::Gravity, g.len(), terms, time);
-                g_full = Some(g);
-            }
-
-            let mut inverse_dynamics = None;
-            if let (true, Some(d), Some(h), Some(g)) = (
-                options.inverse_dynamics,
-                d_full.as_ref(),
-                h_full.as_ref(),
-                g_full.as_ref(),
-            ) {
-                let start = Instant::now();
-                let n = robot.joints.len();
-                let tau_full: Vec<Poly> = (0..n)
-                    .map(|i| {
-                        let mut parts = vec![h[i].clone(), g[i].clone()];
-                        for k in 0..n {
-                            if !d.get(i, k).is_zero() {
-                                parts.push(d.get(i, k) * &Poly::var(symbols.qdd(k)));
-                            }
-                        }
-                        sum_tree(parts)
-                    })
-                    .collect();
-                for (i, p) in tau_full.iter().enumerate() {
-                    let entry = || format!("tau[{i}]");
-                    within(options.max_terms, OutputGroup::InverseDynamics, entry, p)?;
-                }
-                tick(OutputGroup::InverseDynamics, 1, 1);
-                let tau = reducer.vector(&tau_full);
-                let terms = tau.iter().map(Poly::len).sum::<usize>();
-                report.push(
-                    OutputGroup::InverseDynamics,
-                    tau.len(),
-                    terms,
-                    start.elapsed(),
-                );
-                inverse_dynamics = Some(tau);
-            }
-            let mass_matrix = if options.mass_matrix {
-                d_full.as_ref().map(|d| reducer.matrix_both(d))
-            } else {
-                None
-            };
-            let coriolis = if options.coriolis {
-                h_full.as_ref().map(|h| reducer.vector(h))
-            } else {
-                None
-            };
-            let gravity = if options.gravity {
-                g_full.as_ref().map(|g| reducer.vector(g))
-            } else {
-                None
-            };
-            let potential_energy = match (options.gravity, comps.as_ref()) {
-                (true, Some(comps)) => Some(reducer.poly(&gravity::potential_energy(robot, comps))),
-                _ => None,
-            };
-
+            let dynamics = ctx.dynamics(
+                needs,
+                comps.as_deref(),
+                comp_time,
+                &mut report,
+                &mut tick,
+                &mut || regressor_failure(&cancel, &mut regressor_job),
+            )?;
+            regressor_failure(&cancel, &mut regressor_job)?;
             let mut frames_out = Vec::new();
-            if let (false, Some(poses)) = (frames_wanted.is_empty(), poses.as_ref()) {
-                let start = Instant::now();
-                let world = options
-                    .jacobians
-                    .then(|| frames::world_twists(robot, &kin, poses));
-                let n = robot.joints.len();
-                for (idx, (name, body, local)) in frames_wanted.iter().enumerate() {
-                    let pose = frames::frame_pose(poses, *body, local);
-                    let jacobian_world = world.as_ref().map(|w| {
-                        let j = frames::jacobian_world(n, &kin, w, *body, &pose);
-                        reducer.matrix_cols(&j.map(|p| chop(p.clone())))
-                    });
-                    let jacobian_body = options.jacobians.then(|| {
-                        reducer.matrix_cols(&frames::jacobian_body(n, &kin, *body, local))
-                    });
-                    frames_out.push(FrameKinematics {
-                        name: name.clone(),
-                        body: *body,
-                        pose: pose.to_matrix().map(|p| reducer.poly(p)),
-                        jacobian_world,
-                        jacobian_body,
-                    });
-                    tick(OutputGroup::Frames, idx + 1, frames_wanted.len());
-                }
-                let (mut outputs, mut terms) = (0, 0);
-                for f in &frames_out {
-                    for m in [
-                        Some(&f.pose),
-                        f.jacobian_world.as_ref(),
-                        f.jacobian_body.as_ref(),
-                    ]
-                    .into_iter()
-                    .flatten()
-                    {
-                        outputs += m.rows() * m.cols();
-                        terms += m.term_count();
-                    }
-                }
-                let time = start.elapsed() + pose_time.take().unwrap_or_default();
-                report.push(OutputGroup::Frames, outputs, terms, time);
-            }
-
             let mut loops_out = Vec::new();
-            if let (true, Some(poses)) = (options.loops && !robot.loops.is_empty(), poses.as_ref())
-            {
-                let start = Instant::now();
-                for (idx, lc) in robot.loops.iter().enumerate() {
-                    let (fa, fb) = (&robot.frames[lc.frame_a], &robot.frames[lc.frame_b]);
-                    let ta = frames::frame_pose(poses, fa.body, &fa.transform);
-                    let tb = frames::frame_pose(poses, fb.body, &fb.transform);
-                    let phi = loops::residual(lc.kind, &ta, &tb);
-                    let phi_q = loops::jacobian(&symbols, &phi);
-                    let gamma = loops::gamma(&symbols, &phi_q);
-                    loops_out.push(LoopEquations {
-                        name: lc.name.clone(),
-                        kind: lc.kind,
-                        residual: reducer.vector_plain(&phi),
-                        jacobian: reducer.matrix_cols(&phi_q),
-                        gamma: reducer.vector_plain(&gamma),
-                    });
-                    tick(OutputGroup::Loops, idx + 1, robot.loops.len());
+            if let Some(poses) = poses.as_ref() {
+                if !frames_wanted.is_empty() {
+                    let time = pose_time.take().unwrap_or_default();
+                    frames_out = ctx.frames(poses, &frames_wanted, time, &mut report, &mut tick);
                 }
-                let (mut outputs, mut terms) = (0, 0);
-                for l in &loops_out {
-                    outputs +=
-                        l.residual.len() + l.gamma.len() + l.jacobian.rows() * l.jacobian.cols();
-                    terms += l
-                        .residual
-                        .iter()
-                        .chain(&l.gamma)
-                        .map(Poly::len)
-                        .sum::<usize>()
-                        + l.jacobian.term_count();
+                if with_loops {
+                    let time = pose_time.take().unwrap_or_default();
+                    loops_out = ctx.loops(poses, time, &mut report, &mut tick);
                 }
-                let time = start.elapsed() + pose_time.take().unwrap_or_default();
-                report.push(OutputGroup::Loops, outputs, terms, time);
             }
-
             let mut regressor_out = None;
             if let Some(job) = regressor_job {
                 // Its progress, held back while the groups above ran, then live.
                 for (done, total) in regressor_ticks {
                     tick(OutputGroup::Regressor, done, total);
                 }
-                let (y, time) = job.join().expect("the regressor thread");
+                let (y, time) = job.join().expect("the regressor thread")?;
                 report.push(
                     OutputGroup::Regressor,
                     y.rows() * y.cols(),
@@ -579,16 +458,15 @@ impl Model {
                 regressor_out = Some(y);
             }
             report.wall = started.elapsed();
-
             Ok(Model {
                 name: robot.name.clone(),
                 symbols: symbols.clone(),
-                mass_matrix,
-                coriolis,
-                christoffel,
-                gravity,
-                potential_energy,
-                inverse_dynamics,
+                mass_matrix: dynamics.mass_matrix,
+                coriolis: dynamics.coriolis,
+                christoffel: dynamics.christoffel,
+                gravity: dynamics.gravity,
+                potential_energy: dynamics.potential_energy,
+                inverse_dynamics: dynamics.inverse_dynamics,
                 frames: frames_out,
                 regressor: regressor_out,
                 loops: loops_out,

@@ -23,12 +23,15 @@
 //! `s_i` the joint's constant twist in its child's frame. The route differs from the Lagrange–Euler `τ` of [`super::mass`] and
 //! [`super::coriolis`], so `Y·π = τ` is a check.
 
+use std::sync::atomic::{AtomicBool, Ordering};
+
 use sdem_poly::Poly;
 
 use super::gravity::gravity_in_bodies;
-use super::{chop, parallel};
+use super::{chop, parallel, within, DeriveError, Result};
 use crate::kinematics::{cross, dot, mac, zero3, Kinematics, PolyVec3, Twist};
 use crate::poly_matrix::PolyMatrix;
+use crate::report::OutputGroup;
 use crate::robot::{JointId, Robot};
 use crate::symbols::Symbols;
 
@@ -38,14 +41,30 @@ pub const PARAMETERS_PER_BODY: usize = 10;
 /// The six (r, s) pairs of the symmetric inertia, in parameter order.
 const INERTIA_PAIRS: [(usize, usize); 6] = [(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)];
 
+/// How the regressor's derivation is bounded: entries of at most `max_terms`
+/// terms (`None`: no limit), and a flag that stops it early when another part
+/// of the derivation has failed.
+#[derive(Clone, Copy)]
+pub(crate) struct Bounds<'a> {
+    /// [`super::DeriveOptions::max_terms`].
+    pub max_terms: Option<usize>,
+    /// Set by the caller to stop: the columns not yet begun are skipped.
+    pub cancel: &'a AtomicBool,
+}
+
 /// The full-coordinate regressor (`N × 10·(bodies − 1)`), on all cores.
+///
+/// Fails with [`DeriveError::TermLimit`] at the first column found with an
+/// entry over `bounds.max_terms` (the columns not yet begun are skipped), and
+/// with [`DeriveError::Cancelled`] when `bounds.cancel` is set.
 pub(crate) fn regressor(
     robot: &Robot,
     symbols: &Symbols,
     kin: &Kinematics,
+    bounds: Bounds<'_>,
     progress: impl FnMut(usize, usize),
-) -> PolyMatrix {
-    regressor_on(robot, symbols, kin, parallel::threads(), progress)
+) -> Result<PolyMatrix> {
+    regressor_on(robot, symbols, kin, parallel::threads(), bounds, progress)
 }
 
 /// The regressor on `workers` threads: first each body's unit wrenches, then
@@ -55,8 +74,9 @@ pub(super) fn regressor_on(
     symbols: &Symbols,
     kin: &Kinematics,
     workers: usize,
+    bounds: Bounds<'_>,
     progress: impl FnMut(usize, usize),
-) -> PolyMatrix {
+) -> Result<PolyMatrix> {
     let n = robot.joints.len();
     let bodies = robot.bodies.len().saturating_sub(1);
     let g_body = gravity_in_bodies(robot, kin);
@@ -86,18 +106,39 @@ pub(super) fn regressor_on(
         &job_order,
         workers,
         |job| {
+            if bounds.cancel.load(Ordering::Relaxed) {
+                return Err(DeriveError::Cancelled);
+            }
             let (k, p) = (job / PARAMETERS_PER_BODY, job % PARAMETERS_PER_BODY);
-            column(robot, kin, &kin.paths[k + 1], wrenches[k][p].clone())
+            let entries = column(robot, kin, &kin.paths[k + 1], wrenches[k][p].clone());
+            for (joint, tau) in &entries {
+                let entry = || format!("Y[{joint}][{job}]");
+                if let Err(e) = within(bounds.max_terms, OutputGroup::Regressor, entry, tau) {
+                    bounds.cancel.store(true, Ordering::Relaxed);
+                    return Err(e);
+                }
+            }
+            Ok(entries)
         },
         progress,
     );
     let mut y = PolyMatrix::zeros(n, PARAMETERS_PER_BODY * bodies);
+    let mut cancelled = false;
     for (job, entries) in columns.into_iter().enumerate() {
-        for (joint, tau) in entries {
-            *y.get_mut(joint, job) = tau;
+        match entries {
+            Ok(entries) => {
+                for (joint, tau) in entries {
+                    *y.get_mut(joint, job) = tau;
+                }
+            }
+            Err(DeriveError::Cancelled) => cancelled = true,
+            Err(e) => return Err(e),
         }
     }
-    y
+    if cancelled {
+        return Err(DeriveError::Cancelled);
+    }
+    Ok(y)
 }
 
 /// One column: the wrench `(n, f)` of a body, in its frame, carried up `path`

@@ -341,12 +341,83 @@ fn the_regressor_does_not_depend_on_the_threads() {
     let robot = random_tree(3, 6, false);
     let symbols = Symbols::new(&robot).unwrap();
     let kin = Kinematics::new(&robot, &symbols);
-    let serial = regressor::regressor_on(&robot, &symbols, &kin, 1, |_, _| {});
+    let cancel = std::sync::atomic::AtomicBool::new(false);
+    let bounds = regressor::Bounds {
+        max_terms: None,
+        cancel: &cancel,
+    };
+    let serial = regressor::regressor_on(&robot, &symbols, &kin, 1, bounds, |_, _| {}).unwrap();
     for workers in [2, 5] {
         let mut ticks = 0;
-        let parallel = regressor::regressor_on(&robot, &symbols, &kin, workers, |_, _| ticks += 1);
+        let parallel =
+            regressor::regressor_on(&robot, &symbols, &kin, workers, bounds, |_, _| ticks += 1)
+                .unwrap();
         assert_eq!(serial, parallel);
         assert_eq!(ticks, 10 * 6);
+    }
+}
+
+/// Options deriving the regressor alone, with a limit on its entries' terms.
+fn regressor_only(max_terms: usize) -> DeriveOptions {
+    DeriveOptions {
+        regressor: true,
+        max_terms: Some(max_terms),
+        ..DeriveOptions::none()
+    }
+}
+
+#[test]
+fn the_regressor_stops_at_the_term_limit() {
+    let robot = random_tree(7, 5, false);
+    let full = Model::derive(
+        &robot,
+        &DeriveOptions {
+            regressor: true,
+            ..DeriveOptions::none()
+        },
+    )
+    .unwrap();
+    let y = full.regressor.as_ref().unwrap();
+    let largest = (0..y.rows())
+        .flat_map(|i| (0..y.cols()).map(move |j| (i, j)))
+        .map(|(i, j)| y.get(i, j).len())
+        .max()
+        .unwrap();
+    let err = Model::derive(&robot, &regressor_only(largest / 2)).unwrap_err();
+    match err {
+        DeriveError::TermLimit {
+            group,
+            terms,
+            limit,
+            ref entry,
+        } => {
+            assert_eq!(group, OutputGroup::Regressor);
+            assert_eq!(limit, largest / 2);
+            assert!(terms > limit, "{err}");
+            assert!(entry.starts_with("Y["), "{entry}");
+        }
+        other => panic!("expected the term limit, got {other:?}"),
+    }
+    assert!(Model::derive(&robot, &regressor_only(largest)).is_ok());
+}
+
+#[test]
+fn a_failing_group_stops_the_regressor_beside_it() {
+    // The mass matrix fails at once; the regressor, which would take much longer,
+    // is stopped, and the mass matrix's error is the one reported.
+    let robot = random_tree(11, 7, false);
+    let options = DeriveOptions {
+        mass_matrix: true,
+        regressor: true,
+        max_terms: Some(1),
+        ..DeriveOptions::none()
+    };
+    match Model::derive(&robot, &options).unwrap_err() {
+        DeriveError::TermLimit { group, .. } => assert!(
+            group == OutputGroup::MassMatrix || group == OutputGroup::Regressor,
+            "{group:?}"
+        ),
+        other => panic!("expected the term limit, got {other:?}"),
     }
 }
 
