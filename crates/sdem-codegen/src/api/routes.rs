@@ -121,39 +121,24 @@ pub fn candidates<'a>(
     kind: &'a Kind,
     pipeline: &'a Pipeline,
 ) -> Vec<Candidate<'a>> {
-    let le = Candidate::new(Route::LagrangeEuler, LAGRANGE_EULER, move || {
-        let underived = match kind {
-            Kind::Regressor => outputs.regressor.is_none(),
-            Kind::PotentialEnergy => outputs.potential_energy.is_none(),
-            Kind::Fk(f) => outputs.frames[*f].transform.is_empty(),
-            Kind::Jacobian(f) | Kind::JacobianDot(f) => outputs.frames[*f].jacobian.is_none(),
-            k => k.is_dynamics() && !outputs.has_lagrange_euler_dynamics(),
-        };
-        if underived {
-            return Ok(None);
-        }
-        let (f, _) = outputs.function(kind)?;
-        lagrange_euler(outputs, &f, pipeline).map(Some)
-    });
+    let le = lagrange_euler_candidate(outputs, kind, pipeline);
     let tree = outputs.tree.as_ref();
     let recursive = |info: PassInfo, make: fn(&Robot) -> Option<Program>| {
         Candidate::new(Route::Recursive, info, move || {
-            match tree.and_then(|t| coupled::lower(t, make)) {
-                Some(p) => pipeline.run_program(p).map(Some),
-                None => Ok(None),
-            }
+            optimised(pipeline, tree.and_then(|t| coupled::lower(t, make)))
         })
     };
     match kind {
         Kind::InverseDynamics => vec![
             le,
             Candidate::new(Route::Recursive, crate::rnea::INFO, move || {
-                match tree.and_then(|t| {
+                let tau = tree.and_then(|t| {
                     coupled::lower(t, |t| crate::rnea::recursion(t, Terms::InverseDynamics))
-                }) {
-                    Some(p) => pipeline.run_program(with_friction(outputs, p)?).map(Some),
-                    None => Ok(None),
-                }
+                });
+                optimised(
+                    pipeline,
+                    tau.map(|p| with_friction(outputs, p)).transpose()?,
+                )
             }),
         ],
         Kind::Coriolis => vec![
@@ -172,18 +157,14 @@ pub fn candidates<'a>(
         Kind::ForwardDynamics => vec![
             le,
             Candidate::new(Route::Recursive, crate::rnea::INFO, move || {
-                match forward_dynamics_recursive(outputs, pipeline)? {
-                    Some(p) => pipeline.run_program(p).map(Some),
-                    None => Ok(None),
-                }
+                optimised(pipeline, forward_dynamics_recursive(outputs, pipeline)?)
             }),
             Candidate::new(Route::Articulated, crate::aba::INFO, move || {
-                match tree
-                    .and_then(|t| crate::aba::forward_dynamics(t, outputs.dynamics_friction()))
-                {
-                    Some(p) => pipeline.run_program(p).map(Some),
-                    None => Ok(None),
-                }
+                let friction = outputs.dynamics_friction();
+                optimised(
+                    pipeline,
+                    tree.and_then(|t| crate::aba::forward_dynamics(t, friction)),
+                )
             }),
         ],
         Kind::InverseDynamicsDerivatives => vec![
@@ -203,10 +184,8 @@ pub fn candidates<'a>(
             Candidate::new(Route::Recursive, kinematics::INFO, move || {
                 let name = outputs.function_name(kind);
                 let frame = &outputs.frames[*frame].name;
-                match tree.and_then(|t| kinematics::jacobian_dot(t, frame, &name)) {
-                    Some(p) => pipeline.run_program(p?).map(Some),
-                    None => Ok(None),
-                }
+                let jdot = tree.and_then(|t| kinematics::jacobian_dot(t, frame, &name));
+                optimised(pipeline, jdot.transpose()?)
             }),
         ],
         Kind::Fk(frame) | Kind::Jacobian(frame) => vec![
@@ -219,10 +198,10 @@ pub fn candidates<'a>(
                 } else {
                     kinematics::jacobian
                 };
-                match tree.and_then(|t| coupled::lower(t, |t| make(t, frame, &name))) {
-                    Some(p) => pipeline.run_program(p).map(Some),
-                    None => Ok(None),
-                }
+                optimised(
+                    pipeline,
+                    tree.and_then(|t| coupled::lower(t, |t| make(t, frame, &name))),
+                )
             }),
         ],
         Kind::PotentialEnergy => vec![
@@ -234,19 +213,44 @@ pub fn candidates<'a>(
         ],
         Kind::Regressor => vec![
             le,
-            Candidate::new(
-                Route::Recursive,
-                crate::lower::regressor::INFO,
-                move || match tree.and_then(|t| {
-                    crate::lower::regressor::regressor(t, outputs.dynamics_friction())
-                }) {
-                    Some(p) => pipeline.run_program(p).map(Some),
-                    None => Ok(None),
-                },
-            ),
+            Candidate::new(Route::Recursive, crate::lower::regressor::INFO, move || {
+                let friction = outputs.dynamics_friction();
+                optimised(
+                    pipeline,
+                    tree.and_then(|t| crate::lower::regressor::regressor(t, friction)),
+                )
+            }),
         ],
         _ => vec![le],
     }
+}
+
+/// The Lagrange–Euler candidate of `kind`: its derived polynomials lowered, where
+/// they were derived.
+fn lagrange_euler_candidate<'a>(
+    outputs: &'a RobotOutputs,
+    kind: &'a Kind,
+    pipeline: &'a Pipeline,
+) -> Candidate<'a> {
+    Candidate::new(Route::LagrangeEuler, LAGRANGE_EULER, move || {
+        let underived = match kind {
+            Kind::Regressor => outputs.regressor.is_none(),
+            Kind::PotentialEnergy => outputs.potential_energy.is_none(),
+            Kind::Fk(f) => outputs.frames[*f].transform.is_empty(),
+            Kind::Jacobian(f) | Kind::JacobianDot(f) => outputs.frames[*f].jacobian.is_none(),
+            k => k.is_dynamics() && !outputs.has_lagrange_euler_dynamics(),
+        };
+        if underived {
+            return Ok(None);
+        }
+        let (f, _) = outputs.function(kind)?;
+        lagrange_euler(outputs, &f, pipeline).map(Some)
+    })
+}
+
+/// `program` optimised by `pipeline`, where the route made one.
+fn optimised(pipeline: &Pipeline, program: Option<Program>) -> Result<Option<(Program, Report)>> {
+    program.map(|p| pipeline.run_program(p)).transpose()
 }
 
 /// How many times the other routes' operation count (mul + add) the
