@@ -251,70 +251,108 @@ fn internal(message: String) -> Diagnostic {
         .help("the description should have been rejected by validation; please report this")
 }
 
-/// Lowers a validated description to a [`Robot`].
-pub fn lower(desc: &Description) -> Result<Robot, Diagnostic> {
-    let n = desc.links.len();
-    let link_index: HashMap<&str, usize> = desc
-        .links
-        .iter()
-        .enumerate()
-        .map(|(i, l)| (l.name.value.as_str(), i))
-        .collect();
-    let find = |name: &str| {
-        link_index
+/// The links' tree as the joints draw it, and each link's host (step 1).
+struct Tree<'d> {
+    desc: &'d Description,
+    link_index: HashMap<&'d str, usize>,
+    /// Each joint's (parent link, child link).
+    joint_ends: Vec<(usize, usize)>,
+    /// The link without a parent joint.
+    root: usize,
+    /// Each link's host and its pose in the host.
+    host: Vec<(usize, Transform)>,
+}
+
+impl<'d> Tree<'d> {
+    fn new(desc: &'d Description) -> Result<Self, Diagnostic> {
+        let n = desc.links.len();
+        let link_index: HashMap<&str, usize> = desc
+            .links
+            .iter()
+            .enumerate()
+            .map(|(i, l)| (l.name.value.as_str(), i))
+            .collect();
+        let mut tree = Tree {
+            desc,
+            link_index,
+            joint_ends: Vec::with_capacity(desc.joints.len()),
+            root: 0,
+            host: Vec::new(),
+        };
+        let mut parent_joint: Vec<Option<usize>> = vec![None; n];
+        for (j, joint) in desc.joints.iter().enumerate() {
+            let (p, c) = (
+                tree.find(&joint.parent.value)?,
+                tree.find(&joint.child.value)?,
+            );
+            parent_joint[c] = Some(j);
+            tree.joint_ends.push((p, c));
+        }
+        tree.root = (0..n)
+            .find(|&l| parent_joint[l].is_none())
+            .ok_or_else(|| internal("no root link".to_string()))?;
+        tree.host = tree.hosts(&parent_joint)?;
+        Ok(tree)
+    }
+
+    /// The index of the link called `name`.
+    fn find(&self, name: &str) -> Result<usize, Diagnostic> {
+        self.link_index
             .get(name)
             .copied()
             .ok_or_else(|| internal(format!("unknown link `{name}`")))
-    };
-    let mut parent_joint: Vec<Option<usize>> = vec![None; n];
-    let mut joint_ends = Vec::with_capacity(desc.joints.len());
-    for (j, joint) in desc.joints.iter().enumerate() {
-        let (p, c) = (find(&joint.parent.value)?, find(&joint.child.value)?);
-        parent_joint[c] = Some(j);
-        joint_ends.push((p, c));
     }
-    let root = (0..n)
-        .find(|&l| parent_joint[l].is_none())
-        .ok_or_else(|| internal("no root link".to_string()))?;
 
-    // Hosts: the nearest ancestor through fixed joints, and the link's pose in it.
-    let mut host: Vec<Option<(usize, Transform)>> = vec![None; n];
-    for start in 0..n {
-        let mut chain = Vec::new();
-        let mut at = start;
-        let (base_host, mut pose) = loop {
-            if let Some(h) = host[at] {
-                break h;
-            }
-            match parent_joint[at] {
-                Some(j) if desc.joints[j].kind.value == JointType::Fixed => {
-                    if chain.len() > n {
-                        return Err(internal("cycle of fixed joints".to_string()));
+    /// Each link's nearest ancestor through fixed joints, and its pose there.
+    fn hosts(&self, parent_joint: &[Option<usize>]) -> Result<Vec<(usize, Transform)>, Diagnostic> {
+        let n = parent_joint.len();
+        let mut host: Vec<Option<(usize, Transform)>> = vec![None; n];
+        for start in 0..n {
+            let mut chain = Vec::new();
+            let mut at = start;
+            let (base_host, mut pose) = loop {
+                if let Some(h) = host[at] {
+                    break h;
+                }
+                match parent_joint[at] {
+                    Some(j) if self.desc.joints[j].kind.value == JointType::Fixed => {
+                        if chain.len() > n {
+                            return Err(internal("cycle of fixed joints".to_string()));
+                        }
+                        chain.push((at, fixed_transform(&self.desc.joints[j])));
+                        at = self.joint_ends[j].0;
                     }
-                    chain.push((at, fixed_transform(&desc.joints[j])));
-                    at = joint_ends[j].0;
+                    _ => {
+                        host[at] = Some((at, Transform::identity()));
+                        break (at, Transform::identity());
+                    }
                 }
-                _ => {
-                    host[at] = Some((at, Transform::identity()));
-                    break (at, Transform::identity());
-                }
+            };
+            for (link, t) in chain.into_iter().rev() {
+                pose = pose.compose(&t);
+                host[link] = Some((base_host, pose));
             }
-        };
-        for (link, t) in chain.into_iter().rev() {
-            pose = pose.compose(&t);
-            host[link] = Some((base_host, pose));
         }
+        Ok(host
+            .into_iter()
+            .map(|h| h.unwrap_or((0, Transform::identity())))
+            .collect())
     }
-    let host: Vec<(usize, Transform)> = host
-        .into_iter()
-        .map(|h| h.unwrap_or((0, Transform::identity())))
-        .collect();
-    let mut parts: Vec<Vec<(Inertia, Transform)>> = vec![Vec::new(); n];
-    for (l, link) in desc.links.iter().enumerate() {
-        parts[host[l].0].push((link.inertial.inertia(), host[l].1));
-    }
-    let inertias: Vec<Inertia> = parts.iter().map(|p| combine_inertias(p)).collect();
 
+    /// Each host's combined inertia (the links' inertias in the host's frame).
+    fn inertias(&self) -> Vec<Inertia> {
+        let mut parts: Vec<Vec<(Inertia, Transform)>> = vec![Vec::new(); self.host.len()];
+        for (l, link) in self.desc.links.iter().enumerate() {
+            parts[self.host[l].0].push((link.inertial.inertia(), self.host[l].1));
+        }
+        parts.iter().map(|p| combine_inertias(p)).collect()
+    }
+}
+
+/// Lowers a validated description to a [`Robot`].
+pub fn lower(desc: &Description) -> Result<Robot, Diagnostic> {
+    let tree = Tree::new(desc)?;
+    let inertias = tree.inertias();
     let mut robot = Robot {
         name: desc.name.value.clone(),
         gravity: Vector3::from(desc.gravity.value),
@@ -326,14 +364,24 @@ pub fn lower(desc: &Description) -> Result<Robot, Diagnostic> {
         loops: Vec::new(),
     };
     let mut body_of: HashMap<usize, usize> = HashMap::new();
-    let root_name = desc.links[root].name.value.clone();
-    match desc.base.value {
-        Base::Fixed => {
-            robot.bodies.push(Body {
-                name: root_name,
-                inertia: inertias[root],
-            });
-        }
+    place_root(&mut robot, &tree, inertias[tree.root]);
+    body_of.insert(tree.root, robot.bodies.len() - 1);
+    place_joints(&mut robot, &tree, &inertias, &mut body_of)?;
+    place_frames(&mut robot, &tree, &body_of)?;
+    place_couplings(&mut robot, desc)?;
+    place_loops(&mut robot, desc)?;
+    Ok(robot)
+}
+
+/// The root body: the root link itself on a fixed base, behind a free joint from
+/// `world` on a floating one.
+fn place_root(robot: &mut Robot, tree: &Tree<'_>, inertia: Inertia) {
+    let root_name = tree.desc.links[tree.root].name.value.clone();
+    match tree.desc.base.value {
+        Base::Fixed => robot.bodies.push(Body {
+            name: root_name,
+            inertia,
+        }),
         Base::Floating => {
             robot.bodies.push(Body {
                 name: WORLD.to_string(),
@@ -347,23 +395,25 @@ pub fn lower(desc: &Description) -> Result<Robot, Diagnostic> {
                 &[(p, x), (p, y), (p, z), (r, x), (r, y), (r, z)],
                 Transform::identity(),
             );
-            attach(
-                &mut robot,
-                0,
-                chain,
-                &root_name,
-                inertias[root],
-                Drive {
-                    limits: Limits::default(),
-                    actuated: false,
-                    friction: None,
-                },
-            );
+            let drive = Drive {
+                limits: Limits::default(),
+                actuated: false,
+                friction: None,
+            };
+            attach(robot, 0, chain, &root_name, inertia, drive);
         }
     }
-    body_of.insert(root, robot.bodies.len() - 1);
+}
 
-    // Stable topological order of the moving joints.
+/// The moving joints in stable topological order (step 2), each decomposed into
+/// single-DOF joints (step 3).
+fn place_joints(
+    robot: &mut Robot,
+    tree: &Tree<'_>,
+    inertias: &[Inertia],
+    body_of: &mut HashMap<usize, usize>,
+) -> Result<(), Diagnostic> {
+    let desc = tree.desc;
     let moving: Vec<usize> = (0..desc.joints.len())
         .filter(|&j| desc.joints[j].kind.value != JointType::Fixed)
         .collect();
@@ -372,43 +422,49 @@ pub fn lower(desc: &Description) -> Result<Robot, Diagnostic> {
         let next = moving
             .iter()
             .copied()
-            .find(|&j| !placed[j] && body_of.contains_key(&host[joint_ends[j].0].0))
+            .find(|&j| !placed[j] && body_of.contains_key(&tree.host[tree.joint_ends[j].0].0))
             .ok_or_else(|| internal("joints do not form a tree".to_string()))?;
         placed[next] = true;
         let joint = &desc.joints[next];
-        let (parent_link, child_link) = joint_ends[next];
-        let (parent_host, prefix) = host[parent_link];
-        let parent_body = body_of[&parent_host];
-        let limits = joint
-            .limits
-            .as_ref()
-            .map_or_else(Limits::default, |l| l.value);
-        let actuated = joint
-            .actuated
-            .as_ref()
-            .map_or(joint.kind.value.actuated_by_default(), |a| a.value);
-        let friction = joint
-            .friction
-            .as_ref()
-            .filter(|_| joint.kind.value.is_single_dof())
-            .map(|f| f.value);
+        let (parent_link, child_link) = tree.joint_ends[next];
+        let (parent_host, prefix) = tree.host[parent_link];
+        let drive = Drive {
+            limits: joint
+                .limits
+                .as_ref()
+                .map_or_else(Limits::default, |l| l.value),
+            actuated: joint
+                .actuated
+                .as_ref()
+                .map_or(joint.kind.value.actuated_by_default(), |a| a.value),
+            friction: joint
+                .friction
+                .as_ref()
+                .filter(|_| joint.kind.value.is_single_dof())
+                .map(|f| f.value),
+        };
         attach(
-            &mut robot,
-            parent_body,
+            robot,
+            body_of[&parent_host],
             components(joint, &prefix),
             &joint.child.value,
             inertias[child_link],
-            Drive {
-                limits,
-                actuated,
-                friction,
-            },
+            drive,
         );
         body_of.insert(child_link, robot.bodies.len() - 1);
     }
+    Ok(())
+}
 
+/// The declared frames, then one frame for each merged link.
+fn place_frames(
+    robot: &mut Robot,
+    tree: &Tree<'_>,
+    body_of: &HashMap<usize, usize>,
+) -> Result<(), Diagnostic> {
+    let desc = tree.desc;
     let body_for = |link: usize| {
-        body_of.get(&host[link].0).copied().ok_or_else(|| {
+        body_of.get(&tree.host[link].0).copied().ok_or_else(|| {
             internal(format!(
                 "link `{}` is not placed",
                 desc.links[link].name.value
@@ -416,24 +472,29 @@ pub fn lower(desc: &Description) -> Result<Robot, Diagnostic> {
         })
     };
     for frame in &desc.frames {
-        let l = find(&frame.link.value)?;
+        let l = tree.find(&frame.link.value)?;
         robot.frames.push(Frame {
             name: frame.name.value.clone(),
             body: body_for(l)?,
-            transform: host[l]
+            transform: tree.host[l]
                 .1
                 .compose(&Transform::from_xyz_rpy(frame.xyz.value, frame.rpy.value)),
         });
     }
     for (l, link) in desc.links.iter().enumerate() {
-        if host[l].0 != l {
+        if tree.host[l].0 != l {
             robot.frames.push(Frame {
                 name: link.name.value.clone(),
                 body: body_for(l)?,
-                transform: host[l].1,
+                transform: tree.host[l].1,
             });
         }
     }
+    Ok(())
+}
+
+/// The couplings between single-DOF joints (step 4), friction carried to leaders.
+fn place_couplings(robot: &mut Robot, desc: &Description) -> Result<(), Diagnostic> {
     let kind_of = |name: &str| {
         desc.joints
             .iter()
@@ -458,9 +519,14 @@ pub fn lower(desc: &Description) -> Result<Robot, Diagnostic> {
             multiplier: c.multiplier.value,
             offset: c.offset.value,
         };
-        carry_friction(&mut robot, &coupling);
+        carry_friction(robot, &coupling);
         robot.couplings.push(coupling);
     }
+    Ok(())
+}
+
+/// The loop closures, between frames already placed.
+fn place_loops(robot: &mut Robot, desc: &Description) -> Result<(), Diagnostic> {
     for lp in &desc.loops {
         let frame = |name: &str| {
             robot
@@ -475,7 +541,7 @@ pub fn lower(desc: &Description) -> Result<Robot, Diagnostic> {
         };
         robot.loops.push(closure);
     }
-    Ok(robot)
+    Ok(())
 }
 
 /// Moves a coupling follower's friction onto its leader (see the module header).
