@@ -17,7 +17,7 @@ use super::generate_args::GenerateArgs;
 use super::progress::ProgressLine;
 use sdem_codegen::api::{catalogue, generate, Options, Parameters};
 use sdem_codegen::backend::namer::Namer;
-use sdem_codegen::backend::{c, rust, wgsl, write_files, File, Precision, Target, Trig};
+use sdem_codegen::backend::{c, rust, wgsl, write_files, File, Precision, Target, Trig, Unit};
 use sdem_codegen::ir::{text, OpCounts};
 use sdem_codegen::passes::{OptLevel, Report};
 use sdem_dynamics::model::{self, RenderOptions};
@@ -156,46 +156,7 @@ fn build(args: &Args) -> Result<(), Failure> {
     let reports = report.functions;
 
     let t = Instant::now();
-    let options = c::Options {
-        precision,
-        prefix: args.name.clone(),
-        trig: args.trig,
-    };
-    let rust_options = rust::Options {
-        precision,
-        name: args.name.clone(),
-        no_std: args.no_std,
-        trig: args.trig,
-        ..rust::Options::default()
-    };
-    let (mut files, prefix) = match args.target {
-        Target::C => (
-            c::write(&unit, &options)?,
-            c::writer::symbols(&unit, &options).prefix,
-        ),
-        Target::Rust => (
-            rust::write(&unit, &rust_options)?,
-            rust::writer::symbols(&unit, &rust_options).name,
-        ),
-        Target::Wgsl => {
-            let wgsl_options = wgsl::Options {
-                workgroup_size: args.workgroup_size,
-                name: args.name.clone(),
-            };
-            (
-                wgsl::write(&unit, &wgsl_options)?,
-                wgsl::writer::file_stem(&unit, &wgsl_options),
-            )
-        }
-    };
-    if args.emit.iter().any(|e| e == "ir") {
-        for f in &unit.functions {
-            files.push(File {
-                name: format!("{prefix}.{}.ir", Namer::mangle(&f.program.name)),
-                content: text::print(&f.program),
-            });
-        }
-    }
+    let files = target_files(args, &unit, precision)?;
     write_files(&args.out, &files)?;
     phases.push(("write", t.elapsed()));
 
@@ -216,6 +177,51 @@ fn build(args: &Args) -> Result<(), Failure> {
         }
     }
     Ok(())
+}
+
+/// The files of `--target` (and the IR texts `--emit ir` asks for) for `unit`.
+fn target_files(args: &Args, unit: &Unit, precision: Precision) -> Result<Vec<File>, Failure> {
+    let options = c::Options {
+        precision,
+        prefix: args.name.clone(),
+        trig: args.trig,
+    };
+    let rust_options = rust::Options {
+        precision,
+        name: args.name.clone(),
+        no_std: args.no_std,
+        trig: args.trig,
+        ..rust::Options::default()
+    };
+    let (mut files, prefix) = match args.target {
+        Target::C => (
+            c::write(unit, &options)?,
+            c::writer::symbols(unit, &options).prefix,
+        ),
+        Target::Rust => (
+            rust::write(unit, &rust_options)?,
+            rust::writer::symbols(unit, &rust_options).name,
+        ),
+        Target::Wgsl => {
+            let wgsl_options = wgsl::Options {
+                workgroup_size: args.workgroup_size,
+                name: args.name.clone(),
+            };
+            (
+                wgsl::write(unit, &wgsl_options)?,
+                wgsl::writer::file_stem(unit, &wgsl_options),
+            )
+        }
+    };
+    if args.emit.iter().any(|e| e == "ir") {
+        for f in &unit.functions {
+            files.push(File {
+                name: format!("{prefix}.{}.ir", Namer::mangle(&f.program.name)),
+                content: text::print(&f.program),
+            });
+        }
+    }
+    Ok(files)
 }
 
 /// The numeric base parameters, when `--params runtime-base` or the function

@@ -85,49 +85,7 @@ pub fn summary(robot: &Robot) -> String {
     tree(robot, 0, "", &mut out);
 
     out.push_str("\njoints:\n");
-    let mut rows = vec![[
-        "#".to_string(),
-        "name".to_string(),
-        "type".to_string(),
-        "parent → child".to_string(),
-        "axis".to_string(),
-        "limits".to_string(),
-        "actuated".to_string(),
-    ]];
-    for (i, j) in robot.joints.iter().enumerate() {
-        let l = j.limits;
-        let bound = |b: Option<f64>| b.map_or("-".to_string(), num);
-        let mut limits = if l.lower.is_some() || l.upper.is_some() {
-            format!("[{}, {}]", bound(l.lower), bound(l.upper))
-        } else {
-            "-".to_string()
-        };
-        if let Some(v) = l.velocity {
-            let _ = write!(limits, " v≤{}", num(v));
-        }
-        if let Some(e) = l.effort {
-            let _ = write!(limits, " f≤{}", num(e));
-        }
-        let follows = robot.couplings.iter().find(|c| c.follower == i);
-        let actuated = match (j.actuated, follows) {
-            (_, Some(c)) => format!("follows {}", robot.joints[c.leader].name),
-            (true, None) => "yes".to_string(),
-            (false, None) => "no".to_string(),
-        };
-        rows.push([
-            i.to_string(),
-            j.name.clone(),
-            kind(j.kind).to_string(),
-            format!(
-                "{} → {}",
-                robot.bodies[j.parent].name, robot.bodies[j.child].name
-            ),
-            vec3(&j.axis),
-            limits,
-            actuated,
-        ]);
-    }
-    table(&rows, &mut out);
+    joints_table(robot, &mut out);
 
     if !robot.frames.is_empty() {
         out.push_str("\nframes:\n");
@@ -194,6 +152,53 @@ pub fn summary(robot: &Robot) -> String {
         }
     }
     out
+}
+
+/// The joints' table of `sdem check`: name, type, bodies, axis, limits, actuation.
+fn joints_table(robot: &Robot, out: &mut String) {
+    let mut rows = vec![[
+        "#".to_string(),
+        "name".to_string(),
+        "type".to_string(),
+        "parent → child".to_string(),
+        "axis".to_string(),
+        "limits".to_string(),
+        "actuated".to_string(),
+    ]];
+    for (i, j) in robot.joints.iter().enumerate() {
+        let l = j.limits;
+        let bound = |b: Option<f64>| b.map_or("-".to_string(), num);
+        let mut limits = if l.lower.is_some() || l.upper.is_some() {
+            format!("[{}, {}]", bound(l.lower), bound(l.upper))
+        } else {
+            "-".to_string()
+        };
+        if let Some(v) = l.velocity {
+            let _ = write!(limits, " v≤{}", num(v));
+        }
+        if let Some(e) = l.effort {
+            let _ = write!(limits, " f≤{}", num(e));
+        }
+        let follows = robot.couplings.iter().find(|c| c.follower == i);
+        let actuated = match (j.actuated, follows) {
+            (_, Some(c)) => format!("follows {}", robot.joints[c.leader].name),
+            (true, None) => "yes".to_string(),
+            (false, None) => "no".to_string(),
+        };
+        rows.push([
+            i.to_string(),
+            j.name.clone(),
+            kind(j.kind).to_string(),
+            format!(
+                "{} → {}",
+                robot.bodies[j.parent].name, robot.bodies[j.child].name
+            ),
+            vec3(&j.axis),
+            limits,
+            actuated,
+        ]);
+    }
+    table(&rows, out);
 }
 
 /// Draws the subtree below `body`.

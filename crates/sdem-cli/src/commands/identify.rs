@@ -47,8 +47,8 @@ use sdem_dynamics::model::{
 use sdem_dynamics::{Friction, Robot};
 use sdem_num::identify::{
     consistent_fit, least_squares, noise_weights, observe, observe_with_friction, pseudo_inertia,
-    savitzky_golay, weighted_least_squares, BaseParameters, ConsistentOptions, Sample,
-    SavitzkyGolay,
+    savitzky_golay, weighted_least_squares, BaseParameters, ConsistentFit, ConsistentOptions, Fit,
+    Observation, Sample, SavitzkyGolay,
 };
 use sdem_num::{Oracle, PARAMETERS_PER_BODY};
 
@@ -210,29 +210,59 @@ pub fn parse_data(
         return Err(format!("{file}: no data lines after the header"));
     }
     if estimated {
-        if let Some(i) = (1..t.len()).find(|&i| t[i] <= t[i - 1]) {
-            return Err(format!(
-                "{file}:{}:{}: column `t`: time {} does not increase (previous line {})",
-                line_of[i],
-                t_col.map_or(0, |c| c + 1),
-                t[i],
-                t[i - 1]
-            ));
-        }
-        for (j, joint) in joints.iter().enumerate() {
-            let q: Vec<f64> = samples.iter().map(|s| s.q[j]).collect();
-            let d = savitzky_golay(&t, &q, filter)
-                .map_err(|e| format!("{file}: estimating q̇, q̈ of `{joint}`: {e}"))?;
-            for (s, (v, a)) in samples
-                .iter_mut()
-                .zip(d.velocity.iter().zip(&d.acceleration))
-            {
-                s.qd.push(*v);
-                s.qdd.push(*a);
-            }
-        }
+        let times = Times {
+            t: &t,
+            column: t_col.map_or(0, |c| c + 1),
+            lines: &line_of,
+        };
+        estimate_derivatives(file, joints, filter, &times, &mut samples)?;
     }
     Ok(Data { samples, estimated })
+}
+
+/// The samples' times, for messages with the `t` column's number (1-based) and each
+/// sample's line.
+struct Times<'a> {
+    t: &'a [f64],
+    column: usize,
+    lines: &'a [usize],
+}
+
+/// Fills each sample's q̇ and q̈ from `q` over time by the Savitzky–Golay `filter`.
+fn estimate_derivatives(
+    file: &str,
+    joints: &[&str],
+    filter: &SavitzkyGolay,
+    times: &Times<'_>,
+    samples: &mut [Sample],
+) -> Result<(), String> {
+    let Times {
+        t,
+        column: t_col,
+        lines: line_of,
+    } = *times;
+    if let Some(i) = (1..t.len()).find(|&i| t[i] <= t[i - 1]) {
+        return Err(format!(
+            "{file}:{}:{}: column `t`: time {} does not increase (previous line {})",
+            line_of[i],
+            t_col,
+            t[i],
+            t[i - 1]
+        ));
+    }
+    for (j, joint) in joints.iter().enumerate() {
+        let q: Vec<f64> = samples.iter().map(|s| s.q[j]).collect();
+        let d = savitzky_golay(t, &q, filter)
+            .map_err(|e| format!("{file}: estimating q̇, q̈ of `{joint}`: {e}"))?;
+        for (s, (v, a)) in samples
+            .iter_mut()
+            .zip(d.velocity.iter().zip(&d.acceleration))
+        {
+            s.qd.push(*v);
+            s.qdd.push(*a);
+        }
+    }
+    Ok(())
 }
 
 /// What `identify` produced: the printed report and, if asked, the description text.
@@ -248,8 +278,6 @@ fn physical(block: &[f64]) -> f64 {
     SymmetricEigen::new(pseudo_inertia(block)).eigenvalues.min()
 }
 
-/// Identifies `robot` from `data`; `description` (with its source name) is needed for
-/// the robot.toml output.
 /// How `identify` fits (the command's flags).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Options {
@@ -261,6 +289,208 @@ pub struct Options {
     pub weighted: bool,
 }
 
+/// The fits of one identification: ordinary or weighted least squares, and the
+/// consistent fit when asked.
+struct Fits {
+    base: BaseParameters,
+    observation: Observation,
+    fit: Fit,
+    /// The joints' noise estimates of the weighted fit.
+    noise: Option<Vec<f64>>,
+    /// The description's standard parameters.
+    prior: DVector<f64>,
+    consistent: Option<ConsistentFit>,
+}
+
+impl Fits {
+    fn new(robot: &Robot, data: &Data, options: Options) -> Result<Fits, Failure> {
+        let mut oracle = Oracle::new(robot)?.with_friction(options.friction);
+        let base = BaseParameters::find(robot)?;
+        let observation = if options.friction && robot.friction_joints().is_empty() {
+            observe_with_friction(&mut oracle, &base, &data.samples)
+        } else {
+            observe(&mut oracle, &base, &data.samples)
+        }?;
+        let mut fit = least_squares(&observation)?;
+        let mut noise = None;
+        // With weights, the consistent fit works on the weighted rows as well.
+        let (mut fitted, mut fitted_fit) = (observation.clone(), fit.clone());
+        if options.weighted {
+            let (weights, sigma) = noise_weights(&observation, &fit);
+            fitted = observation.weighted(&weights)?;
+            fitted_fit = least_squares(&fitted)?;
+            fit = weighted_least_squares(&observation, &weights)?;
+            noise = Some(sigma);
+        }
+        let prior = oracle.parameters();
+        let consistent = match options.consistent {
+            false => None,
+            true => {
+                let settings = ConsistentOptions::default();
+                let mut c =
+                    consistent_fit(&base, &fitted, &fitted_fit, prior.as_slice(), &settings)?;
+                // Residuals in the torques' own units, weighted or not.
+                let all: Vec<f64> = c.base.iter().chain(c.friction.iter()).copied().collect();
+                (c.residual_rms, c.joint_rms) = observation.residual_rms(&DVector::from_vec(all));
+                Some(c)
+            }
+        };
+        Ok(Fits {
+            base,
+            observation,
+            fit,
+            noise,
+            prior,
+            consistent,
+        })
+    }
+
+    /// The name of fitted parameter `k` (a base parameter, then the friction terms).
+    fn parameter_name(&self, k: usize, joints: &[&str]) -> String {
+        let (nb, nf) = (self.base.count(), self.observation.friction.len());
+        match k.checked_sub(nb) {
+            None => self.base.expression(k),
+            Some(e) if e < nf => {
+                format!(
+                    "fv_{} (viscous friction)",
+                    joints[self.observation.friction[e]]
+                )
+            }
+            Some(e) => format!(
+                "fc_{} (Coulomb friction)",
+                joints[self.observation.friction[e - nf]]
+            ),
+        }
+    }
+
+    /// The table of fitted parameters: estimate, standard deviation, relative
+    /// deviation, the consistent value, and the name.
+    fn table(&self, out: &mut String, joints: &[&str]) {
+        let mut header = format!(
+            "{:>3}  {:>14}  {:>11}  {:>8}",
+            "#", "estimate", "std dev", "rel."
+        );
+        if self.consistent.is_some() {
+            let _ = write!(header, "  {:>14}", "consistent");
+        }
+        let _ = writeln!(out, "{header}  base parameter");
+        let nb = self.base.count();
+        for k in 0..self.fit.parameters.len() {
+            let value = self.fit.parameters[k];
+            let sd = self.fit.std_dev[k];
+            let rel = if value != 0.0 {
+                format!("{:.2}%", 100.0 * sd / value.abs())
+            } else {
+                "-".into()
+            };
+            let mut row = format!("{:>3}  {value:>14.6e}  {sd:>11.3e}  {rel:>8}", k + 1);
+            if let Some(c) = &self.consistent {
+                let v = if k < nb {
+                    c.base[k]
+                } else {
+                    c.friction[k - nb]
+                };
+                let _ = write!(row, "  {v:>14.6e}");
+            }
+            let _ = writeln!(out, "{row}  {}", self.parameter_name(k, joints));
+        }
+    }
+
+    /// The printed report.
+    fn report(&self, robot: &Robot, data: &Data, joints: &[&str]) -> String {
+        let mut out = String::new();
+        let _ = writeln!(
+            out,
+            "robot `{}`: {} base parameters of {} standard, from {} samples ({} torque equations)",
+            robot.name,
+            self.base.count(),
+            self.base.standard_count(),
+            data.samples.len(),
+            self.observation.regressor.nrows()
+        );
+        let _ = writeln!(
+            out,
+            "velocities and accelerations: {}",
+            if data.estimated {
+                "estimated from t and q (Savitzky–Golay)"
+            } else {
+                "from the file"
+            }
+        );
+        let _ = writeln!(out);
+        self.table(&mut out, joints);
+        let _ = writeln!(out);
+        let per_joint = |values: &[f64]| -> String {
+            joints
+                .iter()
+                .zip(values)
+                .map(|(j, r)| format!("{j} {r:.4e}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        if let Some(sigma) = &self.noise {
+            let _ = writeln!(
+                out,
+                "weighted least squares, joint noise estimates: {}",
+                per_joint(sigma)
+            );
+        }
+        let _ = writeln!(out, "condition number: {:.4e}", self.fit.condition_number);
+        let _ = writeln!(
+            out,
+            "torque residual RMS: {:.4e} ({})",
+            self.fit.residual_rms,
+            per_joint(&self.fit.joint_rms)
+        );
+        if let Some(c) = &self.consistent {
+            let _ = writeln!(
+                out,
+                "consistent fit: torque residual RMS {:.4e} ({}), {} iterations",
+                c.residual_rms,
+                per_joint(&c.joint_rms),
+                c.iterations
+            );
+        }
+        out
+    }
+
+    /// The robot.toml text with the identified (consistent where fitted) parameters.
+    fn toml(
+        &self,
+        robot: &Robot,
+        description: &Description,
+        joints: &[&str],
+    ) -> Result<String, Failure> {
+        let nb = self.base.count();
+        let (standard, friction) = match &self.consistent {
+            Some(c) => (c.standard.clone(), c.friction.clone()),
+            None => (
+                self.base
+                    .to_standard(&self.fit.parameters.as_slice()[..nb], self.prior.as_slice())?,
+                self.fit
+                    .parameters
+                    .rows(nb, self.fit.parameters.len() - nb)
+                    .into_owned(),
+            ),
+        };
+        let nf = self.observation.friction.len();
+        let friction: Vec<(&str, Friction)> = self
+            .observation
+            .friction
+            .iter()
+            .enumerate()
+            .map(|(k, &c)| {
+                let f = Friction {
+                    viscous: friction[k],
+                    coulomb: friction[nf + k],
+                };
+                (joints[c], f)
+            })
+            .collect();
+        write_identified(robot, description, &standard, &self.prior, &friction)
+    }
+}
+
 /// Identifies `robot` from `data`; `description` (with its source name) is needed for
 /// the robot.toml output.
 pub fn identify(
@@ -269,189 +499,18 @@ pub fn identify(
     options: Options,
     description: Option<&Description>,
 ) -> Result<Outcome, Failure> {
-    let Options {
-        consistent,
-        friction,
-        weighted,
-    } = options;
-    let mut oracle = Oracle::new(robot)?.with_friction(friction);
-    let base = BaseParameters::find(robot)?;
-    let observation = if friction && robot.friction_joints().is_empty() {
-        observe_with_friction(&mut oracle, &base, &data.samples)
-    } else {
-        observe(&mut oracle, &base, &data.samples)
-    }?;
-    let mut fit = least_squares(&observation)?;
-    let mut noise = None;
-    // With weights, the consistent fit works on the weighted rows as well.
-    let (mut fitted, mut fitted_fit) = (observation.clone(), fit.clone());
-    if weighted {
-        let (weights, sigma) = noise_weights(&observation, &fit);
-        fitted = observation.weighted(&weights)?;
-        fitted_fit = least_squares(&fitted)?;
-        fit = weighted_least_squares(&observation, &weights)?;
-        noise = Some(sigma);
-    }
-    let prior = oracle.parameters();
-    let consistent = if consistent {
-        Some(
-            consistent_fit(
-                &base,
-                &fitted,
-                &fitted_fit,
-                prior.as_slice(),
-                &ConsistentOptions::default(),
-            )
-            .map(|mut c| {
-                // Residuals in the torques' own units, weighted or not.
-                let all: Vec<f64> = c.base.iter().chain(c.friction.iter()).copied().collect();
-                let (rms, joints) = observation.residual_rms(&DVector::from_vec(all));
-                c.residual_rms = rms;
-                c.joint_rms = joints;
-                c
-            })?,
-        )
-    } else {
-        None
-    };
+    let fits = Fits::new(robot, data, options)?;
     let joints: Vec<&str> = robot
         .independent_joints()
         .into_iter()
         .map(|j| robot.joints[j].name.as_str())
         .collect();
-    let mut out = String::new();
-    let _ = writeln!(
-        out,
-        "robot `{}`: {} base parameters of {} standard, from {} samples ({} torque equations)",
-        robot.name,
-        base.count(),
-        base.standard_count(),
-        data.samples.len(),
-        observation.regressor.nrows()
-    );
-    let _ = writeln!(
-        out,
-        "velocities and accelerations: {}",
-        if data.estimated {
-            "estimated from t and q (Savitzky–Golay)"
-        } else {
-            "from the file"
-        }
-    );
-    let _ = writeln!(out);
-    let mut header = format!(
-        "{:>3}  {:>14}  {:>11}  {:>8}",
-        "#", "estimate", "std dev", "rel."
-    );
-    if consistent.is_some() {
-        let _ = write!(header, "  {:>14}", "consistent");
-    }
-    let _ = writeln!(out, "{header}  base parameter");
-    let nb = base.count();
-    for k in 0..fit.parameters.len() {
-        let value = fit.parameters[k];
-        let sd = fit.std_dev[k];
-        let rel = if value != 0.0 {
-            format!("{:.2}%", 100.0 * sd / value.abs())
-        } else {
-            "-".into()
-        };
-        let mut row = format!("{:>3}  {value:>14.6e}  {sd:>11.3e}  {rel:>8}", k + 1);
-        if let Some(c) = &consistent {
-            let v = if k < nb {
-                c.base[k]
-            } else {
-                c.friction[k - nb]
-            };
-            let _ = write!(row, "  {v:>14.6e}");
-        }
-        let nf = observation.friction.len();
-        let name = match k.checked_sub(nb) {
-            None => base.expression(k),
-            Some(e) if e < nf => {
-                format!("fv_{} (viscous friction)", joints[observation.friction[e]])
-            }
-            Some(e) => format!(
-                "fc_{} (Coulomb friction)",
-                joints[observation.friction[e - nf]]
-            ),
-        };
-        let _ = writeln!(out, "{row}  {name}");
-    }
-    let _ = writeln!(out);
-    if let Some(sigma) = &noise {
-        let _ = writeln!(
-            out,
-            "weighted least squares, joint noise estimates: {}",
-            joints
-                .iter()
-                .zip(sigma)
-                .map(|(j, s)| format!("{j} {s:.4e}"))
-                .collect::<Vec<_>>()
-                .join(", ")
-        );
-    }
-    let _ = writeln!(out, "condition number: {:.4e}", fit.condition_number);
-    let per_joint = |rms: &[f64]| -> String {
-        joints
-            .iter()
-            .zip(rms)
-            .map(|(j, r)| format!("{j} {r:.4e}"))
-            .collect::<Vec<_>>()
-            .join(", ")
-    };
-    let _ = writeln!(
-        out,
-        "torque residual RMS: {:.4e} ({})",
-        fit.residual_rms,
-        per_joint(&fit.joint_rms)
-    );
-    if let Some(c) = &consistent {
-        let _ = writeln!(
-            out,
-            "consistent fit: torque residual RMS {:.4e} ({}), {} iterations",
-            c.residual_rms,
-            per_joint(&c.joint_rms),
-            c.iterations
-        );
-    }
+    let report = fits.report(robot, data, &joints);
     let toml = match description {
         None => None,
-        Some(description) => {
-            let (standard, friction) = match &consistent {
-                Some(c) => (c.standard.clone(), c.friction.clone()),
-                None => (
-                    base.to_standard(&fit.parameters.as_slice()[..nb], prior.as_slice())?,
-                    fit.parameters
-                        .rows(nb, fit.parameters.len() - nb)
-                        .into_owned(),
-                ),
-            };
-            let friction: Vec<(&str, Friction)> = observation
-                .friction
-                .iter()
-                .enumerate()
-                .map(|(k, &c)| {
-                    let nf = observation.friction.len();
-                    (
-                        joints[c],
-                        Friction {
-                            viscous: friction[k],
-                            coulomb: friction[nf + k],
-                        },
-                    )
-                })
-                .collect();
-            Some(write_identified(
-                robot,
-                description,
-                &standard,
-                &prior,
-                &friction,
-            )?)
-        }
+        Some(description) => Some(fits.toml(robot, description, &joints)?),
     };
-    Ok(Outcome { report: out, toml })
+    Ok(Outcome { report, toml })
 }
 
 /// The description with each link's inertial data replaced by its pseudo-inertia from

@@ -26,7 +26,7 @@ use std::fmt::Write;
 use nalgebra::{Vector2, Vector3};
 use sdem_dynamics::{JointKind, LoopKind, Robot};
 
-use super::scene::Scene;
+use super::scene::{JointGlyph, Scene};
 
 /// One view: the world directions that point right and up on the page, and the one
 /// that points at the viewer.
@@ -338,116 +338,9 @@ fn draw_view(out: &mut String, scene: &Scene, place: &Placement, k: usize) {
         px(base.x + 7.0),
         px(base.y + 10.0)
     );
-    for link in &scene.links {
-        let points: Vec<String> = link.points.iter().map(|p| place.xy(p)).collect();
-        let _ = writeln!(
-            out,
-            r#"<polyline class="link" data-body="{}" data-to="{}" points="{}"/>"#,
-            escape(&link.body),
-            escape(&link.to),
-            points.join(" ")
-        );
-    }
-    for l in &scene.loops {
-        let (a, b) = (place.at(&l.a), place.at(&l.b));
-        let _ = writeln!(
-            out,
-            r#"<line class="loop" data-name="{}" data-kind="{}" x1="{}" y1="{}" x2="{}" y2="{}"/>"#,
-            escape(&l.name),
-            loop_kind_name(l.kind),
-            px(a.x),
-            px(a.y),
-            px(b.x),
-            px(b.y)
-        );
-    }
-    let heaviest = scene.masses.iter().map(|m| m.mass).fold(0.0, f64::max);
-    for m in &scene.masses {
-        let c = place.at(&m.com);
-        let _ = writeln!(
-            out,
-            r#"<circle class="com" data-body="{}" data-mass="{}" cx="{}" cy="{}" r="{}"/>"#,
-            escape(&m.body),
-            value(m.mass),
-            px(c.x),
-            px(c.y),
-            px(COM_RADIUS * (m.mass / heaviest).sqrt())
-        );
-    }
+    draw_bodies(out, scene, place);
     for j in &scene.joints {
-        let o = place.at(&j.origin);
-        let tip = place.at(&(j.origin + j.axis * (AXIS_LENGTH * size)));
-        let _ = writeln!(
-            out,
-            r#"<g class="joint {}" data-name="{}">"#,
-            kind_name(j.kind),
-            escape(&j.name)
-        );
-        let along = j.axis.dot(&place.view.toward);
-        match j.kind {
-            JointKind::Revolute => {
-                let _ = writeln!(
-                    out,
-                    r#"<circle class="revolute-glyph" cx="{}" cy="{}" r="5.50"/>"#,
-                    px(o.x),
-                    px(o.y)
-                );
-            }
-            JointKind::Prismatic => {
-                let d = tip - o;
-                let u = if d.norm() >= 1.0 {
-                    d / d.norm()
-                } else {
-                    Vector2::new(1.0, 0.0)
-                };
-                let n = Vector2::new(-u.y, u.x);
-                for s in [-2.5, 2.5] {
-                    let c = o + u * s;
-                    let (a, b) = (c + n * 6.0, c - n * 6.0);
-                    let _ = writeln!(
-                        out,
-                        r#"<line class="prismatic-glyph" x1="{}" y1="{}" x2="{}" y2="{}"/>"#,
-                        px(a.x),
-                        px(a.y),
-                        px(b.x),
-                        px(b.y)
-                    );
-                }
-            }
-        }
-        // An axis along the line of sight: a dot if it points at the viewer, a cross
-        // if away (the arrow would have no length).
-        if (tip - o).norm() < 1.0 {
-            if along > 0.0 {
-                let _ = writeln!(
-                    out,
-                    r#"<circle class="axis-toward" cx="{}" cy="{}" r="1.50"/>"#,
-                    px(o.x),
-                    px(o.y)
-                );
-            } else {
-                let _ = writeln!(
-                    out,
-                    r#"<path class="axis-away" d="M{},{}L{},{}M{},{}L{},{}"/>"#,
-                    px(o.x - 3.0),
-                    px(o.y - 3.0),
-                    px(o.x + 3.0),
-                    px(o.y + 3.0),
-                    px(o.x - 3.0),
-                    px(o.y + 3.0),
-                    px(o.x + 3.0),
-                    px(o.y - 3.0)
-                );
-            }
-        }
-        arrow(out, o, tip);
-        let _ = writeln!(
-            out,
-            r#"<circle class="joint-origin" cx="{}" cy="{}" r="2.00"/>"#,
-            px(o.x),
-            px(o.y)
-        );
-        out.push_str("</g>\n");
+        draw_joint(out, j, place, size);
     }
     for f in &scene.frames {
         let o = place.at(&f.origin);
@@ -502,6 +395,123 @@ fn draw_view(out: &mut String, scene: &Scene, place: &Placement, k: usize) {
         px(bx + metres * place.scale + 6.0),
         px(by + 4.0),
         value(metres)
+    );
+    out.push_str("</g>\n");
+}
+
+/// The links, loop closures and centres of mass of one view.
+fn draw_bodies(out: &mut String, scene: &Scene, place: &Placement) {
+    for link in &scene.links {
+        let points: Vec<String> = link.points.iter().map(|p| place.xy(p)).collect();
+        let _ = writeln!(
+            out,
+            r#"<polyline class="link" data-body="{}" data-to="{}" points="{}"/>"#,
+            escape(&link.body),
+            escape(&link.to),
+            points.join(" ")
+        );
+    }
+    for l in &scene.loops {
+        let (a, b) = (place.at(&l.a), place.at(&l.b));
+        let _ = writeln!(
+            out,
+            r#"<line class="loop" data-name="{}" data-kind="{}" x1="{}" y1="{}" x2="{}" y2="{}"/>"#,
+            escape(&l.name),
+            loop_kind_name(l.kind),
+            px(a.x),
+            px(a.y),
+            px(b.x),
+            px(b.y)
+        );
+    }
+    let heaviest = scene.masses.iter().map(|m| m.mass).fold(0.0, f64::max);
+    for m in &scene.masses {
+        let c = place.at(&m.com);
+        let _ = writeln!(
+            out,
+            r#"<circle class="com" data-body="{}" data-mass="{}" cx="{}" cy="{}" r="{}"/>"#,
+            escape(&m.body),
+            value(m.mass),
+            px(c.x),
+            px(c.y),
+            px(COM_RADIUS * (m.mass / heaviest).sqrt())
+        );
+    }
+}
+
+/// One joint's glyph, axis arrow and origin.
+fn draw_joint(out: &mut String, j: &JointGlyph, place: &Placement, size: f64) {
+    let o = place.at(&j.origin);
+    let tip = place.at(&(j.origin + j.axis * (AXIS_LENGTH * size)));
+    let _ = writeln!(
+        out,
+        r#"<g class="joint {}" data-name="{}">"#,
+        kind_name(j.kind),
+        escape(&j.name)
+    );
+    let along = j.axis.dot(&place.view.toward);
+    match j.kind {
+        JointKind::Revolute => {
+            let _ = writeln!(
+                out,
+                r#"<circle class="revolute-glyph" cx="{}" cy="{}" r="5.50"/>"#,
+                px(o.x),
+                px(o.y)
+            );
+        }
+        JointKind::Prismatic => {
+            let d = tip - o;
+            let u = if d.norm() >= 1.0 {
+                d / d.norm()
+            } else {
+                Vector2::new(1.0, 0.0)
+            };
+            let n = Vector2::new(-u.y, u.x);
+            for s in [-2.5, 2.5] {
+                let c = o + u * s;
+                let (a, b) = (c + n * 6.0, c - n * 6.0);
+                let _ = writeln!(
+                    out,
+                    r#"<line class="prismatic-glyph" x1="{}" y1="{}" x2="{}" y2="{}"/>"#,
+                    px(a.x),
+                    px(a.y),
+                    px(b.x),
+                    px(b.y)
+                );
+            }
+        }
+    }
+    // An axis along the line of sight: a dot if it points at the viewer, a cross
+    // if away (the arrow would have no length).
+    if (tip - o).norm() < 1.0 {
+        if along > 0.0 {
+            let _ = writeln!(
+                out,
+                r#"<circle class="axis-toward" cx="{}" cy="{}" r="1.50"/>"#,
+                px(o.x),
+                px(o.y)
+            );
+        } else {
+            let _ = writeln!(
+                out,
+                r#"<path class="axis-away" d="M{},{}L{},{}M{},{}L{},{}"/>"#,
+                px(o.x - 3.0),
+                px(o.y - 3.0),
+                px(o.x + 3.0),
+                px(o.y + 3.0),
+                px(o.x - 3.0),
+                px(o.y + 3.0),
+                px(o.x + 3.0),
+                px(o.y - 3.0)
+            );
+        }
+    }
+    arrow(out, o, tip);
+    let _ = writeln!(
+        out,
+        r#"<circle class="joint-origin" cx="{}" cy="{}" r="2.00"/>"#,
+        px(o.x),
+        px(o.y)
     );
     out.push_str("</g>\n");
 }
