@@ -21,6 +21,79 @@ enum Range<T> {
     Indices(usize, usize),
 }
 
+impl<T: Real> Range<T> {
+    /// `RANGE` with its bounds (`VL`, `VU`) and indices (`IL`, `IU`) for order `n`;
+    /// `RANGE` itself is checked to be one of `'A'`, `'V'`, `'I'`.
+    fn parse(range: u8, n: usize, (vl, vu): (T, T), (il, iu): (i32, i32)) -> Result<Self, Stop> {
+        match range {
+            b'A' => Ok(Range::All),
+            b'V' => {
+                if n > 0 && vu <= vl {
+                    return Err(Stop::Argument(8));
+                }
+                Ok(Range::Interval(vl, vu))
+            }
+            _ => {
+                let first = usize::try_from(il)
+                    .ok()
+                    .filter(|&il| il >= 1 && il <= n.max(1));
+                let first = first.ok_or(Stop::Argument(9))?;
+                let last = usize::try_from(iu)
+                    .ok()
+                    .filter(|&iu| iu >= n.min(first) && iu <= n);
+                Ok(Range::Indices(first, last.ok_or(Stop::Argument(10))?))
+            }
+        }
+    }
+
+    /// The first selected eigenvalue's index and how many are selected, of the
+    /// ascending `values`.
+    fn select(&self, values: &[T]) -> (usize, usize) {
+        let n = values.len();
+        match *self {
+            Range::All => (0, n),
+            Range::Indices(il, iu) => (il - 1, iu + 1 - il),
+            Range::Interval(vl, vu) => {
+                let below = |bound: T| values.iter().filter(|&&v| v <= bound).count();
+                let first = below(vl);
+                (first, below(vu) - first)
+            }
+        }
+    }
+}
+
+/// The eigenvalues of the symmetric matrix whose lower triangle is `lower`, ascending,
+/// and with `wantz` its eigenvectors; `INFO = 1` when faer's iteration fails.
+fn decompose<T: Real>(
+    lower: faer::MatRef<'_, T>,
+    wantz: bool,
+) -> Result<(Diag<T>, Option<Mat<T>>), Stop> {
+    let n = lower.nrows();
+    let mut values = Diag::<T>::zeros(n);
+    let mut vectors = wantz.then(|| Mat::<T>::zeros(n, n));
+    let compute = if wantz {
+        ComputeEigenvectors::Yes
+    } else {
+        ComputeEigenvectors::No
+    };
+    let mut scratch = MemBuffer::new(self_adjoint_evd_scratch::<T>(
+        n,
+        compute,
+        Par::Seq,
+        Default::default(),
+    ));
+    self_adjoint_evd(
+        lower,
+        values.as_mut(),
+        vectors.as_mut().map(|v| v.as_mut()),
+        Par::Seq,
+        MemStack::new(&mut scratch),
+        Default::default(),
+    )
+    .map_err(|_| Stop::Numerical(1))?;
+    Ok((values, vectors))
+}
+
 /// LAPACK's minimum `LWORK` and `LIWORK` for `?syevr` of order `n`, which a workspace
 /// query reports (the routines allocate their own scratch, so the minimum is optimal).
 fn workspace(n: usize) -> (usize, usize) {
@@ -71,25 +144,7 @@ pub(crate) unsafe fn syevr<T: Real>(
     let uplo = Uplo::parse(uplo, 3)?;
     let n = dim(n, 4)?;
     let lda = lead(lda, n, 6)?;
-    let range = match range {
-        b'A' => Range::All,
-        b'V' => {
-            if n > 0 && vu <= vl {
-                return Err(Stop::Argument(8));
-            }
-            Range::Interval(vl, vu)
-        }
-        _ => {
-            let first = usize::try_from(il)
-                .ok()
-                .filter(|&il| il >= 1 && il <= n.max(1));
-            let first = first.ok_or(Stop::Argument(9))?;
-            let last = usize::try_from(iu)
-                .ok()
-                .filter(|&iu| iu >= n.min(first) && iu <= n);
-            Range::Indices(first, last.ok_or(Stop::Argument(10))?)
-        }
-    };
+    let range = Range::parse(range, n, (vl, vu), (il, iu))?;
     let ldz = usize::try_from(ldz)
         .ok()
         .filter(|&ldz| ldz >= 1 && !(wantz && ldz < n));
@@ -125,39 +180,10 @@ pub(crate) unsafe fn syevr<T: Real>(
     if (0..n).any(|j| (j..n).any(|i| !lower[(i, j)].finite())) {
         return Err(Stop::Numerical(1));
     }
-    let mut values = Diag::<T>::zeros(n);
-    let mut vectors = wantz.then(|| Mat::<T>::zeros(n, n));
-    let compute = if wantz {
-        ComputeEigenvectors::Yes
-    } else {
-        ComputeEigenvectors::No
-    };
-    let mut scratch = MemBuffer::new(self_adjoint_evd_scratch::<T>(
-        n,
-        compute,
-        Par::Seq,
-        Default::default(),
-    ));
-    self_adjoint_evd(
-        lower,
-        values.as_mut(),
-        vectors.as_mut().map(|v| v.as_mut()),
-        Par::Seq,
-        MemStack::new(&mut scratch),
-        Default::default(),
-    )
-    .map_err(|_| Stop::Numerical(1))?;
-    let values = values.column_vector();
+    let (values, vectors) = decompose(lower, wantz)?;
+    let values: Vec<T> = values.column_vector().iter().copied().collect();
 
-    let (first, count) = match range {
-        Range::All => (0, n),
-        Range::Indices(il, iu) => (il - 1, iu + 1 - il),
-        Range::Interval(vl, vu) => {
-            let below = |bound: T| (0..n).filter(|&i| values[i] <= bound).count();
-            let first = below(vl);
-            (first, below(vu) - first)
-        }
-    };
+    let (first, count) = range.select(&values);
     let whole_spectrum = count == n;
     // SAFETY: M is a scalar output, W has n elements.
     unsafe {

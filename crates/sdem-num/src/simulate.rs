@@ -401,17 +401,14 @@ pub fn simulate(
     simulate_with_progress(model, q0, qd0, torque, settings, &mut |_| {})
 }
 
-/// [`simulate`], calling `progress(t)` with the simulated time after every recorded
-/// sample (for a progress bar).
-pub fn simulate_with_progress(
-    model: &mut dyn DynamicsModel,
+/// Checks the initial state's lengths, the torque table's width and the step settings.
+fn check_inputs(
+    n: usize,
     q0: &[f64],
     qd0: &[f64],
     torque: &Torque,
     settings: &Settings,
-    progress: &mut dyn FnMut(f64),
-) -> SolverResult<Trajectory> {
-    let n = model.dof();
+) -> SolverResult<()> {
     check_len("q0", q0, n)?;
     check_len("qd0", qd0, n)?;
     if let Torque::Table(table) = torque {
@@ -432,6 +429,42 @@ pub fn simulate_with_progress(
             "dt must be positive and the duration non-negative".into(),
         ));
     }
+    Ok(())
+}
+
+/// The forward-dynamics solver for `model`: the tree's, or the loop method of
+/// `settings` for a closed chain (the reduction's basis taken at `q`).
+fn solver_for(
+    model: &mut dyn DynamicsModel,
+    q: &[f64],
+    settings: &Settings,
+) -> SolverResult<Solver> {
+    let n = model.dof();
+    if model.constraint_equations() == 0 {
+        return Ok(Solver::Tree(ForwardDynamics::new(n)));
+    }
+    Ok(match &settings.loops {
+        LoopMethod::Augmentation => {
+            Solver::Augmented(Augmentation::new(&*model, settings.baumgarte))
+        }
+        LoopMethod::Reduction(basis) => {
+            Solver::Reduced(Reduction::new(model, q, basis.clone(), settings.baumgarte)?)
+        }
+    })
+}
+
+/// [`simulate`], calling `progress(t)` with the simulated time after every recorded
+/// sample (for a progress bar).
+pub fn simulate_with_progress(
+    model: &mut dyn DynamicsModel,
+    q0: &[f64],
+    qd0: &[f64],
+    torque: &Torque,
+    settings: &Settings,
+    progress: &mut dyn FnMut(f64),
+) -> SolverResult<Trajectory> {
+    let n = model.dof();
+    check_inputs(n, q0, qd0, torque, settings)?;
     let names: Vec<String> = (0..n)
         .map(|i| model.coordinate_name(i).to_string())
         .collect();
@@ -449,21 +482,7 @@ pub fn simulate_with_progress(
             .zip(q0)
             .fold(0.0, |a: f64, (x, y)| a.max((x - y).abs()));
     }
-    let solver = if !closed {
-        Solver::Tree(ForwardDynamics::new(n))
-    } else {
-        match &settings.loops {
-            LoopMethod::Augmentation => {
-                Solver::Augmented(Augmentation::new(&*model, settings.baumgarte))
-            }
-            LoopMethod::Reduction(basis) => Solver::Reduced(Reduction::new(
-                model,
-                &state.q,
-                basis.clone(),
-                settings.baumgarte,
-            )?),
-        }
-    };
+    let solver = solver_for(model, &state.q, settings)?;
     let mut residual = vec![0.0; model.constraint_equations()];
     let mut plant = Plant {
         model,

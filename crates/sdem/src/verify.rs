@@ -123,15 +123,7 @@ pub fn expected(
         Kind::MassMatrix => row_major(&oracle.mass_matrix(&st.q)?),
         Kind::Coriolis => oracle.coriolis(&st.q, &st.qd)?.as_slice().to_vec(),
         Kind::Gravity => oracle.gravity(&st.q)?.as_slice().to_vec(),
-        Kind::ForwardDynamics => {
-            let m = oracle.mass_matrix(&st.q)?;
-            let b = DVector::from_column_slice(&st.tau) - oracle.bias(&st.q, &st.qd)?;
-            m.lu()
-                .solve(&b)
-                .ok_or(Error::SingularReference { floating: false })?
-                .as_slice()
-                .to_vec()
-        }
+        Kind::ForwardDynamics => forward_dynamics(oracle, &st.q, &st.qd, &st.tau)?,
         Kind::Fk(f) => {
             let t = oracle.frame_pose(&st.q, &generated.frames[*f])?;
             row_major(&DMatrix::from_iterator(4, 4, t.iter().copied()))
@@ -153,92 +145,102 @@ pub fn expected(
         Kind::LoopResidual => oracle.loop_residual(&st.q)?.as_slice().to_vec(),
         Kind::LoopJacobian => row_major(&oracle.loop_jacobian(&st.q)?),
         Kind::LoopGamma => oracle.loop_gamma(&st.q, &st.qd)?.as_slice().to_vec(),
-        Kind::InverseDynamicsDerivatives => {
-            let mut tau = |q: &[f64], qd: &[f64]| {
-                oracle
-                    .inverse_dynamics(q, qd, &st.qdd)
-                    .map(|t| t.as_slice().to_vec())
-                    .map_err(Error::from)
-            };
-            let mut out = tau(&st.q, &st.qd)?;
-            let dq = central_difference(&st.q, |x| tau(x, &st.qd))?;
-            let dqd = central_difference(&st.qd, |x| tau(&st.q, x))?;
-            out.extend(dq);
-            out.extend(dqd);
-            out
-        }
-        Kind::ForwardDynamicsDerivatives => {
-            let mut qdd = |q: &[f64], qd: &[f64], tau: &[f64]| -> Result<Vec<f64>> {
-                let m = oracle.mass_matrix(q)?;
-                let b = DVector::from_column_slice(tau) - oracle.bias(q, qd)?;
-                Ok(m.lu()
-                    .solve(&b)
-                    .ok_or(Error::SingularReference { floating: false })?
-                    .as_slice()
-                    .to_vec())
-            };
-            let mut out = qdd(&st.q, &st.qd, &st.tau)?;
-            let dq = central_difference(&st.q, |x| qdd(x, &st.qd, &st.tau))?;
-            let dqd = central_difference(&st.qd, |x| qdd(&st.q, x, &st.tau))?;
-            let dtau = central_difference(&st.tau, |x| qdd(&st.q, &st.qd, x))?;
-            out.extend(dq);
-            out.extend(dqd);
-            out.extend(dtau);
-            out
-        }
-        Kind::Floating(name) => {
-            let tree = |x: &[f64]| -> Result<Vec<f64>> {
-                x.get(6..)
-                    .map(<[f64]>::to_vec)
-                    .ok_or(Error::BaseCoordinates)
-            };
-            let (q, qd, qdd) = (tree(&st.q)?, tree(&st.qd)?, tree(&st.qdd)?);
-            match *name {
-                "floating_forward_dynamics" => {
-                    let (m, b) = floating_system(oracle, st)?;
-                    m.lu()
-                        .solve(&b)
-                        .ok_or(Error::SingularReference { floating: true })?
-                        .as_slice()
-                        .to_vec()
-                }
-                "floating_inverse_dynamics" => oracle
-                    .floating_inverse_dynamics(
-                        &st.base_pose,
-                        &st.base_vel,
-                        &st.base_acc,
-                        &q,
-                        &qd,
-                        &qdd,
-                    )?
-                    .as_slice()
-                    .to_vec(),
-                "floating_mass_matrix" => row_major(&oracle.floating_mass_matrix(&q)?),
-                "floating_bias" => oracle
-                    .floating_bias(&st.base_pose, &st.base_vel, &q, &qd)?
-                    .as_slice()
-                    .to_vec(),
-                other => return Err(Error::NoReference(other.to_string())),
-            }
-        }
-        Kind::JacobianDot(f) => {
-            let name = &generated.frames[*f];
-            let n = st.q.len();
-            let h = FD_STEP * st.q.iter().fold(1.0f64, |m, x| m.max(x.abs()));
-            let at = |oracle: &mut Oracle, s: f64| {
-                let q: Vec<f64> = (0..n).map(|k| st.q[k] + s * st.qd[k]).collect();
-                oracle
-                    .frame_jacobian(&q, name, Alignment::World)
-                    .map(|j| row_major(&j))
-                    .map_err(Error::from)
-            };
-            let (plus, minus) = (at(oracle, h)?, at(oracle, -h)?);
-            plus.iter()
-                .zip(&minus)
-                .map(|(a, b)| (a - b) / (2.0 * h))
-                .collect()
-        }
+        Kind::InverseDynamicsDerivatives => inverse_dynamics_derivatives(oracle, st)?,
+        Kind::ForwardDynamicsDerivatives => forward_dynamics_derivatives(oracle, st)?,
+        Kind::Floating(name) => floating_expected(oracle, name, st)?,
+        Kind::JacobianDot(f) => jacobian_dot(oracle, &generated.frames[*f], st)?,
     })
+}
+
+/// The reference's q̈ = M⁻¹ (τ − bias).
+fn forward_dynamics(oracle: &mut Oracle, q: &[f64], qd: &[f64], tau: &[f64]) -> Result<Vec<f64>> {
+    let m = oracle.mass_matrix(q)?;
+    let b = DVector::from_column_slice(tau) - oracle.bias(q, qd)?;
+    Ok(m.lu()
+        .solve(&b)
+        .ok_or(Error::SingularReference { floating: false })?
+        .as_slice()
+        .to_vec())
+}
+
+/// τ and its derivatives in q and q̇ by central differences, as
+/// `inverse_dynamics_derivatives` lays them out.
+fn inverse_dynamics_derivatives(oracle: &mut Oracle, st: &State) -> Result<Vec<f64>> {
+    let mut tau = |q: &[f64], qd: &[f64]| {
+        oracle
+            .inverse_dynamics(q, qd, &st.qdd)
+            .map(|t| t.as_slice().to_vec())
+            .map_err(Error::from)
+    };
+    let mut out = tau(&st.q, &st.qd)?;
+    let dq = central_difference(&st.q, |x| tau(x, &st.qd))?;
+    let dqd = central_difference(&st.qd, |x| tau(&st.q, x))?;
+    out.extend(dq);
+    out.extend(dqd);
+    Ok(out)
+}
+
+/// q̈ and its derivatives in q, q̇ and τ by central differences, as
+/// `forward_dynamics_derivatives` lays them out.
+fn forward_dynamics_derivatives(oracle: &mut Oracle, st: &State) -> Result<Vec<f64>> {
+    let mut qdd = |q: &[f64], qd: &[f64], tau: &[f64]| forward_dynamics(oracle, q, qd, tau);
+    let mut out = qdd(&st.q, &st.qd, &st.tau)?;
+    let dq = central_difference(&st.q, |x| qdd(x, &st.qd, &st.tau))?;
+    let dqd = central_difference(&st.qd, |x| qdd(&st.q, x, &st.tau))?;
+    let dtau = central_difference(&st.tau, |x| qdd(&st.q, &st.qd, x))?;
+    out.extend(dq);
+    out.extend(dqd);
+    out.extend(dtau);
+    Ok(out)
+}
+
+/// The reference's value of the floating-base function `name` at `st`.
+fn floating_expected(oracle: &mut Oracle, name: &str, st: &State) -> Result<Vec<f64>> {
+    let tree = |x: &[f64]| -> Result<Vec<f64>> {
+        x.get(6..)
+            .map(<[f64]>::to_vec)
+            .ok_or(Error::BaseCoordinates)
+    };
+    let (q, qd, qdd) = (tree(&st.q)?, tree(&st.qd)?, tree(&st.qdd)?);
+    Ok(match name {
+        "floating_forward_dynamics" => {
+            let (m, b) = floating_system(oracle, st)?;
+            m.lu()
+                .solve(&b)
+                .ok_or(Error::SingularReference { floating: true })?
+                .as_slice()
+                .to_vec()
+        }
+        "floating_inverse_dynamics" => oracle
+            .floating_inverse_dynamics(&st.base_pose, &st.base_vel, &st.base_acc, &q, &qd, &qdd)?
+            .as_slice()
+            .to_vec(),
+        "floating_mass_matrix" => row_major(&oracle.floating_mass_matrix(&q)?),
+        "floating_bias" => oracle
+            .floating_bias(&st.base_pose, &st.base_vel, &q, &qd)?
+            .as_slice()
+            .to_vec(),
+        other => return Err(Error::NoReference(other.to_string())),
+    })
+}
+
+/// J̇ of frame `name` along q̇ at `st`, by a central difference of the Jacobian.
+fn jacobian_dot(oracle: &mut Oracle, name: &str, st: &State) -> Result<Vec<f64>> {
+    let n = st.q.len();
+    let h = FD_STEP * st.q.iter().fold(1.0f64, |m, x| m.max(x.abs()));
+    let at = |oracle: &mut Oracle, s: f64| {
+        let q: Vec<f64> = (0..n).map(|k| st.q[k] + s * st.qd[k]).collect();
+        oracle
+            .frame_jacobian(&q, name, Alignment::World)
+            .map(|j| row_major(&j))
+            .map_err(Error::from)
+    };
+    let (plus, minus) = (at(oracle, h)?, at(oracle, -h)?);
+    Ok(plus
+        .iter()
+        .zip(&minus)
+        .map(|(a, b)| (a - b) / (2.0 * h))
+        .collect())
 }
 
 /// The reference's floating-base system `M x = [base_wrench; tau] − bias` at

@@ -33,7 +33,7 @@
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
     DefaultSettings, DefaultSolver, IPSolver, SolverStatus,
-    SupportedConeT::{NonnegativeConeT, PSDTriangleConeT, ZeroConeT},
+    SupportedConeT::{self, NonnegativeConeT, PSDTriangleConeT, ZeroConeT},
 };
 use faer::Mat;
 use nalgebra::{DMatrix, DVector, Matrix4, SymmetricEigen};
@@ -187,6 +187,52 @@ pub fn consistent_fit(
     let pm = CscMatrix::from(&dense_p);
     let mut linear: Vec<f64> = (0..p).map(|i| 2.0 * lambda * (pi0[i] - prior[i])).collect();
     linear.resize(n, 0.0);
+    let (am, rhs, cones) = constraints(&rk, pi0.as_slice(), f0, n);
+    let settings = DefaultSettings {
+        verbose: false,
+        ..DefaultSettings::default()
+    };
+    let mut solver = DefaultSolver::new(&pm, &linear, &am, &rhs, &cones, settings)
+        .map_err(|e| IdentifyError::Solver(format!("clarabel rejected the problem: {e:?}")))?;
+    solver.solve();
+    match solver.solution.status {
+        SolverStatus::Solved | SolverStatus::AlmostSolved => {}
+        other => {
+            return Err(IdentifyError::Solver(format!(
+                "clarabel stopped with status {other:?}"
+            )))
+        }
+    }
+    let mut standard = DVector::from_column_slice(&solver.solution.x[..p]) + &pi0;
+    let min_eigenvalues = clip_to_consistent(&mut standard);
+    let base_values = base.to_base(standard.as_slice())?;
+    let friction = DVector::from_fn(extra, |e, _| (f0[e] + solver.solution.x[p + e]).max(0.0));
+    let mut all = base_values.as_slice().to_vec();
+    all.extend(friction.iter());
+    let (residual_rms, joint_rms) = observation.residual_rms(&DVector::from_vec(all));
+    Ok(ConsistentFit {
+        standard,
+        base: base_values,
+        friction,
+        residual_rms,
+        joint_rms,
+        min_eigenvalues,
+        iterations: solver.solution.iterations,
+    })
+}
+
+/// The equalities and cones over the variables `[x, y, u]` (`n` of them): `u` tied to
+/// `rk` (`R K / σ̂` lifted over the friction), each body's pseudo-inertia
+/// `J(π0 + x)` positive semidefinite, and the friction `f̂ + y` not negative.
+fn constraints(
+    rk: &DMatrix<f64>,
+    pi0: &[f64],
+    f0: &[f64],
+    n: usize,
+) -> (CscMatrix<f64>, Vec<f64>, Vec<SupportedConeT<f64>>) {
+    let (columns, m) = (rk.nrows(), rk.ncols());
+    let p = pi0.len();
+    let extra = f0.len();
     let bodies = p / PARAMETERS_PER_BODY;
     let map = triangle_rows();
     let mut a_rows = Vec::with_capacity(columns + p + extra);
@@ -219,28 +265,19 @@ pub fn consistent_fit(
         a_rows.push(full);
         rhs.push(f);
     }
-    let am = CscMatrix::from(&a_rows);
     let mut cones = vec![ZeroConeT(columns)];
     cones.extend((0..bodies).map(|_| PSDTriangleConeT(4)));
     if extra > 0 {
         cones.push(NonnegativeConeT(extra));
     }
-    let settings = DefaultSettings {
-        verbose: false,
-        ..DefaultSettings::default()
-    };
-    let mut solver = DefaultSolver::new(&pm, &linear, &am, &rhs, &cones, settings)
-        .map_err(|e| IdentifyError::Solver(format!("clarabel rejected the problem: {e:?}")))?;
-    solver.solve();
-    match solver.solution.status {
-        SolverStatus::Solved | SolverStatus::AlmostSolved => {}
-        other => {
-            return Err(IdentifyError::Solver(format!(
-                "clarabel stopped with status {other:?}"
-            )))
-        }
-    }
-    let mut standard = DVector::from_column_slice(&solver.solution.x[..p]) + &pi0;
+    (CscMatrix::from(&a_rows), rhs, cones)
+}
+
+/// Clips each body's pseudo-inertia in `standard` to its positive semidefinite part
+/// (the solver's tolerance can leave eigenvalues a little below zero) and returns
+/// the smallest eigenvalue of each.
+fn clip_to_consistent(standard: &mut DVector<f64>) -> Vec<f64> {
+    let bodies = standard.len() / PARAMETERS_PER_BODY;
     let mut min_eigenvalues = Vec::with_capacity(bodies);
     for b in 0..bodies {
         let block = &standard.as_slice()[PARAMETERS_PER_BODY * b..PARAMETERS_PER_BODY * (b + 1)];
@@ -252,18 +289,5 @@ pub fn consistent_fit(
             .copy_from_slice(&params);
         min_eigenvalues.push(SymmetricEigen::new(j).eigenvalues.min());
     }
-    let base_values = base.to_base(standard.as_slice())?;
-    let friction = DVector::from_fn(extra, |e, _| (f0[e] + solver.solution.x[p + e]).max(0.0));
-    let mut all = base_values.as_slice().to_vec();
-    all.extend(friction.iter());
-    let (residual_rms, joint_rms) = observation.residual_rms(&DVector::from_vec(all));
-    Ok(ConsistentFit {
-        standard,
-        base: base_values,
-        friction,
-        residual_rms,
-        joint_rms,
-        min_eigenvalues,
-        iterations: solver.solution.iterations,
-    })
+    min_eigenvalues
 }

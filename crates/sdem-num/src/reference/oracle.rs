@@ -1,7 +1,7 @@
 //! The [`Oracle`]: the precomputed model of one robot and its preallocated workspace.
 
 use nalgebra::{DMatrix, Matrix3, Vector3};
-use sdem_dynamics::{Friction, JointKind, LoopKind, Robot};
+use sdem_dynamics::{Friction, Joint, JointKind, LoopKind, Robot};
 
 use super::error::{OracleError, Result};
 use super::spatial::{Force, Motion, Placement, RigidInertia};
@@ -131,6 +131,71 @@ fn invalid(msg: String) -> OracleError {
     OracleError::InvalidRobot(msg)
 }
 
+/// Joint `k`'s model: its placements and motion subspace in the child frame; the
+/// joint must connect body `k + 1` to a body below it about a unit axis.
+fn joint_model(k: usize, j: &Joint) -> Result<JointModel> {
+    if j.child != k + 1 || j.parent > k {
+        return Err(invalid(format!(
+            "joint {k} (`{}`) connects body {} to body {}; expected child {} and a parent below it",
+            j.name,
+            j.parent,
+            j.child,
+            k + 1
+        )));
+    }
+    let norm = j.axis.norm();
+    if !norm.is_finite() || (norm - 1.0).abs() > 1e-9 {
+        return Err(invalid(format!(
+            "joint {k} (`{}`) has an axis of length {norm}, expected a unit vector",
+            j.name
+        )));
+    }
+    let post = placement(&j.post);
+    let rt = post.r.transpose();
+    let s = match j.kind {
+        JointKind::Revolute => Motion {
+            w: rt * j.axis,
+            v: rt * j.axis.cross(&post.p),
+        },
+        JointKind::Prismatic => Motion {
+            w: Vector3::zeros(),
+            v: rt * j.axis,
+        },
+    };
+    let origin = placement(&j.origin);
+    Ok(JointModel {
+        kind: j.kind,
+        axis: j.axis,
+        fixed_rotation: origin.r * post.r,
+        post_axis: rt * j.axis,
+        origin,
+        post,
+        s,
+        parent: j.parent,
+    })
+}
+
+impl Workspace {
+    /// The zeroed workspace of a tree of `n` joints.
+    fn new(n: usize) -> Workspace {
+        Workspace {
+            q: vec![0.0; n],
+            qd: vec![0.0; n],
+            qdd: vec![0.0; n],
+            local: vec![Placement::IDENTITY; n + 1],
+            world: vec![Placement::IDENTITY; n + 1],
+            vel: vec![Motion::ZERO; n + 1],
+            acc: vec![Motion::ZERO; n + 1],
+            force: vec![Force::ZERO; n + 1],
+            composite: vec![RigidInertia::ZERO; n + 1],
+            tau: vec![0.0; n],
+            mass: DMatrix::zeros(n, n),
+            jac_a: DMatrix::zeros(6, n),
+            jac_b: DMatrix::zeros(6, n),
+        }
+    }
+}
+
 impl Oracle {
     /// Preprocesses `robot`: spatial inertias, joint motion subspaces, the tree structure
     /// and the coupling map; allocates the workspace.
@@ -147,48 +212,12 @@ impl Oracle {
                 n
             )));
         }
-        let mut joints = Vec::with_capacity(n);
-        for (k, j) in robot.joints.iter().enumerate() {
-            if j.child != k + 1 || j.parent > k {
-                return Err(invalid(format!(
-                    "joint {k} (`{}`) connects body {} to body {}; expected child {} and a parent below it",
-                    j.name,
-                    j.parent,
-                    j.child,
-                    k + 1
-                )));
-            }
-            let norm = j.axis.norm();
-            if !norm.is_finite() || (norm - 1.0).abs() > 1e-9 {
-                return Err(invalid(format!(
-                    "joint {k} (`{}`) has an axis of length {norm}, expected a unit vector",
-                    j.name
-                )));
-            }
-            let post = placement(&j.post);
-            let rt = post.r.transpose();
-            let s = match j.kind {
-                JointKind::Revolute => Motion {
-                    w: rt * j.axis,
-                    v: rt * j.axis.cross(&post.p),
-                },
-                JointKind::Prismatic => Motion {
-                    w: Vector3::zeros(),
-                    v: rt * j.axis,
-                },
-            };
-            let origin = placement(&j.origin);
-            joints.push(JointModel {
-                kind: j.kind,
-                axis: j.axis,
-                fixed_rotation: origin.r * post.r,
-                post_axis: rt * j.axis,
-                origin,
-                post,
-                s,
-                parent: j.parent,
-            });
-        }
+        let joints = robot
+            .joints
+            .iter()
+            .enumerate()
+            .map(|(k, j)| joint_model(k, j))
+            .collect::<Result<Vec<_>>>()?;
         let inertia = robot
             .bodies
             .iter()
@@ -238,21 +267,7 @@ impl Oracle {
             }
             friction.push((c.column, f));
         }
-        let ws = Workspace {
-            q: vec![0.0; n],
-            qd: vec![0.0; n],
-            qdd: vec![0.0; n],
-            local: vec![Placement::IDENTITY; n + 1],
-            world: vec![Placement::IDENTITY; n + 1],
-            vel: vec![Motion::ZERO; n + 1],
-            acc: vec![Motion::ZERO; n + 1],
-            force: vec![Force::ZERO; n + 1],
-            composite: vec![RigidInertia::ZERO; n + 1],
-            tau: vec![0.0; n],
-            mass: DMatrix::zeros(n, n),
-            jac_a: DMatrix::zeros(6, n),
-            jac_b: DMatrix::zeros(6, n),
-        };
+        let ws = Workspace::new(n);
         Ok(Oracle {
             joints,
             inertia,
