@@ -4,6 +4,8 @@
 use std::fmt;
 use std::time::Duration;
 
+use crate::poly_matrix::PolyMatrix;
+
 /// A group of outputs derived together.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum OutputGroup {
@@ -105,6 +107,11 @@ impl DeriveReport {
             terms,
             time,
         });
+    }
+
+    /// Adds `group`'s line for the matrix `m`: its entries and terms.
+    pub(crate) fn push_matrix(&mut self, group: OutputGroup, m: &PolyMatrix, time: Duration) {
+        self.push(group, m.rows() * m.cols(), m.term_count(), time);
     }
 }
 

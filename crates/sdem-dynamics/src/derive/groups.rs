@@ -89,12 +89,7 @@ impl Context<'_> {
                 tick(OutputGroup::MassMatrix, a, b)
             })?;
             let time = start.elapsed() + comp_time.take().unwrap_or_default();
-            report.push(
-                OutputGroup::MassMatrix,
-                d.rows() * d.cols(),
-                d.term_count(),
-                time,
-            );
+            report.push_matrix(OutputGroup::MassMatrix, &d, time);
             d_full = Some(d);
         }
         stop()?;

@@ -449,12 +449,7 @@ impl Model {
                     tick(OutputGroup::Regressor, done, total);
                 }
                 let (y, time) = job.join().expect("the regressor thread")?;
-                report.push(
-                    OutputGroup::Regressor,
-                    y.rows() * y.cols(),
-                    y.term_count(),
-                    time,
-                );
+                report.push_matrix(OutputGroup::Regressor, &y, time);
                 regressor_out = Some(y);
             }
             report.wall = started.elapsed();
