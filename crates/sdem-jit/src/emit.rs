@@ -6,10 +6,21 @@
 //! `s·len`). Its body is one loop over the states; the loop body evaluates the
 //! live expressions in arena order, each once, in registers (spilled by the
 //! register allocator as needed), and stores every output element right after its
-//! value is computed, as the generated C does. Constants are materialised at each
-//! use; inputs are loaded once, where the arena reads them.
+//! value is computed, as the generated C does. The `sin` and `cos` of the angles
+//! that are inputs are computed first, two angles at a time ([`trig::batch`]),
+//! as the C helper computes all of them at the top of its function.
+//!
+//! Constants and inputs are read from memory at each use, right before the
+//! instruction that uses them, so the x86-64 lowering folds a read used once into
+//! its user as a memory operand, as a C compiler does: each distinct constant of
+//! a function sits once in its [`Pool`], and neither constants nor inputs hold a
+//! register across the body (rebuilt in registers they cost two instructions per
+//! use, kept in registers they are spilled and reloaded around the long
+//! straight-line bodies anyway).
 
 use cranelift_codegen::ir::condcodes::{FloatCC, IntCC};
+use std::collections::HashMap;
+
 use cranelift_codegen::ir::{types, Function, InstBuilder, MemFlagsData, Type, Value};
 use cranelift_codegen::isa::TargetFrontendConfig;
 use cranelift_frontend::{FunctionBuilder, FunctionBuilderContext};
@@ -91,32 +102,232 @@ fn trusted() -> MemFlagsData {
     MemFlagsData::trusted()
 }
 
+/// The distinct constants of one function, in the function's precision, in
+/// memory that lives as long as its code (8-byte aligned).
+pub(crate) type Pool = Box<[u64]>;
+
+/// The constants a function reads, each at its offset in the [`Pool`].
+pub(crate) struct Constants {
+    /// The pool's address (defined in the entry block).
+    base: Value,
+    /// Offset in bytes by the constant's bits in the function's precision.
+    offsets: HashMap<u64, i32>,
+    precision: Precision,
+}
+
+/// The bits of `c` in `precision` (an `f32` in the low half).
+fn bits(c: f64, precision: Precision) -> u64 {
+    match precision {
+        Precision::F64 => c.to_bits(),
+        Precision::F32 => u64::from((c as f32).to_bits()),
+    }
+}
+
+impl Constants {
+    /// Lays out `values` (repeats merged, `+0` left out: it is an instruction of
+    /// its own) in a pool.
+    fn pool(
+        values: impl IntoIterator<Item = f64>,
+        precision: Precision,
+    ) -> (Pool, HashMap<u64, i32>) {
+        let mut offsets = HashMap::new();
+        let mut bytes: Vec<u8> = Vec::new();
+        for c in values {
+            let key = bits(c, precision);
+            if key == 0 || offsets.contains_key(&key) {
+                continue;
+            }
+            offsets.insert(key, bytes.len() as i32);
+            match precision {
+                Precision::F64 => bytes.extend_from_slice(&c.to_ne_bytes()),
+                Precision::F32 => bytes.extend_from_slice(&(c as f32).to_ne_bytes()),
+            }
+        }
+        let pool: Pool = bytes
+            .chunks(8)
+            .map(|w| {
+                let mut word = [0u8; 8];
+                word[..w.len()].copy_from_slice(w);
+                u64::from_ne_bytes(word)
+            })
+            .collect();
+        (pool, offsets)
+    }
+
+    /// The constant `c`, read from the pool where it is used.
+    pub(crate) fn get(&self, b: &mut FunctionBuilder, c: f64) -> Value {
+        let key = bits(c, self.precision);
+        let ty = match self.precision {
+            Precision::F64 => types::F64,
+            Precision::F32 => types::F32,
+        };
+        match self.offsets.get(&key) {
+            Some(&offset) => b
+                .ins()
+                .load(ty, trusted().with_readonly(), self.base, offset),
+            // Zero (one instruction), or one the pool was not given (built
+            // in registers, correct if slower).
+            None => match self.precision {
+                Precision::F64 => b.ins().f64const(c),
+                Precision::F32 => b.ins().f32const(c as f32),
+            },
+        }
+    }
+}
+
+/// What the translation reads off a program before emitting it.
+struct Scan {
+    /// Whether each expression is live.
+    live: Vec<bool>,
+    /// The live constants in arena order (repeats included), and those of the
+    /// inline `sin`/`cos` where the program has any.
+    constants: Vec<f64>,
+    /// With the inline `sin`/`cos`, the angles that are inputs, each once, in
+    /// the order of their first use: their sines and cosines are computed
+    /// together at the top of the body.
+    batched: Vec<Handle<Expr>>,
+    /// Where each expression is stored: (output array, element).
+    stores: Vec<Vec<(usize, usize)>>,
+    /// Whether each input array is read.
+    used: Vec<bool>,
+}
+
+impl Scan {
+    fn of(program: &Program, inline_trig: bool) -> Scan {
+        let live = program.live();
+        let n = program.exprs.len();
+        let mut constants = Vec::new();
+        let mut has_trig = false;
+        let mut batched = Vec::new();
+        let mut seen = vec![false; n];
+        let mut used = vec![false; program.inputs.len()];
+        for (h, e) in program.exprs.iter() {
+            if !live[h.index()] {
+                continue;
+            }
+            match *e {
+                Expr::Const(c) => constants.push(c),
+                Expr::Input { array, .. } => used[array as usize] = true,
+                Expr::Sin(x) | Expr::Cos(x) => {
+                    has_trig = true;
+                    let input = matches!(program.exprs[x], Expr::Input { .. });
+                    if inline_trig && input && !seen[x.index()] {
+                        seen[x.index()] = true;
+                        batched.push(x);
+                    }
+                }
+                _ => {}
+            }
+        }
+        if inline_trig && has_trig {
+            constants.extend(trig::CONSTANTS);
+        }
+        let mut stores = vec![Vec::new(); n];
+        for (j, out) in program.outputs.iter().enumerate() {
+            for (i, v) in out.values.iter().enumerate() {
+                stores[v.index()].push((j, i));
+            }
+        }
+        Scan {
+            live,
+            constants,
+            batched,
+            stores,
+            used,
+        }
+    }
+}
+
+/// What emitting an operation needs besides its operands.
+struct Emitter<'a> {
+    plan: &'a Plan,
+    constants: &'a Constants,
+    libm: &'a Libm,
+    inline_trig: bool,
+}
+
+impl Emitter<'_> {
+    /// Emits the operation `e` (neither a constant nor an input), as the
+    /// multiply-add `fma` where it is fused; `op` reads an operand, `angles` holds
+    /// the sines and cosines computed so far (inline trig), by angle.
+    fn operation(
+        &self,
+        b: &mut FunctionBuilder,
+        e: Expr,
+        fma: Option<Fma>,
+        angles: &mut [Option<(Value, Value)>],
+        op: &mut dyn FnMut(&mut FunctionBuilder<'_>, Handle<Expr>) -> Value,
+    ) -> Value {
+        match e {
+            Expr::Const(_) | Expr::Input { .. } => {
+                unreachable!("constants and inputs are read at their uses")
+            }
+            Expr::Sin(x) | Expr::Cos(x) => {
+                let sine = matches!(e, Expr::Sin(_));
+                let xv = op(b, x);
+                if !self.inline_trig {
+                    let f = if sine { self.libm.sin } else { self.libm.cos };
+                    return trig::call(b, f, xv);
+                }
+                let (s, c) = *angles[x.index()].get_or_insert_with(|| {
+                    trig::sincos(b, self.plan.fma, self.constants, self.libm, xv)
+                });
+                if sine {
+                    s
+                } else {
+                    c
+                }
+            }
+            Expr::Sqrt(x) => {
+                let x = op(b, x);
+                b.ins().sqrt(x)
+            }
+            Expr::Sign(x) => {
+                let x = op(b, x);
+                let zero = self.constants.get(b, 0.0);
+                let gt = b.ins().fcmp(FloatCC::GreaterThan, x, zero);
+                let lt = b.ins().fcmp(FloatCC::LessThan, x, zero);
+                let d = b.ins().isub(gt, lt);
+                let d = b.ins().sextend(types::I32, d);
+                b.ins().fcvt_from_sint(self.plan.ty(), d)
+            }
+            Expr::Neg(x) => {
+                let x = op(b, x);
+                b.ins().fneg(x)
+            }
+            Expr::Add(x, y) | Expr::Sub(x, y) | Expr::Mul(x, y) | Expr::Div(x, y) => match fma {
+                Some(f) => fused(b, f, op),
+                None => {
+                    let (x, y) = (op(b, x), op(b, y));
+                    match e {
+                        Expr::Add(..) => b.ins().fadd(x, y),
+                        Expr::Sub(..) => b.ins().fsub(x, y),
+                        Expr::Mul(..) => b.ins().fmul(x, y),
+                        _ => b.ins().fdiv(x, y),
+                    }
+                }
+            },
+        }
+    }
+}
+
 /// Builds the body of `func` (whose signature is set) for `program`, which has
-/// passed verification and [`check`]; `libm` is declared in `func`.
+/// passed verification and [`check`]; `libm` is declared in `func`. Returns the
+/// pool of constants the code reads, which must outlive it.
 pub(crate) fn translate(
     func: &mut Function,
     context: &mut FunctionBuilderContext,
     program: &Program,
     plan: &Plan,
     libm: &Libm,
-) {
+) -> Pool {
     let ty = plan.ty();
     let size = plan.size() as i64;
-    let live = program.live();
     let n = program.exprs.len();
-    let fusion = plan.fma.then(|| Fusion::of(program, &live));
-    let mut stores: Vec<Vec<(usize, usize)>> = vec![Vec::new(); n];
-    for (j, out) in program.outputs.iter().enumerate() {
-        for (i, v) in out.values.iter().enumerate() {
-            stores[v.index()].push((j, i));
-        }
-    }
-    let mut used = vec![false; program.inputs.len()];
-    for (h, e) in program.exprs.iter() {
-        if let (true, Expr::Input { array, .. }) = (live[h.index()], e) {
-            used[*array as usize] = true;
-        }
-    }
+    let inline_trig = plan.precision == Precision::F64 && plan.trig == Trig::Inline;
+    let scan = Scan::of(program, inline_trig);
+    let fusion = plan.fma.then(|| Fusion::of(program, &scan.live));
+    let (pool, offsets) = Constants::pool(scan.constants.iter().copied(), plan.precision);
 
     let mut b = FunctionBuilder::new(func, context);
     let entry = b.create_block();
@@ -126,6 +337,11 @@ pub(crate) fn translate(
     let exit = b.create_block();
     b.switch_to_block(entry);
     let (arrays, states) = (b.block_params(entry)[0], b.block_params(entry)[1]);
+    let constants = Constants {
+        base: b.ins().iconst(plan.pointer, pool.as_ptr() as i64),
+        offsets,
+        precision: plan.precision,
+    };
     let zero = b.ins().iconst(plan.pointer, 0);
     b.ins().brif(states, body, &[zero.into()], exit, &[]);
 
@@ -143,7 +359,7 @@ pub(crate) fn translate(
         .inputs
         .iter()
         .enumerate()
-        .map(|(k, a)| used[k].then(|| base(&mut b, k, a.len)))
+        .map(|(k, a)| scan.used[k].then(|| base(&mut b, k, a.len)))
         .collect();
     let outputs: Vec<Option<Value>> = program
         .outputs
@@ -157,101 +373,64 @@ pub(crate) fn translate(
             b.ins().store(trusted(), v, p, (i as i64 * size) as i32);
         }
     };
+    // An input element, read where it is used.
+    let input = |b: &mut FunctionBuilder, array: u32, index: u32| {
+        let p = inputs[array as usize].expect("a read array has a base");
+        b.ins().load(
+            ty,
+            trusted().with_readonly(),
+            p,
+            (i64::from(index) * size) as i32,
+        )
+    };
 
     let mut vals: Vec<Option<Value>> = vec![None; n];
     // sin and cos of an angle, by the angle's handle (inline f64 trig).
     let mut angles: Vec<Option<(Value, Value)>> = vec![None; n];
-    let constant = |b: &mut FunctionBuilder, c: f64| match plan.precision {
-        Precision::F64 => b.ins().f64const(c),
-        Precision::F32 => b.ins().f32const(c as f32),
+    if !scan.batched.is_empty() {
+        let xs: Vec<Value> = scan
+            .batched
+            .iter()
+            .map(|&x| match program.exprs[x] {
+                Expr::Input { array, index } => input(&mut b, array, index),
+                _ => unreachable!("batched angles are inputs"),
+            })
+            .collect();
+        let sc = trig::batch(&mut b, plan.fma, &constants, libm, &xs);
+        for (x, sc) in scan.batched.iter().zip(sc) {
+            angles[x.index()] = Some(sc);
+        }
+    }
+    let emitter = Emitter {
+        plan,
+        constants: &constants,
+        libm,
+        inline_trig,
     };
     for (h, e) in program.exprs.iter() {
         let i = h.index();
-        if !live[i] {
+        if !scan.live[i] {
             continue;
         }
-        if let Expr::Const(c) = e {
-            if !stores[i].is_empty() {
-                let v = constant(&mut b, *c);
-                store(&mut b, v, &stores[i]);
-            }
-            continue;
-        }
-        if fusion.as_ref().is_some_and(|f| f.absorbed[i]) {
-            continue;
-        }
-        let op = |b: &mut FunctionBuilder, vals: &[Option<Value>], x: Handle<Expr>| match program
-            .exprs[x]
-        {
-            Expr::Const(c) => constant(b, c),
-            _ => vals[x.index()].expect("operands precede their users"),
-        };
         let v = match *e {
-            Expr::Const(_) => unreachable!("constants are materialised at their uses"),
-            Expr::Input { array, index } => {
-                let p = inputs[array as usize].expect("a read array has a base");
-                b.ins().load(
-                    ty,
-                    trusted().with_readonly(),
-                    p,
-                    (index as i64 * size) as i32,
-                )
-            }
-            Expr::Sin(x) | Expr::Cos(x) => {
-                let sine = matches!(e, Expr::Sin(_));
-                let xv = op(&mut b, &vals, x);
-                if plan.precision == Precision::F64 && plan.trig == Trig::Inline {
-                    let (s, c) = match angles[x.index()] {
-                        Some(sc) => sc,
-                        None => {
-                            let sc = trig::sincos(&mut b, plan.fma, libm, xv);
-                            angles[x.index()] = Some(sc);
-                            sc
-                        }
-                    };
-                    if sine {
-                        s
-                    } else {
-                        c
-                    }
-                } else {
-                    trig::call(&mut b, if sine { libm.sin } else { libm.cos }, xv)
-                }
-            }
-            Expr::Sqrt(x) => {
-                let x = op(&mut b, &vals, x);
-                b.ins().sqrt(x)
-            }
-            Expr::Sign(x) => {
-                let x = op(&mut b, &vals, x);
-                let zero = constant(&mut b, 0.0);
-                let gt = b.ins().fcmp(FloatCC::GreaterThan, x, zero);
-                let lt = b.ins().fcmp(FloatCC::LessThan, x, zero);
-                let d = b.ins().isub(gt, lt);
-                let d = b.ins().sextend(types::I32, d);
-                b.ins().fcvt_from_sint(ty, d)
-            }
-            Expr::Neg(x) => {
-                let x = op(&mut b, &vals, x);
-                b.ins().fneg(x)
-            }
-            Expr::Add(x, y) | Expr::Sub(x, y) | Expr::Mul(x, y) | Expr::Div(x, y) => {
-                match fusion.as_ref().and_then(|f| f.fma[i]) {
-                    Some(f) => fused(&mut b, f, |b, h| op(b, &vals, h)),
-                    None => {
-                        let (x, y) = (op(&mut b, &vals, x), op(&mut b, &vals, y));
-                        match e {
-                            Expr::Add(..) => b.ins().fadd(x, y),
-                            Expr::Sub(..) => b.ins().fsub(x, y),
-                            Expr::Mul(..) => b.ins().fmul(x, y),
-                            _ => b.ins().fdiv(x, y),
-                        }
-                    }
-                }
+            Expr::Const(_) | Expr::Input { .. } if scan.stores[i].is_empty() => continue,
+            Expr::Const(c) => constants.get(&mut b, c),
+            Expr::Input { array, index } => input(&mut b, array, index),
+            _ if fusion.as_ref().is_some_and(|f| f.absorbed[i]) => continue,
+            _ => {
+                let fma = fusion.as_ref().and_then(|f| f.fma[i]);
+                let v = emitter.operation(&mut b, *e, fma, &mut angles, &mut |b, x| match program
+                    .exprs[x]
+                {
+                    Expr::Const(c) => constants.get(b, c),
+                    Expr::Input { array, index } => input(b, array, index),
+                    _ => vals[x.index()].expect("operands precede their users"),
+                });
+                vals[i] = Some(v);
+                v
             }
         };
-        store(&mut b, v, &stores[i]);
-        vals[i] = Some(v);
+        store(&mut b, v, &scan.stores[i]);
     }
     let next = b.ins().iadd_imm_s(state, 1);
     let more = b.ins().icmp(IntCC::UnsignedLessThan, next, states);
@@ -261,13 +440,14 @@ pub(crate) fn translate(
     b.ins().return_(&[]);
     b.seal_all_blocks();
     b.finalize(plan.frontend);
+    pool
 }
 
 /// `±x·y ± z` for a fused sum or difference, as one multiply-add.
 fn fused(
     b: &mut FunctionBuilder,
     f: Fma,
-    mut op: impl FnMut(&mut FunctionBuilder, Handle<Expr>) -> Value,
+    op: &mut dyn FnMut(&mut FunctionBuilder<'_>, Handle<Expr>) -> Value,
 ) -> Value {
     let mut signed = |b: &mut FunctionBuilder, h: Handle<Expr>, negate: bool| {
         let v = op(b, h);

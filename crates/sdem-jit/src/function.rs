@@ -2,7 +2,8 @@
 //! batches of states.
 
 use std::marker::PhantomData;
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
+use std::time::{Duration, Instant};
 
 use cranelift_codegen::control::ControlPlane;
 use cranelift_codegen::ir::{AbiParam, Signature, UserFuncName};
@@ -12,9 +13,9 @@ use cranelift_jit::{JITBuilder, JITModule};
 use cranelift_module::{default_libcall_names, FuncId, Linkage, Module, ModuleReloc};
 use sdem_codegen::Program;
 
-use crate::emit::{self, Plan};
+use crate::emit::{self, Plan, Pool};
 use crate::trig::{self, Libm};
-use crate::{isa, Error, Options, Precision, Real, Result};
+use crate::{isa, Error, Options, Precision, Real, Result, Timings};
 
 /// The entry point: the caller's array pointers (inputs, then outputs) and the
 /// number of states.
@@ -24,6 +25,8 @@ type Entry = unsafe extern "C" fn(*const *mut u8, usize);
 /// [`Function`] is dropped.
 struct Code {
     module: Option<JITModule>,
+    /// The constants the functions read.
+    _pools: Vec<emit::Pool>,
 }
 
 // The module is only touched again to free it, when no function can run.
@@ -51,6 +54,8 @@ pub struct Function<T> {
     outputs: Vec<usize>,
     /// Operations per state (for the thread count of [`Threads::Auto`]).
     ops: usize,
+    /// Bytes of machine code.
+    code_size: usize,
     marker: PhantomData<fn(T) -> T>,
 }
 
@@ -95,6 +100,12 @@ impl<T: Real> Function<T> {
     /// The lengths (element counts) of the output arrays, in parameter order.
     pub fn output_lens(&self) -> &[usize] {
         &self.outputs
+    }
+
+    /// The size of the function's machine code in bytes (its constants, read
+    /// from memory, not included).
+    pub fn code_size(&self) -> usize {
+        self.code_size
     }
 
     /// Evaluates one state: `inputs[k]` is input array `k`, `outputs[j]` receives
@@ -149,9 +160,7 @@ impl<T: Real> Function<T> {
             Threads::Fixed(t) => t.max(1),
             Threads::Auto => {
                 let work = states.saturating_mul(self.ops.max(1)) / OPS_PER_THREAD;
-                std::thread::available_parallelism()
-                    .map_or(1, |p| p.get())
-                    .min(work.max(1))
+                parallelism().min(work.max(1))
             }
         }
         .min(states.max(1));
@@ -233,6 +242,7 @@ fn chunks<T>(a: &[T], size: usize, count: usize) -> impl Iterator<Item = &[T]> {
 
 /// One function's machine code, compiled on its own, to be placed in the module.
 struct Machine {
+    pool: Pool,
     bytes: Vec<u8>,
     alignment: u64,
     relocs: Vec<ModuleReloc>,
@@ -245,7 +255,8 @@ struct Machine {
 pub(crate) fn compile<T: Real>(
     programs: &[&Program],
     options: &Options,
-) -> Result<Vec<Function<T>>> {
+) -> Result<(Vec<Function<T>>, Timings)> {
+    let start = Instant::now();
     let native = isa::native()?;
     let plan = Plan {
         precision: T::PRECISION,
@@ -320,14 +331,18 @@ pub(crate) fn compile<T: Real>(
             .map(|(k, id, func, libm)| {
                 ctx.clear();
                 ctx.func = func;
-                emit::translate(&mut ctx.func, &mut fctx, programs[k], &plan, &libm);
-                (k, machine(&mut ctx, &*native.isa, id, &programs[k].name))
+                let t = Instant::now();
+                let pool = emit::translate(&mut ctx.func, &mut fctx, programs[k], &plan, &libm);
+                let translated = t.elapsed();
+                let m = machine(&mut ctx, &*native.isa, id, &programs[k].name, pool);
+                (k, m, translated, t.elapsed() - translated)
             })
             .collect::<Vec<_>>()
     };
     let mut shares = shares.into_iter();
     let first = shares.next().unwrap_or_default();
-    let done: Vec<(usize, Result<Machine>)> = std::thread::scope(|scope| {
+    let prepared = start.elapsed();
+    let done: Vec<(usize, Result<Machine>, Duration, Duration)> = std::thread::scope(|scope| {
         let others: Vec<_> = shares
             .map(|share| scope.spawn(move || run(share)))
             .collect();
@@ -337,12 +352,26 @@ pub(crate) fn compile<T: Real>(
         }
         done
     });
+    let linking = Instant::now();
+    let mut timings = Timings {
+        prepare: prepared,
+        translate: Duration::ZERO,
+        codegen: Duration::ZERO,
+        link: Duration::ZERO,
+        total: Duration::ZERO,
+    };
     let mut machines: Vec<Option<Result<Machine>>> = (0..programs.len()).map(|_| None).collect();
-    for (k, m) in done {
+    for (k, m, translate, codegen) in done {
         machines[k] = Some(m);
+        timings.translate += translate;
+        timings.codegen += codegen;
     }
+    let mut pools = Vec::with_capacity(programs.len());
+    let mut sizes = Vec::with_capacity(programs.len());
     for ((p, &id), machine) in programs.iter().zip(&ids).zip(machines) {
         let machine = machine.expect("every program was compiled")?;
+        pools.push(machine.pool);
+        sizes.push(machine.bytes.len());
         module
             .define_function_bytes(id, machine.alignment, &machine.bytes, &machine.relocs)
             .map_err(|e| codegen(&p.name, &e))?;
@@ -361,20 +390,26 @@ pub(crate) fn compile<T: Real>(
         .collect();
     let code = Arc::new(Code {
         module: Some(module),
+        _pools: pools,
     });
-    Ok(programs
+    timings.link = linking.elapsed();
+    let functions = programs
         .iter()
         .zip(entries)
-        .map(|(p, entry)| Function {
+        .zip(sizes)
+        .map(|((p, entry), code_size)| Function {
             _code: code.clone(),
             entry,
             name: p.name.clone(),
             inputs: p.inputs.iter().map(|a| a.len).collect(),
             outputs: p.outputs.iter().map(|o| o.len()).collect(),
             ops: operations(p),
+            code_size,
             marker: PhantomData,
         })
-        .collect())
+        .collect();
+    timings.total = start.elapsed();
+    Ok((functions, timings))
 }
 
 fn codegen(name: &str, e: &dyn std::fmt::Display) -> Error {
@@ -391,6 +426,7 @@ fn machine(
     isa: &dyn TargetIsa,
     id: FuncId,
     name: &str,
+    pool: Pool,
 ) -> Result<Machine> {
     let alignment = ctx
         .compile(isa, &mut ControlPlane::default())
@@ -407,6 +443,7 @@ fn machine(
         .collect();
     let alignment = u64::from(alignment);
     Ok(Machine {
+        pool,
         bytes,
         alignment,
         relocs,
@@ -420,9 +457,16 @@ fn compile_threads(threads: Threads, programs: &[&Program]) -> usize {
     let wanted = match threads {
         Threads::Fixed(t) => t.max(1),
         Threads::Auto if exprs < EXPRS_PER_COMPILE_THREAD => 1,
-        Threads::Auto => std::thread::available_parallelism().map_or(1, |p| p.get()),
+        Threads::Auto => parallelism(),
     };
     wanted.min(programs.len()).max(1)
+}
+
+/// The machine's parallelism, asked once per process (asking costs tens of
+/// microseconds, more than a small batch).
+fn parallelism() -> usize {
+    static PARALLELISM: OnceLock<usize> = OnceLock::new();
+    *PARALLELISM.get_or_init(|| std::thread::available_parallelism().map_or(1, |p| p.get()))
 }
 
 /// Expressions below which compiling on one thread is quicker than starting more.

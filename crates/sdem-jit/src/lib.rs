@@ -171,7 +171,32 @@ mod sealed {
 /// Compiles `programs` in `T` arithmetic into one block of native code; the
 /// functions come back in the same order. Each program is verified first.
 pub fn compile<T: Real>(programs: &[&Program], options: &Options) -> Result<Vec<Function<T>>> {
+    Ok(function::compile(programs, options)?.0)
+}
+
+/// [`compile`], and where its time went.
+pub fn compile_timed<T: Real>(
+    programs: &[&Program],
+    options: &Options,
+) -> Result<(Vec<Function<T>>, Timings)> {
     function::compile(programs, options)
+}
+
+/// Where the time of one [`compile_timed`] call went. `translate` and `codegen`
+/// add up the functions' times over every compiling thread, so with several
+/// threads they can exceed the wall time `total`.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Timings {
+    /// Verifying the programs, setting up the module, declaring the functions.
+    pub prepare: std::time::Duration,
+    /// Building Cranelift's IR from the programs.
+    pub translate: std::time::Duration,
+    /// Cranelift's code generation (lowering, register allocation, emission).
+    pub codegen: std::time::Duration,
+    /// Placing the machine code in memory and resolving its calls.
+    pub link: std::time::Duration,
+    /// The whole call, wall time.
+    pub total: std::time::Duration,
 }
 
 /// Whether the host's code uses fused multiply-adds (with [`Options::fma`] on).

@@ -7,7 +7,9 @@
 //! reduction by `k = round(x·2/π)` with π/2 in three parts, the Taylor
 //! polynomials of `sin` and `cos` by Estrin's scheme, and the quadrant chosen by
 //! bit operations. Angles with `|x| > LIMIT`, NaN and ±∞ branch to the maths
-//! library. Otherwise (`f32`, [`crate::Trig::Libm`]) every `sin` and `cos` is a
+//! library. [`batch`] computes the angles that are a function's inputs in the
+//! two lanes of `f64` vectors, lane for lane the same operations (so the same
+//! values), with one branch to the maths library for them all. Otherwise (`f32`, [`crate::Trig::Libm`]) every `sin` and `cos` is a
 //! call of the maths library, which [`Libm`] names.
 //!
 //! One deviation from the helper's text, exact: the helper reads `k` from the
@@ -15,9 +17,13 @@
 //! (`y` is `ROUND + k` exactly for `|k| < 2³⁰`) without leaving the float unit.
 
 use cranelift_codegen::ir::condcodes::FloatCC;
-use cranelift_codegen::ir::{types, FuncRef, InstBuilder, MemFlagsData, Value};
+use cranelift_codegen::ir::{
+    types, BlockArg, Endianness, FuncRef, InstBuilder, MemFlagsData, Type, Value,
+};
 use cranelift_frontend::FunctionBuilder;
 use sdem_codegen::backend::trig::{COS, LIMIT, PIO2_1, PIO2_2, PIO2_3, ROUND, SIN, TWO_OVER_PI};
+
+use crate::emit::Constants;
 
 /// The maths-library functions of one precision, declared in the function being built.
 pub(crate) struct Libm {
@@ -62,6 +68,33 @@ pub(crate) fn symbols() -> [(&'static str, *const u8); 4] {
     ]
 }
 
+/// Every constant [`sincos`] reads.
+pub(crate) const CONSTANTS: [f64; 23] = [
+    TWO_OVER_PI,
+    ROUND,
+    PIO2_1,
+    PIO2_2,
+    PIO2_3,
+    SIN[0],
+    SIN[1],
+    SIN[2],
+    SIN[3],
+    SIN[4],
+    SIN[5],
+    SIN[6],
+    SIN[7],
+    COS[0],
+    COS[1],
+    COS[2],
+    COS[3],
+    COS[4],
+    COS[5],
+    COS[6],
+    0.5,
+    1.0,
+    LIMIT,
+];
+
 /// `a·b + c`: fused, or a product and a sum.
 fn madd(b: &mut FunctionBuilder, fma: bool, x: Value, y: Value, z: Value) -> Value {
     if fma {
@@ -74,8 +107,149 @@ fn madd(b: &mut FunctionBuilder, fma: bool, x: Value, y: Value, z: Value) -> Val
 
 /// Emits `(sin x, cos x)` for an `f64` angle, as the C helper computes them;
 /// leaves the builder in a new block after the maths-library branch.
-pub(crate) fn sincos(b: &mut FunctionBuilder, fma: bool, libm: &Libm, x: Value) -> (Value, Value) {
-    let f = |b: &mut FunctionBuilder, c: f64| b.ins().f64const(c);
+pub(crate) fn sincos(
+    b: &mut FunctionBuilder,
+    fma: bool,
+    constants: &Constants,
+    libm: &Libm,
+    x: Value,
+) -> (Value, Value) {
+    let (s, c) = kernel(b, fma, constants, Lanes::One, x);
+    // |x| > LIMIT, NaN, ±∞: the maths library.
+    let ax = b.ins().fabs(x);
+    let limit = constants.get(b, LIMIT);
+    let outside = b.ins().fcmp(FloatCC::UnorderedOrGreaterThan, ax, limit);
+    let slow = b.create_block();
+    let done = b.create_block();
+    b.append_block_param(done, types::F64);
+    b.append_block_param(done, types::F64);
+    b.set_cold_block(slow);
+    b.ins()
+        .brif(outside, slow, &[], done, &[s.into(), c.into()]);
+    b.switch_to_block(slow);
+    let s = call(b, libm.sin, x);
+    let c = call(b, libm.cos, x);
+    b.ins().jump(done, &[s.into(), c.into()]);
+    b.switch_to_block(done);
+    let params = b.block_params(done);
+    (params[0], params[1])
+}
+
+/// Emits `(sin x, cos x)` for each of the `f64` angles `xs`, two at a time in
+/// the lanes of a vector (an odd one out fills both lanes): lane for lane the
+/// operations of [`sincos`], so the same values. One branch for them all goes
+/// to the maths library when any angle is beyond `LIMIT`, NaN or ±∞; there the
+/// library's values replace those of such angles. Leaves the builder in a new
+/// block after that branch.
+pub(crate) fn batch(
+    b: &mut FunctionBuilder,
+    fma: bool,
+    constants: &Constants,
+    libm: &Libm,
+    xs: &[Value],
+) -> Vec<(Value, Value)> {
+    let mut inline = Vec::with_capacity(2 * xs.len());
+    let mut outside: Option<Value> = None;
+    for pair in xs.chunks(2) {
+        let v = b.ins().scalar_to_vector(types::F64X2, pair[0]);
+        let v = b.ins().insertlane(v, *pair.last().expect("a pair"), 1);
+        let (s, c) = kernel(b, fma, constants, Lanes::Two, v);
+        let ax = b.ins().fabs(v);
+        let limit = Lanes::Two.constant(b, constants, LIMIT);
+        let out = b.ins().fcmp(FloatCC::UnorderedOrGreaterThan, ax, limit);
+        outside = Some(match outside {
+            Some(o) => b.ins().bor(o, out),
+            None => out,
+        });
+        for lane in 0..pair.len() as u8 {
+            inline.push(b.ins().extractlane(s, lane));
+            inline.push(b.ins().extractlane(c, lane));
+        }
+    }
+    let Some(outside) = outside else {
+        return Vec::new();
+    };
+    let any = b.ins().vany_true(outside);
+    let slow = b.create_block();
+    let done = b.create_block();
+    for _ in &inline {
+        b.append_block_param(done, types::F64);
+    }
+    b.set_cold_block(slow);
+    let args: Vec<BlockArg> = inline.iter().map(|&v| v.into()).collect();
+    b.ins().brif(any, slow, &[], done, &args);
+    b.switch_to_block(slow);
+    let limit = constants.get(b, LIMIT);
+    let mut fixed = Vec::with_capacity(inline.len());
+    for (&x, sc) in xs.iter().zip(inline.chunks(2)) {
+        let ax = b.ins().fabs(x);
+        let out = b.ins().fcmp(FloatCC::UnorderedOrGreaterThan, ax, limit);
+        let s = call(b, libm.sin, x);
+        let c = call(b, libm.cos, x);
+        fixed.push(b.ins().select(out, s, sc[0]).into());
+        fixed.push(b.ins().select(out, c, sc[1]).into());
+    }
+    b.ins().jump(done, &fixed);
+    b.switch_to_block(done);
+    b.block_params(done)
+        .chunks(2)
+        .map(|sc| (sc[0], sc[1]))
+        .collect()
+}
+
+/// Scalars, or vectors of two `f64` lanes.
+#[derive(Clone, Copy, PartialEq)]
+enum Lanes {
+    One,
+    Two,
+}
+
+impl Lanes {
+    /// The float constant `c` in every lane.
+    fn constant(self, b: &mut FunctionBuilder, constants: &Constants, c: f64) -> Value {
+        let v = constants.get(b, c);
+        match self {
+            Lanes::One => v,
+            Lanes::Two => b.ins().splat(types::F64X2, v),
+        }
+    }
+
+    /// The integer `k` in every (64-bit) lane.
+    fn int(self, b: &mut FunctionBuilder, k: i64) -> Value {
+        let v = b.ins().iconst(types::I64, k);
+        match self {
+            Lanes::One => v,
+            Lanes::Two => b.ins().splat(types::I64X2, v),
+        }
+    }
+
+    /// The integer type of the same lanes.
+    fn int_type(self) -> Type {
+        match self {
+            Lanes::One => types::I64,
+            Lanes::Two => types::I64X2,
+        }
+    }
+
+    /// The float type.
+    fn float_type(self) -> Type {
+        match self {
+            Lanes::One => types::F64,
+            Lanes::Two => types::F64X2,
+        }
+    }
+}
+
+/// `(sin x, cos x)` of every lane of `x` by the C helper's operations, valid for
+/// `|x| <= LIMIT` (the caller handles the others).
+fn kernel(
+    b: &mut FunctionBuilder,
+    fma: bool,
+    constants: &Constants,
+    lanes: Lanes,
+    x: Value,
+) -> (Value, Value) {
+    let f = |b: &mut FunctionBuilder, c: f64| lanes.constant(b, constants, c);
     // k = round(x·2/π), r = x − k·π/2 = h + l.
     let (two_over_pi, round) = (f(b, TWO_OVER_PI), f(b, ROUND));
     let y = madd(b, fma, x, two_over_pi, round);
@@ -131,42 +305,33 @@ pub(crate) fn sincos(b: &mut FunctionBuilder, fma: bool, libm: &Libm, x: Value) 
     let sum = b.ins().fadd(owh, corr);
     let pc = b.ins().fadd(w, sum);
     // The quadrant: odd k swaps the two, bit 1 of k (of k + 1) negates sin (cos).
-    let flags = MemFlagsData::new();
-    let bits = b.ins().bitcast(types::I64, flags, y);
-    let bs = b.ins().bitcast(types::I64, flags, ps);
-    let bc = b.ins().bitcast(types::I64, flags, pc);
-    let parity = b.ins().band_imm_s(bits, 1);
+    let flags = match lanes {
+        Lanes::One => MemFlagsData::new(),
+        // Lane-type changes of vectors name the byte order.
+        Lanes::Two => MemFlagsData::new().with_endianness(Endianness::Little),
+    };
+    let (ity, fty) = (lanes.int_type(), lanes.float_type());
+    let bits = b.ins().bitcast(ity, flags, y);
+    let bs = b.ins().bitcast(ity, flags, ps);
+    let bc = b.ins().bitcast(ity, flags, pc);
+    let one = lanes.int(b, 1);
+    let parity = b.ins().band(bits, one);
     let odd = b.ins().ineg(parity);
+    let shift = b.ins().iconst(types::I64, 62);
     let quadrant = |b: &mut FunctionBuilder, keep: Value, swap: Value, sign: Value| {
         let kept = b.ins().band_not(keep, odd);
         let swapped = b.ins().band(swap, odd);
         let v = b.ins().bor(kept, swapped);
-        let bit = b.ins().band_imm_s(sign, 2);
-        let sign = b.ins().ishl_imm_s(bit, 62);
+        let two = lanes.int(b, 2);
+        let bit = b.ins().band(sign, two);
+        let sign = b.ins().ishl(bit, shift);
         let v = b.ins().bxor(v, sign);
-        b.ins().bitcast(types::F64, flags, v)
+        b.ins().bitcast(fty, flags, v)
     };
     let s = quadrant(b, bs, bc, bits);
-    let next = b.ins().iadd_imm_s(bits, 1);
+    let next = b.ins().iadd(bits, one);
     let c = quadrant(b, bc, bs, next);
-    // |x| > LIMIT, NaN, ±∞: the maths library.
-    let ax = b.ins().fabs(x);
-    let limit = f(b, LIMIT);
-    let outside = b.ins().fcmp(FloatCC::UnorderedOrGreaterThan, ax, limit);
-    let slow = b.create_block();
-    let done = b.create_block();
-    b.append_block_param(done, types::F64);
-    b.append_block_param(done, types::F64);
-    b.set_cold_block(slow);
-    b.ins()
-        .brif(outside, slow, &[], done, &[s.into(), c.into()]);
-    b.switch_to_block(slow);
-    let s = call(b, libm.sin, x);
-    let c = call(b, libm.cos, x);
-    b.ins().jump(done, &[s.into(), c.into()]);
-    b.switch_to_block(done);
-    let params = b.block_params(done);
-    (params[0], params[1])
+    (s, c)
 }
 
 /// `f(x)` for a maths-library function `f`.
