@@ -493,25 +493,82 @@ fn time_generated_both(
         .collect()
 }
 
-fn main() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-    println!(
-        "| robot | function | generated C ns | C, libm trig ns | generated Rust ns | oracle ns | oracle / C | oracle / C libm | oracle / Rust |"
-    );
-    println!("| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |");
-    let kinds = [
-        Kind::InverseDynamics,
-        Kind::MassMatrix,
-        Kind::ForwardDynamics,
-    ];
-    for (tag, file) in [
+/// The examples' directory.
+pub(crate) fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+/// Prints the head of a Markdown table: `columns`, the first `text` of them
+/// left-aligned, the figures after them right-aligned.
+pub(crate) fn table_head(columns: &[&str], text: usize) {
+    let align: Vec<&str> = (0..columns.len())
+        .map(|k| if k < text { "---" } else { "---:" })
+        .collect();
+    println!("| {} |", columns.join(" | "));
+    println!("| {} |", align.join(" | "));
+}
+
+/// The kinds timed on both arms.
+pub(crate) const KINDS: [Kind; 3] = [
+    Kind::InverseDynamics,
+    Kind::MassMatrix,
+    Kind::ForwardDynamics,
+];
+
+/// One of the two arms both benches time (the PUMA 560 and the 7-joint arm),
+/// with its ring of states and the outputs of its dynamics.
+pub(crate) struct Arm {
+    pub(crate) tag: &'static str,
+    pub(crate) robot: Robot,
+    pub(crate) states: States,
+    pub(crate) outputs: RobotOutputs,
+}
+
+/// The PUMA 560 and the 7-joint arm, each derived when the iteration reaches it.
+pub(crate) fn arms() -> impl Iterator<Item = Arm> {
+    [
         ("puma560", "examples/puma560.toml"),
         ("arm7", "examples/arm7.urdf"),
-    ] {
-        let robot = sdem_dynamics::model::load(root.join(file)).expect("loading the robot");
+    ]
+    .into_iter()
+    .map(|(tag, file)| {
+        let robot = sdem_dynamics::model::load(root().join(file)).expect("loading the robot");
         let n = Oracle::new(&robot).expect("oracle").dof();
-        let s = states(n, 0x5eed ^ n as u64);
+        let states = states(n, 0x5eed ^ n as u64);
         let outputs = dynamics_outputs(&robot, Method::Auto);
+        Arm {
+            tag,
+            robot,
+            states,
+            outputs,
+        }
+    })
+}
+
+fn main() {
+    let root = root();
+    table_head(
+        &[
+            "robot",
+            "function",
+            "generated C ns",
+            "C, libm trig ns",
+            "generated Rust ns",
+            "oracle ns",
+            "oracle / C",
+            "oracle / C libm",
+            "oracle / Rust",
+        ],
+        2,
+    );
+    let kinds = KINDS;
+    for Arm {
+        tag,
+        robot,
+        states: s,
+        outputs,
+    } in arms()
+    {
         let mut with_derivatives = kinds.to_vec();
         with_derivatives.push(Kind::InverseDynamicsDerivatives);
         let mut functions = FUNCTIONS.to_vec();

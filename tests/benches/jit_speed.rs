@@ -16,19 +16,14 @@
 #[path = "codegen_speed.rs"]
 mod codegen_speed;
 
-use std::path::Path;
-use std::time::Instant;
-
 use codegen_speed::{
-    dynamics_outputs, scratch, states, time_generated, time_oracle, time_rust, States, FUNCTIONS,
-    STATES,
+    arms, root, scratch, table_head, time_generated, time_oracle, time_rust, Arm, States,
+    FUNCTIONS, KINDS, STATES,
 };
 use sdem_codegen::api::{generate, Options as GenerateOptions};
 use sdem_codegen::backend::{Trig, Unit};
 use sdem_codegen::passes::{OptLevel, Pipeline};
-use sdem_codegen::robot::{Kind, Method};
-use sdem_jit::{compile, Function, Options};
-use sdem_num::Oracle;
+use sdem_jit::{compile, compile_timed, Function, Options, Timings};
 
 /// The JIT's functions of `unit`.
 fn jit(unit: &Unit) -> Vec<Function<f64>> {
@@ -87,26 +82,28 @@ fn time_jit(f: &[Function<f64>], s: &States) -> Vec<(f64, f64)> {
     single.into_iter().zip(batch).collect()
 }
 
-/// Fastest of five compilations of `unit` and the first, in ms.
-fn compile_times(unit: &Unit, first: bool) -> (f64, Option<f64>) {
-    let mut best = f64::INFINITY;
+/// Fastest of five compilations of `unit` (with where its time went) and the
+/// first, in ms.
+fn compile_times(unit: &Unit, first: bool) -> (Timings, Option<f64>) {
+    let programs: Vec<_> = unit.functions.iter().map(|f| &f.program).collect();
+    let mut best: Option<Timings> = None;
     let mut cold = None;
     for r in 0..5 {
-        let t = Instant::now();
-        let f = jit(unit);
-        let ms = t.elapsed().as_secs_f64() * 1e3;
+        let (f, t) =
+            compile_timed::<f64>(&programs, &Options::default()).expect("the JIT compiles");
         std::hint::black_box(f);
         if r == 0 && first {
-            cold = Some(ms);
+            cold = Some(t.total.as_secs_f64() * 1e3);
         }
-        best = best.min(ms);
+        if best.is_none_or(|b| t.total < b.total) {
+            best = Some(t);
+        }
     }
-    (best, cold)
+    (best.expect("five compilations"), cold)
 }
 
 fn main() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-    let arm7 = sdem_dynamics::model::load(root.join("examples/arm7.urdf")).expect("arm7");
+    let arm7 = sdem_dynamics::model::load(root().join("examples/arm7.urdf")).expect("arm7");
 
     // Compile times first, while Cranelift's target is still unset: the functions
     // `sdem build` makes by default and those of the compiled simulation model, as
@@ -132,9 +129,15 @@ fn main() {
             })
             .sum();
         let (best, cold) = compile_times(unit, first);
+        let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3;
         compile_rows.push(format!(
-            "| arm7, {what} | {} | {ops} | {best:.1} | {} |",
+            "| arm7, {what} | {} | {ops} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {} |",
             unit.functions.len(),
+            ms(best.total),
+            ms(best.prepare),
+            ms(best.translate),
+            ms(best.codegen),
+            ms(best.link),
             cold.map_or("—".into(), |c| format!("{c:.1}"))
         ));
     }
@@ -143,29 +146,32 @@ fn main() {
         print_compile_rows(&compile_rows);
         return;
     }
-    println!(
-        "| robot | function | JIT ns | JIT batch ns/state | generated C ns | oracle ns | C / JIT | oracle / JIT |"
+    table_head(
+        &[
+            "robot",
+            "function",
+            "JIT ns",
+            "JIT batch ns/state",
+            "generated C ns",
+            "oracle ns",
+            "C / JIT",
+            "oracle / JIT",
+        ],
+        2,
     );
-    println!("| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: |");
-    let kinds = [
-        Kind::InverseDynamics,
-        Kind::MassMatrix,
-        Kind::ForwardDynamics,
-    ];
-    for (tag, file) in [
-        ("puma560", "examples/puma560.toml"),
-        ("arm7", "examples/arm7.urdf"),
-    ] {
-        let robot = sdem_dynamics::model::load(root.join(file)).expect("loading the robot");
-        let n = Oracle::new(&robot).expect("oracle").dof();
-        let s = states(n, 0x5eed ^ n as u64);
-        let outputs = dynamics_outputs(&robot, Method::Auto);
+    for Arm {
+        tag,
+        robot,
+        states: s,
+        outputs,
+    } in arms()
+    {
         let dir = scratch(&format!("jit-{tag}"));
-        let c = time_generated(&outputs, &kinds, &FUNCTIONS, &dir, &s, Trig::Inline);
+        let c = time_generated(&outputs, &KINDS, &FUNCTIONS, &dir, &s, Trig::Inline);
         let _ = std::fs::remove_dir_all(&dir);
         let (unit, _) = outputs
             .compile(
-                &kinds,
+                &KINDS,
                 &Pipeline {
                     level: OptLevel::O2,
                     verify_each: false,
@@ -188,8 +194,20 @@ fn main() {
 }
 
 fn print_compile_rows(rows: &[String]) {
-    println!("| JIT compile | functions | operations | fastest ms | first ms |");
-    println!("| --- | ---: | ---: | ---: | ---: |");
+    table_head(
+        &[
+            "JIT compile",
+            "functions",
+            "operations",
+            "fastest ms",
+            "prepare",
+            "CLIF",
+            "codegen",
+            "link",
+            "first ms",
+        ],
+        1,
+    );
     for r in rows {
         println!("{r}");
     }
