@@ -586,8 +586,21 @@ fn main() {
              Measured on a shared 2-core machine: read the growth and the ratios, not the last digit.\n\n\
              {table}\n## Against the goals\n\n{goals}\n![build time against joints](scaling.svg)\n"
         );
+        let doc = doc + &corpus_part(&docs.join("scaling.md"));
         std::fs::write(docs.join("scaling.md"), doc).expect("writing docs/scaling.md");
         std::fs::write(docs.join("scaling.svg"), plot(&rows)).expect("writing docs/scaling.svg");
         eprintln!("wrote docs/scaling.md and docs/scaling.svg");
+    }
+}
+
+/// The part of docs/scaling.md that the corpus_goals bench of sdem-cli writes
+/// (between its `corpus-goals` markers), kept as it is; empty when there is none.
+fn corpus_part(doc: &Path) -> String {
+    const BEGIN: &str = "<!-- corpus-goals: begin";
+    const END: &str = "<!-- corpus-goals: end -->";
+    let old = std::fs::read_to_string(doc).unwrap_or_default();
+    match (old.find(BEGIN), old.find(END)) {
+        (Some(a), Some(b)) if a < b => format!("\n{}\n", &old[a..b + END.len()]),
+        _ => String::new(),
     }
 }
