@@ -2,9 +2,10 @@
 //! function of PUMA 560 and the 7-joint arm at -O0, -O1 and -O2, of their
 //! derivative functions by both routes, of `forward_dynamics` by each of its three
 //! routes (arm7, PUMA 560, human15, a 30-joint chain), and of the floating-base
-//! functions of the quadruped and the humanoid.
+//! functions of the quadruped and the humanoid; and xarm7 of the public corpus
+//! (when the corpus venv is there) with its angles as written and snapped.
 //!
-//! Run: `cargo run --release -p sdem-tests --example op_counts > docs/op-counts.md`.
+//! Run: `cargo run --profile test -p sdem-tests --example op_counts > docs/op-counts.md`.
 
 use std::path::Path;
 
@@ -27,7 +28,9 @@ fn main() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     println!("# Operation counts of the generated code\n");
     println!("Regenerate with:\n");
-    println!("    cargo run --release -p sdem-tests --example op_counts > docs/op-counts.md\n");
+    println!(
+        "    cargo run --profile test -p sdem-tests --example op_counts > docs/op-counts.md\n"
+    );
     println!(
         "Counts are of the optimised IR of each function (what the C backend prints, one \
          operation per IR node): mul, add (subtractions included), div, trig (each sin or \
@@ -121,6 +124,82 @@ fn main() {
     derivatives_section(&root);
     forward_dynamics_section(&root);
     floating_section(&root);
+    snapped_section(&root);
+}
+
+/// The corpus's robots directory: `SDEM_CORPUS`, or the corpus venv's that
+/// `.ci/run` makes.
+fn corpus_dir(root: &Path) -> Option<std::path::PathBuf> {
+    if let Some(dir) = std::env::var_os("SDEM_CORPUS") {
+        return Some(dir.into());
+    }
+    std::fs::read_dir(root.join("target/corpus-venv/lib"))
+        .ok()?
+        .flatten()
+        .map(|python| {
+            python
+                .path()
+                .join("site-packages/cmeel.prefix/share/example-robot-data/robots")
+        })
+        .find(|dir| dir.is_dir())
+}
+
+/// xarm7 of the public corpus, every default function as `sdem build` makes it:
+/// its angles as written (`1.5708`, not π/2, so no coefficient vanishes) and
+/// snapped to right angles (`--snap-angles 1e-4`).
+fn snapped_section(root: &Path) {
+    const FILE: &str = "xarm_description/urdf/xarm7.urdf";
+    println!("\n## xarm7 with and without `--snap-angles`\n");
+    let Some(path) = corpus_dir(root)
+        .map(|d| d.join(FILE))
+        .filter(|p| p.exists())
+    else {
+        println!(
+            "Not measured: the public corpus was not found (run `.ci/run` once, or set \
+             `SDEM_CORPUS` to example-robot-data's robots directory).\n"
+        );
+        return;
+    };
+    println!(
+        "`{FILE}` of PyPI's `example-robot-data` 6.0.0, the defaults of `sdem build` (-O2, \
+         `auto`), loaded as written and with `--snap-angles 1e-4` (its `rpy=\"1.5708 0 0\"` \
+         becomes exactly π/2, so the rotations' coefficients are 0 and ±1). Goals of the \
+         one-driver issue at the defaults: `fk` of the end frame ≤ 350 mul, its Jacobian \
+         ≤ 450, the regressor ≤ 10,000, τ ≤ 470; each about half with snapped angles.\n"
+    );
+    let build = |snap: Option<f64>| {
+        let load = sdem_dynamics::model::LoadOptions {
+            snap_angles: snap,
+            ..Default::default()
+        };
+        let robot = sdem_dynamics::model::load_with(&path, &load)
+            .expect("xarm7 loads")
+            .robot;
+        let (_, report) =
+            sdem_codegen::api::generate(&robot, &sdem_codegen::api::Options::default())
+                .expect("xarm7 builds");
+        report.functions
+    };
+    let (plain, snapped) = (build(None), build(Some(1e-4)));
+    println!("| function | mul | add | trig | route | snapped mul | snapped add | snapped trig | snapped route | snapped / as written (mul) |");
+    println!("| --- | ---: | ---: | ---: | --- | ---: | ---: | ---: | --- | ---: |");
+    for (a, b) in plain.iter().zip(&snapped) {
+        assert_eq!(a.function, b.function, "the same functions either way");
+        let (o, s) = (a.result.ops, b.result.ops);
+        println!(
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {:.2} |",
+            a.function,
+            o.mul,
+            o.add,
+            o.trig,
+            a.route,
+            s.mul,
+            s.add,
+            s.trig,
+            b.route,
+            s.mul as f64 / o.mul.max(1) as f64
+        );
+    }
 }
 
 /// `forward_dynamics` at -O2 by each route: Lagrange–Euler (where the derivation
