@@ -69,12 +69,15 @@ pub fn extract<'py>(
         .map_err(|_| array_error(argument, "expected a float64 array".into()))
 }
 
-/// The state count of arrays whose last axis has `lens[k]` entries, checked for
-/// agreement (every argument one state, or every one the same N states).
-pub fn count(names: &[&str], lens: &[usize], shapes: &[&[usize]]) -> Result<Count> {
+/// The state count of arrays of `shapes`, one per input `(name, length)`, checked
+/// for agreement (every argument one state, or every one the same N states).
+pub fn count<'a>(
+    inputs: &[(String, usize)],
+    shapes: impl Iterator<Item = &'a [usize]>,
+) -> Result<Count> {
     let mut found: Option<(Count, &str)> = None;
-    for ((name, &len), shape) in names.iter().zip(lens).zip(shapes) {
-        let here = match **shape {
+    for ((name, len), shape) in inputs.iter().map(|(n, l)| (n, *l)).zip(shapes) {
+        let here = match *shape {
             [l] if l == len => Count::Single,
             [n, l] if l == len => Count::Batch(n),
             _ => {

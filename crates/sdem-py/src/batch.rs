@@ -1,4 +1,4 @@
-//! Many states through an [`Engine`], read from arrays of any memory layout.
+//! Many states through a [`Shared`] engine, read from arrays of any memory layout.
 //!
 //! An input is a 2-D view, one row per state. Row-major contiguous inputs (NumPy's
 //! C order) go to the engine as they are, in one call; any other layout (Fortran
@@ -7,7 +7,7 @@
 
 use numpy::ndarray::ArrayView2;
 
-use crate::engine::Engine;
+use crate::engine::Shared;
 use crate::error::Result;
 
 /// States gathered per engine call for inputs that are not row-major contiguous.
@@ -16,7 +16,7 @@ pub const CHUNK: usize = 256;
 /// Evaluates `count` states: `inputs[k]` is `count × len_k` (any strides), `outputs[k]`
 /// receives `count` states of output k, row-major.
 pub fn run(
-    engine: &dyn Engine,
+    engine: &Shared,
     count: usize,
     inputs: &[ArrayView2<'_, f64>],
     outputs: &mut [&mut [f64]],

@@ -1,252 +1,216 @@
-//! Engines: what runs one optimised program in process, on one state or on many.
+//! Engines: sdem's one in-process engine ([`sdem::engine`]: the JIT, or the IR
+//! interpreter) behind a model that Python threads share.
 //!
-//! [`Engine`] is the whole contract the Python layer
-//! relies on: a program's arrays as the generated C API lays them out (flat,
-//! row-major), one state per call or `count` states stored contiguously (state `i`
-//! of input `k` at `inputs[k][i * len_k ..]`, likewise for outputs). [`Interpreter`]
-//! implements it with the IR evaluator, [`Jit`] with native code compiled in
-//! process by sdem-jit; [`EngineKind::build_all`] chooses.
-//!
-//! Engines are shared between Python threads, so they evaluate through `&self`.
+//! An [`Executable`] evaluates through `&mut self` (the interpreter keeps its
+//! scratch values in it); a model's functions are called from any thread, with the
+//! GIL released during batches. A [`Shared`] therefore holds one executable for the
+//! usual case of one caller at a time (taken with `try_lock`, never waited for) and
+//! a pool of copies for callers that meet; a copy of a JIT executable shares its
+//! native code. Arrays are laid out as the generated C API lays them out (flat,
+//! row-major), one state per call or `count` states back to back (state `i` of an
+//! array of length `len` at `i · len`). A batch large enough to pay for threads is
+//! split into contiguous runs, one executable per thread; the result does not
+//! depend on the number of threads.
 
 use std::sync::Mutex;
 
-use sdem_codegen::ir::eval::Evaluator;
+use sdem::engine::Executable;
 use sdem_codegen::Program;
-pub use sdem_jit::Threads;
+
+pub use sdem::engine::Engine;
+pub use sdem::jit::Threads;
 
 use crate::error::{Error, Result};
 
-/// Runs one program on caller-owned buffers.
-pub trait Engine: Send + Sync {
-    /// The length of each input array, in parameter order.
-    fn input_lens(&self) -> &[usize];
-    /// The length of each output array, in parameter order.
-    fn output_lens(&self) -> &[usize];
-    /// Evaluates one state: `inputs[k]` is input k, `outputs[k]` receives output k.
-    fn eval(&self, inputs: &[&[f64]], outputs: &mut [&mut [f64]]) -> Result<()>;
-    /// Evaluates `count` states stored contiguously, each array holding `count`
-    /// copies of its one-state layout back to back.
-    fn eval_batch(&self, count: usize, inputs: &[&[f64]], outputs: &mut [&mut [f64]])
-        -> Result<()>;
-}
-
-/// The engines there are.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum EngineKind {
-    /// The fastest engine this machine has: the JIT, or the interpreter where
-    /// Cranelift has no backend for the host.
-    Auto,
-    /// Native code compiled in process by sdem-jit (Cranelift).
-    Jit,
-    /// The IR interpreter, the reference.
-    Interpreter,
-}
-
-impl std::str::FromStr for EngineKind {
-    type Err = Error;
-    fn from_str(s: &str) -> Result<EngineKind> {
-        match s {
-            "auto" => Ok(EngineKind::Auto),
-            "jit" => Ok(EngineKind::Jit),
-            "interp" => Ok(EngineKind::Interpreter),
-            other => Err(Error::Option {
-                name: "engine".into(),
-                message: format!("unknown engine {other:?} (auto, jit, interp)"),
-            }),
-        }
+/// The engine named by `compile(engine=...)`: `"auto"` is the JIT (which runs on
+/// the interpreter where Cranelift has no backend for the machine), `"jit"` the JIT
+/// or an error where it has none, `"interp"` the interpreter.
+pub fn parse(name: &str) -> Result<Engine> {
+    match name {
+        "auto" => Ok(Engine::Jit),
+        "jit" if Engine::Jit.resolve() == Engine::Jit => Ok(Engine::Jit),
+        "jit" => Err(Error::Option {
+            name: "engine".into(),
+            message: "the JIT has no native code generator for this machine (auto, interp)".into(),
+        }),
+        "interp" => Ok(Engine::Interp),
+        other => Err(Error::Option {
+            name: "engine".into(),
+            message: format!("unknown engine {other:?} (auto, jit, interp)"),
+        }),
     }
 }
 
-/// Engines for a set of programs, and the kind that made them.
-pub struct Engines {
-    /// One engine per program, in the programs' order.
-    pub engines: Vec<Box<dyn Engine>>,
-    /// The kind used ([`EngineKind::Auto`] resolved).
-    pub kind: EngineKind,
-}
+/// Operations a thread should get at least, so that starting it pays off.
+const OPS_PER_THREAD: usize = 1 << 20;
 
-impl EngineKind {
-    /// Engines of this kind for `programs` (one block of native code for the JIT);
-    /// `threads` bounds how many threads a JIT batch uses. [`EngineKind::Auto`]
-    /// falls back to the interpreter only when the JIT reports
-    /// [`sdem_jit::Error::Unsupported`]; any other JIT error is returned.
-    pub fn build_all(self, programs: &[&Program], threads: Threads) -> Result<Engines> {
-        let interpreted = || -> Result<Engines> {
-            Ok(Engines {
-                engines: programs
-                    .iter()
-                    .map(|p| Ok(Box::new(Interpreter::new(p)?) as Box<dyn Engine>))
-                    .collect::<Result<_>>()?,
-                kind: EngineKind::Interpreter,
-            })
-        };
-        match self {
-            EngineKind::Interpreter => interpreted(),
-            EngineKind::Jit | EngineKind::Auto => match Jit::compile(programs, threads) {
-                Ok(engines) => Ok(Engines {
-                    engines,
-                    kind: EngineKind::Jit,
-                }),
-                Err(sdem_jit::Error::Unsupported(_)) if self == EngineKind::Auto => interpreted(),
-                Err(e) => Err(e.into()),
-            },
-        }
-    }
-
-    /// An engine of this kind for one program (batches on one thread).
-    pub fn build(self, program: &Program) -> Result<Box<dyn Engine>> {
-        let mut all = self.build_all(&[program], Threads::Fixed(1))?;
-        Ok(all.engines.remove(0))
-    }
-
-    /// The engine's name, as `Model.engine` reports it.
-    pub fn name(self) -> &'static str {
-        match self {
-            EngineKind::Auto => "auto",
-            EngineKind::Jit => "jit",
-            EngineKind::Interpreter => "interp",
-        }
-    }
-}
-
-/// A program compiled to native code by sdem-jit: the arithmetic of the generated
-/// C, no allocation per call; batches may be spread over threads.
+/// One program, ready to be evaluated from several threads at once.
 #[derive(Debug)]
-pub struct Jit {
-    function: sdem_jit::Function<f64>,
+pub struct Shared {
+    /// Never evaluated: what the pool's copies are made from.
+    prototype: Executable,
+    first: Mutex<Executable>,
+    spare: Mutex<Vec<Executable>>,
+    engine: Engine,
+    input_lens: Vec<usize>,
+    output_lens: Vec<usize>,
+    /// Operations per state (a sine or cosine counted as 20), for the thread count.
+    ops: usize,
     threads: Threads,
 }
 
-impl Jit {
-    /// Compiles `programs` into one block of native code, one engine per program.
-    pub fn compile(
+impl Shared {
+    /// Prepares `programs` with `engine` (the JIT compiles them into one block of
+    /// native code); batches use at most `threads` threads.
+    pub fn compile_all(
+        engine: Engine,
         programs: &[&Program],
         threads: Threads,
-    ) -> std::result::Result<Vec<Box<dyn Engine>>, sdem_jit::Error> {
-        let functions = sdem_jit::compile::<f64>(programs, &sdem_jit::Options::default())?;
-        Ok(functions
-            .into_iter()
-            .map(|function| Box::new(Jit { function, threads }) as Box<dyn Engine>)
+    ) -> Result<Vec<Shared>> {
+        let executables = engine.compile(programs)?;
+        Ok(programs
+            .iter()
+            .zip(executables)
+            .map(|(p, e)| {
+                let c = p.op_counts();
+                Shared {
+                    engine: e.engine(),
+                    first: Mutex::new(e.clone()),
+                    prototype: e,
+                    spare: Mutex::new(Vec::new()),
+                    input_lens: p.inputs.iter().map(|i| i.len).collect(),
+                    output_lens: p.outputs.iter().map(|o| o.len()).collect(),
+                    ops: c.mul + c.add + c.div + c.neg + c.sqrt + c.sign + 20 * c.trig,
+                    threads,
+                }
+            })
             .collect())
     }
-}
 
-impl Engine for Jit {
-    fn input_lens(&self) -> &[usize] {
-        self.function.input_lens()
+    /// One program with `engine`, batches on one thread.
+    pub fn compile(engine: Engine, program: &Program) -> Result<Shared> {
+        let mut all = Shared::compile_all(engine, &[program], Threads::Fixed(1))?;
+        Ok(all.remove(0))
     }
 
-    fn output_lens(&self) -> &[usize] {
-        self.function.output_lens()
+    /// The engine that runs the program (the interpreter where the JIT fell back).
+    pub fn engine(&self) -> Engine {
+        self.engine
     }
 
-    fn eval(&self, inputs: &[&[f64]], outputs: &mut [&mut [f64]]) -> Result<()> {
-        Ok(self.function.eval(inputs, outputs)?)
-    }
-
-    fn eval_batch(
-        &self,
-        count: usize,
-        inputs: &[&[f64]],
-        outputs: &mut [&mut [f64]],
-    ) -> Result<()> {
-        Ok(self
-            .function
-            .eval_batch_threads(count, inputs, outputs, self.threads)?)
-    }
-}
-
-/// The IR interpreter ([`Evaluator`]) behind [`Engine`]: each call borrows a
-/// scratch evaluator from a pool (one per thread evaluating at once), so calls
-/// from several threads run side by side and nothing is allocated once the pool
-/// is warm.
-#[derive(Debug)]
-pub struct Interpreter {
-    prototype: Evaluator,
-    pool: Mutex<Vec<Evaluator>>,
-    input_lens: Vec<usize>,
-    output_lens: Vec<usize>,
-}
-
-impl Interpreter {
-    /// Prepares `program` (verified first).
-    pub fn new(program: &Program) -> Result<Interpreter> {
-        Ok(Interpreter {
-            prototype: Evaluator::new(program)?,
-            pool: Mutex::new(Vec::new()),
-            input_lens: program.inputs.iter().map(|i| i.len).collect(),
-            output_lens: program.outputs.iter().map(|o| o.len()).collect(),
-        })
-    }
-
-    /// Runs `f` with a scratch evaluator, returned to the pool afterwards.
-    fn with_evaluator<T>(&self, f: impl FnOnce(&mut Evaluator) -> T) -> T {
-        let taken = self.pool.lock().map(|mut p| p.pop()).unwrap_or(None);
-        let mut evaluator = taken.unwrap_or_else(|| self.prototype.clone());
-        let result = f(&mut evaluator);
-        if let Ok(mut p) = self.pool.lock() {
-            p.push(evaluator);
-        }
-        result
-    }
-}
-
-/// Checks that each of `arrays` holds `count` states of its length.
-fn check(what: &str, arrays: usize, lens: &[usize], count: usize, got: &[usize]) -> Result<()> {
-    if arrays != lens.len() || lens.iter().zip(got).any(|(&n, &g)| n * count != g) {
-        return Err(Error::Codegen(sdem_codegen::Error::Eval(format!(
-            "{what} arrays do not hold {count} states of lengths {lens:?}"
-        ))));
-    }
-    Ok(())
-}
-
-impl Engine for Interpreter {
-    fn input_lens(&self) -> &[usize] {
+    /// The length of each input array, in parameter order.
+    pub fn input_lens(&self) -> &[usize] {
         &self.input_lens
     }
 
-    fn output_lens(&self) -> &[usize] {
+    /// The length of each output array, in parameter order.
+    pub fn output_lens(&self) -> &[usize] {
         &self.output_lens
     }
 
-    fn eval(&self, inputs: &[&[f64]], outputs: &mut [&mut [f64]]) -> Result<()> {
-        self.with_evaluator(|e| e.eval(inputs, outputs))?;
-        Ok(())
+    /// Runs `f` with an executable of its own: the first one if no other caller
+    /// holds it, else one from the pool (a copy made when the pool is empty).
+    fn with<T>(&self, f: impl FnOnce(&mut Executable) -> T) -> T {
+        if let Ok(mut first) = self.first.try_lock() {
+            return f(&mut first);
+        }
+        let taken = self.spare.lock().map(|mut p| p.pop()).unwrap_or(None);
+        let mut e = taken.unwrap_or_else(|| self.prototype.clone());
+        let result = f(&mut e);
+        if let Ok(mut p) = self.spare.lock() {
+            p.push(e);
+        }
+        result
     }
 
-    fn eval_batch(
+    /// Evaluates one state: `inputs[k]` is input k, `outputs[k]` receives output k.
+    pub fn eval(&self, inputs: &[&[f64]], outputs: &mut [&mut [f64]]) -> Result<()> {
+        Ok(self.with(|e| e.eval(inputs, outputs))?)
+    }
+
+    /// Evaluates `count` states stored back to back, on as many threads as pay off
+    /// (at most the bound it was compiled with).
+    pub fn eval_batch(
         &self,
         count: usize,
         inputs: &[&[f64]],
         outputs: &mut [&mut [f64]],
     ) -> Result<()> {
-        let in_lens: Vec<usize> = inputs.iter().map(|a| a.len()).collect();
-        let out_lens: Vec<usize> = outputs.iter().map(|a| a.len()).collect();
-        check("input", inputs.len(), &self.input_lens, count, &in_lens)?;
-        check("output", outputs.len(), &self.output_lens, count, &out_lens)?;
-        self.with_evaluator(|e| {
-            let mut ins: Vec<&[f64]> = Vec::with_capacity(inputs.len());
-            let mut outs: Vec<&mut [f64]> = Vec::with_capacity(outputs.len());
-            let mut rest: Vec<&mut [f64]> = outputs.iter_mut().map(|o| &mut **o).collect();
-            for i in 0..count {
-                ins.clear();
-                ins.extend(
-                    inputs
-                        .iter()
-                        .zip(&self.input_lens)
-                        .map(|(a, &n)| &a[i * n..(i + 1) * n]),
-                );
-                outs.clear();
-                for (r, &n) in rest.iter_mut().zip(&self.output_lens) {
-                    let (head, tail) = std::mem::take(r).split_at_mut(n);
-                    outs.push(head);
+        self.check(count, inputs, outputs)?;
+        let threads = self.threads_for(count);
+        if threads <= 1 {
+            return Ok(self.with(|e| e.eval_batch(count, inputs, outputs))?);
+        }
+        let per = count.div_ceil(threads);
+        let runs: Vec<(usize, Vec<&[f64]>)> = (0..threads)
+            .map(|t| {
+                let start = (t * per).min(count);
+                let n = per.min(count - start);
+                let ins = inputs
+                    .iter()
+                    .zip(&self.input_lens)
+                    .map(|(a, &len)| &a[start * len..(start + n) * len])
+                    .collect();
+                (n, ins)
+            })
+            .collect();
+        let mut rests: Vec<&mut [f64]> = outputs.iter_mut().map(|o| &mut **o).collect();
+        let mut out_runs: Vec<Vec<&mut [f64]>> = Vec::with_capacity(threads);
+        for (n, _) in &runs {
+            let run = rests
+                .iter_mut()
+                .zip(&self.output_lens)
+                .map(|(r, &len)| {
+                    let (head, tail) = std::mem::take(r).split_at_mut(n * len);
                     *r = tail;
-                }
-                e.eval(&ins, &mut outs)?;
-            }
-            Ok(())
+                    head
+                })
+                .collect();
+            out_runs.push(run);
+        }
+        std::thread::scope(|scope| {
+            let jobs: Vec<_> = runs
+                .iter()
+                .zip(out_runs.iter_mut())
+                .map(|((n, ins), outs)| {
+                    scope.spawn(move || self.with(|e| e.eval_batch(*n, ins, outs)))
+                })
+                .collect();
+            jobs.into_iter().try_for_each(|job| match job.join() {
+                Ok(result) => Ok(result?),
+                Err(panic) => std::panic::resume_unwind(panic),
+            })
         })
+    }
+
+    /// The threads a batch of `count` states runs on.
+    fn threads_for(&self, count: usize) -> usize {
+        let wanted = match self.threads {
+            Threads::Fixed(t) => t.max(1),
+            Threads::Auto => {
+                let work = count.saturating_mul(self.ops.max(1)) / OPS_PER_THREAD;
+                std::thread::available_parallelism()
+                    .map_or(1, |p| p.get())
+                    .min(work.max(1))
+            }
+        };
+        wanted.min(count.max(1))
+    }
+
+    /// Checks that each array holds `count` states of its program's length.
+    fn check(&self, count: usize, inputs: &[&[f64]], outputs: &[&mut [f64]]) -> Result<()> {
+        let holds = |lens: &[usize], got: &mut dyn ExactSizeIterator<Item = usize>| {
+            got.len() == lens.len() && got.zip(lens).all(|(g, &n)| Some(g) == n.checked_mul(count))
+        };
+        if !holds(&self.input_lens, &mut inputs.iter().map(|a| a.len()))
+            || !holds(&self.output_lens, &mut outputs.iter().map(|a| a.len()))
+        {
+            return Err(Error::Codegen(sdem_codegen::Error::Eval(format!(
+                "the arrays do not hold {count} states of lengths {:?} (inputs) and {:?} \
+                 (outputs)",
+                self.input_lens, self.output_lens
+            ))));
+        }
+        Ok(())
     }
 }

@@ -12,9 +12,10 @@ pub enum Error {
     /// Lowering, optimising, evaluating or writing the programs failed.
     #[error(transparent)]
     Codegen(#[from] sdem_codegen::Error),
-    /// Compiling the programs to native code (the JIT engine), or calling them, failed.
-    #[error("native code: {0}")]
-    Jit(#[from] sdem_jit::Error),
+    /// Preparing the programs for the engine (the JIT's native code), or calling
+    /// them, failed.
+    #[error("engine: {0}")]
+    Engine(#[from] sdem::engine::Error),
     /// The numeric side (base parameters, the reference of `verify`) failed.
     #[error("{0}")]
     Numeric(String),

@@ -70,7 +70,7 @@ pub fn generate(robot: &Robot, options: &Options) -> Result<Generated> {
             .any(|f| normalise(f) == "base_regressor");
     let base = if base {
         Some(
-            sdem_cli::base::base_map(robot)
+            sdem::base::base_map(robot)
                 .map_err(|e| Error::Numeric(format!("base parameters: {e}")))?,
         )
     } else {

@@ -9,7 +9,7 @@
 //! ```
 //!
 //! - [`generate`]: robot → optimised programs (the seam the one-driver issue re-points).
-//! - [`engine`]: what evaluates a program (the seam the JIT issue adds to).
+//! - [`engine`]: sdem's in-process engine ([`sdem::engine`]) shared between threads.
 //! - [`batch`]: many states through an engine, from arrays of any layout.
 //! - [`arrays`]: NumPy arguments and results, their shape and dtype checks.
 //! - [`robot`], [`model`], [`build`], [`verify`]: the Python classes and methods.

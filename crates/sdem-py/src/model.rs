@@ -6,20 +6,23 @@
 //! function with several outputs returns a tuple in output order. Batches are
 //! evaluated with the GIL released.
 
-use std::borrow::Cow;
 use std::collections::BTreeMap;
 use std::sync::Arc;
 
-use numpy::{PyArrayMethods, PyUntypedArrayMethods};
+use numpy::{PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyAttributeError, PyRuntimeError, PyTypeError};
 use pyo3::prelude::*;
 use pyo3::types::{PyTuple, PyType};
+use smallvec::SmallVec;
 
 use crate::arrays::{self, Count, Layout};
-use crate::engine::{Engine, EngineKind, Engines, Threads};
+use crate::engine::{Engine, Shared, Threads};
 use crate::error::{Error, Result};
 use crate::generate::Generated;
 use sdem_codegen::robot::Kind;
+
+/// Arrays per call kept on the stack (every generated function has fewer).
+const INLINE: usize = 6;
 
 /// One compiled function: its engine and the layout of its arrays.
 pub struct FunctionData {
@@ -27,15 +30,18 @@ pub struct FunctionData {
     summary: String,
     inputs: Vec<(String, usize)>,
     outputs: Vec<(String, Layout)>,
-    engine: Box<dyn Engine>,
+    engine: Shared,
 }
 
 impl FunctionData {
-    /// Evaluates at the states of `args` (one per input, in order).
+    /// Evaluates at the states of `args` (one per input, in order). One state goes
+    /// straight to the engine with the GIL held (a strided 1-D input is copied, L
+    /// numbers); a batch is read in place where its layout allows and evaluated
+    /// with the GIL released. Nothing is allocated on the heap but the results.
     fn call<'py>(
         &self,
         py: Python<'py>,
-        args: &[Bound<'py, PyAny>],
+        args: &[&Bound<'py, PyAny>],
     ) -> PyResult<Bound<'py, PyAny>> {
         if args.len() != self.inputs.len() {
             let names: Vec<&str> = self.inputs.iter().map(|(n, _)| n.as_str()).collect();
@@ -47,17 +53,13 @@ impl FunctionData {
                 args.len()
             )));
         }
-        let names: Vec<&str> = self.inputs.iter().map(|(n, _)| n.as_str()).collect();
-        let lens: Vec<usize> = self.inputs.iter().map(|(_, l)| *l).collect();
         let arrays = args
             .iter()
-            .zip(&names)
-            .map(|(a, n)| arrays::extract(n, a))
-            .collect::<Result<Vec<_>>>()?;
-        let shapes: Vec<&[usize]> = arrays.iter().map(|a| a.shape()).collect();
-        let count = arrays::count(&names, &lens, &shapes)?;
-        let n = count.states();
-        let results: Vec<_> = self
+            .zip(&self.inputs)
+            .map(|(a, (name, _))| arrays::extract(name, a))
+            .collect::<Result<SmallVec<[_; INLINE]>>>()?;
+        let count = arrays::count(&self.inputs, arrays.iter().map(|a| a.shape()))?;
+        let results: SmallVec<[Bound<'py, PyArrayDyn<f64>>; INLINE]> = self
             .outputs
             .iter()
             .map(|(_, layout)| arrays::output(py, layout, count))
@@ -66,52 +68,60 @@ impl FunctionData {
         let mut outs = results
             .iter()
             .map(|r| unsafe { r.as_slice_mut() })
-            .collect::<std::result::Result<Vec<&mut [f64]>, _>>()
+            .collect::<std::result::Result<SmallVec<[&mut [f64]; INLINE]>, _>>()
             .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
-        let engine = self.engine.as_ref();
         match count {
             Count::Single => {
-                // One state straight to `Engine::eval` (no batch, no threads); a
-                // strided 1-D input is copied, L numbers.
                 // SAFETY: the GIL is held throughout, so no Python code writes the inputs.
-                let held: Vec<Cow<'_, [f64]>> = arrays
+                let copied: SmallVec<[Option<Vec<f64>>; INLINE]> = arrays
                     .iter()
                     .map(|a| match unsafe { a.as_slice() } {
-                        Ok(s) => Cow::Borrowed(s),
-                        Err(_) => Cow::Owned(unsafe { a.as_array() }.iter().copied().collect()),
+                        Ok(_) => None,
+                        Err(_) => Some(unsafe { a.as_array() }.iter().copied().collect()),
                     })
                     .collect();
-                let ins: Vec<&[f64]> = held.iter().map(|c| c.as_ref()).collect();
-                engine.eval(&ins, &mut outs)?;
+                let ins: SmallVec<[&[f64]; INLINE]> = arrays
+                    .iter()
+                    .zip(&copied)
+                    .map(|(a, c)| match c {
+                        Some(v) => Ok(v.as_slice()),
+                        None => unsafe { a.as_slice() },
+                    })
+                    .collect::<std::result::Result<_, _>>()
+                    .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+                self.engine.eval(&ins, &mut outs)?;
             }
-            Count::Batch(_) => {
+            Count::Batch(n) => {
                 let borrowed = arrays
                     .iter()
-                    .zip(&names)
-                    .map(|(a, name)| {
+                    .zip(&self.inputs)
+                    .map(|(a, (name, _))| {
                         a.try_readonly().map_err(|e| Error::Array {
-                            argument: name.to_string(),
+                            argument: name.clone(),
                             message: format!("cannot be read: {e}"),
                         })
                     })
-                    .collect::<Result<Vec<_>>>()?;
+                    .collect::<Result<SmallVec<[_; INLINE]>>>()?;
                 let views = borrowed
                     .iter()
                     .map(|a| arrays::rows(a.as_array()))
-                    .collect::<Result<Vec<_>>>()?;
+                    .collect::<Result<SmallVec<[_; INLINE]>>>()?;
+                let engine = &self.engine;
                 py.detach(|| crate::batch::run(engine, n, &views, &mut outs))?;
             }
         }
-        let mut values = results
+        drop(outs);
+        if results.len() == 1 {
+            let (_, layout) = &self.outputs[0];
+            let one = results.into_iter().next().expect("one result");
+            return arrays::finish(one, layout, count);
+        }
+        let values = results
             .into_iter()
             .zip(&self.outputs)
             .map(|(r, (_, layout))| arrays::finish(r, layout, count))
-            .collect::<PyResult<Vec<_>>>()?;
-        if values.len() == 1 {
-            Ok(values.remove(0))
-        } else {
-            Ok(PyTuple::new(py, values)?.into_any())
-        }
+            .collect::<PyResult<SmallVec<[_; INLINE]>>>()?;
+        Ok(PyTuple::new(py, values)?.into_any())
     }
 }
 
@@ -130,8 +140,9 @@ impl Function {
         py: Python<'py>,
         args: &Bound<'py, PyTuple>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let args: Vec<Bound<'py, PyAny>> = args.iter().collect();
-        self.data.call(py, &args)
+        let args: SmallVec<[Bound<'py, PyAny>; INLINE]> = args.iter().collect();
+        let refs: SmallVec<[&Bound<'py, PyAny>; INLINE]> = args.iter().collect();
+        self.data.call(py, &refs)
     }
 
     /// The function's name (as in the generated code).
@@ -184,16 +195,17 @@ pub struct Model {
 }
 
 impl Model {
-    /// Prepares engines of `kind` for every program of `generated` (JIT batches use
-    /// at most `threads` threads).
-    pub fn new(generated: &Generated, kind: EngineKind, threads: Threads) -> Result<Model> {
+    /// Prepares every program of `generated` for `engine` (batches use at most
+    /// `threads` threads).
+    pub fn new(generated: &Generated, engine: Engine, threads: Threads) -> Result<Model> {
         let programs: Vec<&sdem_codegen::Program> = generated
             .unit
             .functions
             .iter()
             .map(|f| &f.program)
             .collect();
-        let Engines { engines, kind } = kind.build_all(&programs, threads)?;
+        let engines = Shared::compile_all(engine, &programs, threads)?;
+        let resolved = engines.first().map_or(engine.resolve(), Shared::engine);
         let mut order = Vec::new();
         let mut functions = BTreeMap::new();
         let made = generated.unit.functions.iter().zip(&generated.kinds);
@@ -229,7 +241,7 @@ impl Model {
                 .iter()
                 .map(|j| j.name.clone())
                 .collect(),
-            engine: kind.name(),
+            engine: resolved.name(),
             order,
             functions,
         })
@@ -251,8 +263,7 @@ impl Model {
         name: &str,
         args: &[&Bound<'py, PyAny>],
     ) -> PyResult<Bound<'py, PyAny>> {
-        let args: Vec<Bound<'py, PyAny>> = args.iter().map(|a| (*a).clone()).collect();
-        self.get(name)?.call(py, &args)
+        self.get(name)?.call(py, args)
     }
 }
 

@@ -5,7 +5,7 @@
 //! | --- | --- |
 //! | [`Error::Description`] | `sdem.DescriptionError` (a `ValueError`) |
 //! | [`Error::Option`], [`Error::Array`] | `ValueError` |
-//! | [`Error::Derive`], [`Error::Codegen`], [`Error::Jit`], [`Error::Numeric`] | `sdem.GenerationError` (a `RuntimeError`) |
+//! | [`Error::Derive`], [`Error::Codegen`], [`Error::Engine`], [`Error::Numeric`] | `sdem.GenerationError` (a `RuntimeError`) |
 
 use std::ffi::CString;
 
@@ -40,7 +40,7 @@ impl From<Error> for PyErr {
         match e {
             Error::Description(_) => DescriptionError::new_err(text),
             Error::Option { .. } | Error::Array { .. } => PyValueError::new_err(text),
-            Error::Derive(_) | Error::Codegen(_) | Error::Jit(_) | Error::Numeric(_) => {
+            Error::Derive(_) | Error::Codegen(_) | Error::Engine(_) | Error::Numeric(_) => {
                 GenerationError::new_err(text)
             }
         }

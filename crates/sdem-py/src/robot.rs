@@ -8,7 +8,7 @@ use sdem_codegen::backend::Precision;
 use sdem_codegen::robot::Method;
 use sdem_dynamics::model::{self, Diagnostics, LoadOptions, RenderOptions};
 
-use crate::engine::{EngineKind, Threads};
+use crate::engine::{self, Threads};
 use crate::error::{Error, Result};
 use crate::generate::{generate, Options};
 use crate::model::Model;
@@ -137,7 +137,7 @@ impl Robot {
             }
             .into());
         }
-        let kind: EngineKind = engine.parse()?;
+        let engine = engine::parse(engine)?;
         let threads = match threads {
             None => Threads::Auto,
             Some(0) => {
@@ -161,7 +161,7 @@ impl Robot {
         for note in &generated.notes {
             warn::<pyo3::exceptions::PyUserWarning>(py, note)?;
         }
-        let model = py.detach(|| Model::new(&generated, kind, threads))?;
+        let model = py.detach(|| Model::new(&generated, engine, threads))?;
         Ok(model)
     }
 
@@ -198,9 +198,9 @@ impl Robot {
             method: parse::<Method>("method", method)?,
             ..Options::default()
         };
-        let kind: EngineKind = engine.parse()?;
+        let engine = engine::parse(engine)?;
         let robot = &self.robot;
-        let v = py.detach(|| crate::verify::verify(robot, &options, kind, states, seed, tol))?;
+        let v = py.detach(|| crate::verify::verify(robot, &options, engine, states, seed, tol))?;
         Ok(v)
     }
 

@@ -4,11 +4,11 @@
 use std::fmt::Write as _;
 
 use pyo3::prelude::*;
-use sdem_cli::verify::{compare, inputs, random_states, Row};
+use sdem::verify::{compare, inputs, random_states, Row};
 use sdem_dynamics::Robot;
 use sdem_num::Oracle;
 
-use crate::engine::{EngineKind, Threads};
+use crate::engine::Engine;
 use crate::error::{Error, Result};
 use crate::generate::{generate, Options};
 
@@ -21,12 +21,12 @@ pub struct Verification {
     seed: u64,
 }
 
-/// Generates as `options` say, evaluates every function with an engine of `kind`
+/// Generates as `options` say, evaluates every function with `engine`
 /// at `count` random states from `seed`, and compares with the reference.
 pub fn verify(
     robot: &Robot,
     options: &Options,
-    kind: EngineKind,
+    engine: Engine,
     count: usize,
     seed: u64,
     tol: f64,
@@ -40,20 +40,14 @@ pub fn verify(
     let generated = generate(robot, options)?;
     let unit = &generated.unit;
     let programs: Vec<&sdem_codegen::Program> = unit.functions.iter().map(|f| &f.program).collect();
-    let engines = kind.build_all(&programs, Threads::Fixed(1))?.engines;
+    let mut executables = engine.compile(&programs)?;
     let mut oracle = Oracle::new(robot).map_err(|e| Error::Numeric(e.to_string()))?;
     let states = random_states(robot.dof(), count, seed);
     let rows = compare(&mut oracle, &generated.driver, unit, &states, |si, k| {
         let ins = inputs(unit, k, &states[si])?;
-        let mut values: Vec<Vec<f64>> = engines[k]
-            .output_lens()
-            .iter()
-            .map(|&n| vec![0.0; n])
-            .collect();
-        let mut outs: Vec<&mut [f64]> = values.iter_mut().map(|v| v.as_mut_slice()).collect();
-        engines[k]
-            .eval(&ins, &mut outs)
-            .map_err(|e| sdem_cli::verify::Error::Evaluate(e.to_string().into()))?;
+        let values = executables[k]
+            .eval_to_vecs(&ins)
+            .map_err(sdem::error::Error::engine)?;
         Ok(values.concat())
     })
     .map_err(|e| Error::Numeric(e.to_string()))?;

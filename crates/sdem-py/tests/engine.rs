@@ -1,11 +1,11 @@
-//! The engine seam without Python: the interpreter and the JIT on one state, on a
-//! batch, from arrays of any layout, and from two threads at once, against the IR
-//! evaluator (the interpreter exactly, the JIT to the rounding of its fused
-//! multiply-adds and inline sin/cos).
+//! The shared engine without Python: the interpreter and the JIT on one state, on a
+//! batch, on a batch split over threads, from arrays of any layout, and from two
+//! threads at once, against the IR evaluator (the interpreter exactly, the JIT to the
+//! rounding of its fused multiply-adds and inline sin/cos).
 
 use numpy::ndarray::{Array2, ShapeBuilder};
 use sdem_codegen::ir::eval::Evaluator;
-use sdem_py::engine::{Engine, EngineKind};
+use sdem_py::engine::{Engine, Shared, Threads};
 use sdem_py::generate::{generate, Options};
 
 fn puma() -> sdem_py::generate::Generated {
@@ -26,9 +26,9 @@ fn states(count: usize, n: usize, seed: f64) -> Vec<f64> {
 }
 
 /// `got` equals `want` exactly for the interpreter, within 1e-12 relative for the JIT.
-fn agrees(kind: EngineKind, got: &[f64], want: &[f64]) {
+fn agrees(engine: Engine, got: &[f64], want: &[f64]) {
     assert_eq!(got.len(), want.len());
-    if kind == EngineKind::Interpreter {
+    if engine == Engine::Interp {
         assert_eq!(got, want);
         return;
     }
@@ -43,8 +43,9 @@ fn batch_and_single_calls_give_the_evaluators_values() {
     let g = puma();
     let program = &g.unit.functions[0].program;
     assert_eq!(program.name, "inverse_dynamics");
-    for kind in [EngineKind::Interpreter, EngineKind::Jit] {
-        let engine = kind.build(program).unwrap();
+    for kind in [Engine::Interp, Engine::Jit] {
+        let engine = Shared::compile(kind, program).unwrap();
+        assert_eq!(engine.engine(), kind.resolve());
         let n = 6;
         let count = 300;
         let (q, qd, qdd) = (
@@ -82,32 +83,29 @@ fn batch_and_single_calls_give_the_evaluators_values() {
 fn auto_is_the_jit_here() {
     let g = puma();
     let programs: Vec<_> = g.unit.functions.iter().map(|f| &f.program).collect();
-    let built = EngineKind::Auto
-        .build_all(&programs, sdem_py::engine::Threads::Auto)
-        .unwrap();
-    assert_eq!(built.kind, EngineKind::Jit);
-    assert_eq!(built.engines.len(), programs.len());
+    let built = Shared::compile_all(Engine::Jit, &programs, Threads::Auto).unwrap();
+    assert_eq!(built.len(), programs.len());
+    assert!(built.iter().all(|e| e.engine() == Engine::Jit));
 }
 
 #[test]
 fn wrong_buffers_are_an_error_not_a_panic() {
     let g = puma();
-    let engine = EngineKind::Interpreter
-        .build(&g.unit.functions[1].program)
-        .unwrap();
-    let q = vec![0.0; 12];
-    let mut m = vec![0.0; 36];
-    assert!(engine.eval_batch(2, &[&q], &mut [&mut m]).is_err());
-    assert!(engine.eval_batch(3, &[&q], &mut [&mut m]).is_err());
-    assert!(engine.eval(&[&q[..5]], &mut [&mut m[..36]]).is_err());
+    for kind in [Engine::Interp, Engine::Jit] {
+        let engine = Shared::compile(kind, &g.unit.functions[1].program).unwrap();
+        let q = vec![0.0; 12];
+        let mut m = vec![0.0; 36];
+        assert!(engine.eval_batch(2, &[&q], &mut [&mut m]).is_err());
+        assert!(engine.eval_batch(3, &[&q], &mut [&mut m]).is_err());
+        assert!(engine.eval_batch(2, &[], &mut [&mut m]).is_err());
+        assert!(engine.eval(&[&q[..5]], &mut [&mut m[..36]]).is_err());
+    }
 }
 
 #[test]
 fn any_layout_gives_the_row_major_values() {
     let g = puma();
-    let engine = EngineKind::Auto
-        .build(&g.unit.functions[1].program)
-        .unwrap();
+    let engine = Shared::compile(Engine::Jit, &g.unit.functions[1].program).unwrap();
     let (count, n) = (600, 6);
     let q = states(count, n, 0.37);
     let c_order = Array2::from_shape_vec((count, n), q.clone()).unwrap();
@@ -115,9 +113,9 @@ fn any_layout_gives_the_row_major_values() {
     f_order.assign(&c_order);
     assert!(f_order.as_slice().is_none());
     let mut want = vec![0.0; count * n * n];
-    sdem_py::batch::run(engine.as_ref(), count, &[c_order.view()], &mut [&mut want]).unwrap();
+    sdem_py::batch::run(&engine, count, &[c_order.view()], &mut [&mut want]).unwrap();
     let mut got = vec![0.0; count * n * n];
-    sdem_py::batch::run(engine.as_ref(), count, &[f_order.view()], &mut [&mut got]).unwrap();
+    sdem_py::batch::run(&engine, count, &[f_order.view()], &mut [&mut got]).unwrap();
     assert_eq!(got, want);
     let mut direct = vec![0.0; count * n * n];
     engine.eval_batch(count, &[&q], &mut [&mut direct]).unwrap();
@@ -127,9 +125,7 @@ fn any_layout_gives_the_row_major_values() {
 #[test]
 fn two_threads_share_one_engine() {
     let g = puma();
-    let engine: Box<dyn Engine> = EngineKind::Auto
-        .build(&g.unit.functions[1].program)
-        .unwrap();
+    let engine = Shared::compile(Engine::Interp, &g.unit.functions[1].program).unwrap();
     let (count, n) = (400, 6);
     let inputs = [states(count, n, 0.11), states(count, n, 0.57)];
     let serial: Vec<Vec<f64>> = inputs
@@ -144,7 +140,7 @@ fn two_threads_share_one_engine() {
         let handles: Vec<_> = inputs
             .iter()
             .map(|q| {
-                let engine = engine.as_ref();
+                let engine = &engine;
                 s.spawn(move || {
                     let mut last = Vec::new();
                     for _ in 0..20 {
@@ -160,4 +156,35 @@ fn two_threads_share_one_engine() {
             assert_eq!(&h.join().unwrap(), want);
         }
     });
+}
+
+#[test]
+fn batches_split_over_threads_give_the_one_thread_values() {
+    let g = puma();
+    let programs: Vec<_> = g.unit.functions.iter().map(|f| &f.program).collect();
+    let (count, n) = (301, 6);
+    let q = states(count, n, 0.23);
+    let qd = states(count, n, 0.91);
+    let qdd = states(count, n, 1.7);
+    for kind in [Engine::Interp, Engine::Jit] {
+        let one = Shared::compile_all(kind, &programs, Threads::Fixed(1)).unwrap();
+        let three = Shared::compile_all(kind, &programs, Threads::Fixed(3)).unwrap();
+        let mut want = vec![0.0; count * n];
+        one[0]
+            .eval_batch(count, &[&q, &qd, &qdd], &mut [&mut want])
+            .unwrap();
+        let mut got = vec![0.0; count * n];
+        three[0]
+            .eval_batch(count, &[&q, &qd, &qdd], &mut [&mut got])
+            .unwrap();
+        assert_eq!(got, want, "{kind}");
+        let mut short = vec![0.0; count * n - 1];
+        assert!(three[0]
+            .eval_batch(count, &[&q, &qd, &qdd], &mut [&mut short])
+            .is_err());
+        let mut none: Vec<f64> = Vec::new();
+        three[0]
+            .eval_batch(0, &[&[], &[], &[]], &mut [&mut none])
+            .unwrap();
+    }
 }

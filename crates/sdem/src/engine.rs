@@ -140,6 +140,22 @@ impl Executable {
         }
     }
 
+    /// Evaluates `states` states stored back to back: each array holds `states`
+    /// copies of its one-state layout, state `s` of an array of length `len` at
+    /// `s · len`. The JIT runs the whole batch in one native call; the interpreter
+    /// state by state. Allocates nothing on the JIT (up to 16 arrays).
+    pub fn eval_batch(
+        &mut self,
+        states: usize,
+        inputs: &[&[f64]],
+        outputs: &mut [&mut [f64]],
+    ) -> Result<()> {
+        match &mut self.inner {
+            Inner::Jit(f) => Ok(f.eval_batch(states, inputs, outputs)?),
+            Inner::Interp(e) => interp_batch(e, states, inputs, outputs),
+        }
+    }
+
     /// Evaluates one state into fresh vectors, one per output array (allocates).
     pub fn eval_to_vecs(&mut self, inputs: &[&[f64]]) -> Result<Vec<Vec<f64>>> {
         let mut out: Vec<Vec<f64>> = self.outputs.iter().map(|&n| vec![0.0; n]).collect();
@@ -147,6 +163,44 @@ impl Executable {
         self.eval(inputs, &mut refs)?;
         Ok(out)
     }
+}
+
+/// [`Executable::eval_batch`] on the interpreter: each array's one-state length is
+/// its length over `states` (the evaluator checks it against the program), and the
+/// states are evaluated one after another.
+fn interp_batch(
+    e: &mut Evaluator,
+    states: usize,
+    inputs: &[&[f64]],
+    outputs: &mut [&mut [f64]],
+) -> Result<()> {
+    let uneven = |n: usize| n % states.max(1) != 0 || (states == 0 && n != 0);
+    if inputs.iter().any(|a| uneven(a.len())) || outputs.iter().any(|a| uneven(a.len())) {
+        return Err(Error::Interp(sdem_codegen::Error::Eval(format!(
+            "the arrays do not hold {states} states each"
+        ))));
+    }
+    let per = |n: usize| n / states.max(1);
+    let out_lens: Vec<usize> = outputs.iter().map(|o| per(o.len())).collect();
+    let mut ins: Vec<&[f64]> = Vec::with_capacity(inputs.len());
+    let mut rest: Vec<&mut [f64]> = outputs.iter_mut().map(|o| &mut **o).collect();
+    let mut outs: Vec<&mut [f64]> = Vec::with_capacity(rest.len());
+    for s in 0..states {
+        ins.clear();
+        ins.extend(
+            inputs
+                .iter()
+                .map(|a| &a[s * per(a.len())..][..per(a.len())]),
+        );
+        outs.clear();
+        for (r, &n) in rest.iter_mut().zip(&out_lens) {
+            let (head, tail) = std::mem::take(r).split_at_mut(n);
+            outs.push(head);
+            *r = tail;
+        }
+        e.eval(&ins, &mut outs)?;
+    }
+    Ok(())
 }
 
 #[cfg(test)]
@@ -239,6 +293,31 @@ mod tests {
                 f.eval(&[&[1.0, 2.0]], &mut [&mut short]).is_err(),
                 "{engine}"
             );
+        }
+    }
+
+    #[test]
+    fn batches_match_single_states_on_both_engines() {
+        let p = program();
+        let xs = [0.3, 2.0, -1.5, 0.25, 0.0, 4.0];
+        for engine in [Engine::Jit, Engine::Interp] {
+            let mut f = engine.compile(&[&p]).unwrap().remove(0);
+            let mut batch = [0.0; 9];
+            f.eval_batch(3, &[&xs], &mut [&mut batch]).unwrap();
+            for s in 0..3 {
+                let one = f.eval_to_vecs(&[&xs[2 * s..2 * s + 2]]).unwrap().concat();
+                assert_eq!(one, batch[3 * s..3 * s + 3], "{engine}: state {s}");
+            }
+            let mut short = [0.0; 8];
+            assert!(
+                f.eval_batch(3, &[&xs], &mut [&mut short]).is_err(),
+                "{engine}"
+            );
+            assert!(
+                f.eval_batch(2, &[&xs], &mut [&mut batch]).is_err(),
+                "{engine}"
+            );
+            f.eval_batch(0, &[&[]], &mut [&mut []]).unwrap();
         }
     }
 }
