@@ -6,17 +6,19 @@ matrix and forward dynamics, over N states (default 10,000):
 
 - sdem batch: one call on (N, n) arrays (median of repeats);
 - the Python loop: `pin.rnea` / `pin.crba` / `pin.aba` called N times from Python;
-- Pinocchio's C++ cost for N calls. Pinocchio's Python bindings have no C++-side
-  batch, so this is N times the per-call time of Pinocchio 4.1 compiled with
-  g++ -O3 -march=native on this kind of machine for the 7-joint Panda arm
-  (shared notes on dependencies: RNEA 828 ns, CRBA 378 ns, ABA 1720 ns), an
-  estimate from another 7R arm, not a measurement of this one;
-- the single-state call: sdem called on one state, per call, and its overhead
-  over the batch's time per state.
+- Pinocchio's C++ cost for the same N states: a loop over `pinocchio::rnea` /
+  `crba` / `aba` in a C++ program that `pinocchio_cxx.py` writes and compiles
+  against the installed wheel's headers (median of repeats, timed in the program);
+  its results are compared with sdem's, so the rebuilt model is checked to be the
+  benchmark's robot. Without a compiler or the Eigen headers the column says why;
+- the single-state call: sdem called on one state (arrays made beforehand, a
+  different state each call), per call, and its overhead over the batch's time
+  per state.
 
 The goals (issue "A Python package"): batch ≥ 20× the Python loop, ≥ 5× the C++
 cost, single-state overhead ≤ 1 µs. Usage: bench.py [--states N] [--engine E]
-[--threads T] (T: the most threads a JIT batch uses; default the machine's).
+[--threads T] [--repeats R] (T: the most threads a JIT batch uses; default the
+machine's; Pinocchio runs on one).
 """
 
 import argparse
@@ -30,9 +32,16 @@ import pinocchio as pin
 
 import sdem
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import pinocchio_cxx  # noqa: E402
+
 REPO = Path(__file__).resolve().parents[2]
-# Pinocchio 4.1 C++ per call, ns (7R Panda, fingers locked): the shared notes' table.
-CXX_NS = {"inverse_dynamics": 828.0, "mass_matrix": 378.0, "forward_dynamics": 1720.0}
+# Where the C++ program is compiled and reused (compiling it takes minutes).
+WORKDIR = REPO / "target" / "pinocchio-cxx"
+# Pinocchio's algorithm for each sdem function.
+ALGORITHM = {"inverse_dynamics": "rnea", "mass_matrix": "crba", "forward_dynamics": "aba"}
+# Calls timed for the single-state column.
+SINGLE_CALLS = 2000
 
 
 def median_time(f, repeats):
@@ -42,6 +51,30 @@ def median_time(f, repeats):
         f()
         times.append(time.perf_counter() - t)
     return statistics.median(times)
+
+
+def cxx_baseline(pmodel, states, repeats):
+    """Pinocchio's C++ ns per call by algorithm and its results, or the reason why not."""
+    try:
+        exe, _ = pinocchio_cxx.build(pmodel, WORKDIR)
+        return pinocchio_cxx.run(exe, *states, repeats, WORKDIR), None
+    except pinocchio_cxx.Unavailable as e:
+        return None, str(e)
+
+
+def agreement(sdem_values, cxx_values, perm):
+    """The largest difference between sdem's results and the C++ program's, each
+    relative to the largest magnitude of its function (Pinocchio's CRBA fills the
+    upper triangle of M only, so that is what is compared)."""
+    tau, m, ddq = cxx_values
+    inv = np.argsort(perm)
+    ours = [
+        sdem_values["inverse_dynamics"][:, inv],
+        np.triu(sdem_values["mass_matrix"][:, inv][:, :, inv]),
+        sdem_values["forward_dynamics"][:, inv],
+    ]
+    theirs = [tau, np.triu(m), ddq]
+    return max(float(np.abs(a - b).max() / np.abs(b).max()) for a, b in zip(ours, theirs))
 
 
 def main():
@@ -57,9 +90,7 @@ def main():
     robot = sdem.load(path)
     t = time.perf_counter()
     model = robot.compile(
-        functions=["inverse_dynamics", "mass_matrix", "forward_dynamics"],
-        engine=args.engine,
-        threads=args.threads,
+        functions=list(ALGORITHM), engine=args.engine, threads=args.threads
     )
     compile_s = time.perf_counter() - t
 
@@ -77,57 +108,63 @@ def main():
     tau = model.inverse_dynamics(q, qd, qdd)
     inv = np.argsort(perm)
     pq, pqd, pqdd, ptau = (np.ascontiguousarray(a[:, inv]) for a in (q, qd, qdd, tau))
+    rows = [tuple(a[i].copy() for a in (q, qd, qdd, tau)) for i in range(SINGLE_CALLS)]
 
-    cases = [
-        (
-            "inverse_dynamics",
+    cases = {
+        "inverse_dynamics": (
             lambda: model.inverse_dynamics(q, qd, qdd),
-            lambda i: model.inverse_dynamics(q[i], qd[i], qdd[i]),
+            lambda: [model.inverse_dynamics(a, b, c) for a, b, c, _ in rows],
             lambda: [pin.rnea(pmodel, pdata, pq[i], pqd[i], pqdd[i]) for i in range(n_states)],
         ),
-        (
-            "mass_matrix",
+        "mass_matrix": (
             lambda: model.mass_matrix(q),
-            lambda i: model.mass_matrix(q[i]),
+            lambda: [model.mass_matrix(a) for a, _, _, _ in rows],
             lambda: [pin.crba(pmodel, pdata, pq[i]) for i in range(n_states)],
         ),
-        (
-            "forward_dynamics",
+        "forward_dynamics": (
             lambda: model.forward_dynamics(q, qd, tau),
-            lambda i: model.forward_dynamics(q[i], qd[i], tau[i]),
+            lambda: [model.forward_dynamics(a, b, t) for a, b, _, t in rows],
             lambda: [pin.aba(pmodel, pdata, pq[i], pqd[i], ptau[i]) for i in range(n_states)],
         ),
-    ]
+    }
 
+    cxx, why_not = cxx_baseline(pmodel, (pq, pqd, pqdd, ptau), args.repeats)
     print(
         f"sdem {sdem.__version__}, engine {model.engine} (threads "
         f"{'auto' if args.threads is None else args.threads}), Pinocchio {pin.__version__}; "
         f"{robot.name} ({n} joints), {n_states} states; compile {compile_s:.2f} s"
     )
-    header = (
+    print(
         f"{'function':<18} {'sdem batch':>11} {'per state':>10} {'py loop':>10} {'ratio':>7} "
-        f"{'C++ est.':>10} {'ratio':>7} {'1 call':>8} {'overhead':>9}"
+        f"{'C++ loop':>10} {'ratio':>7} {'1 call':>8} {'overhead':>9}"
     )
-    print(header)
     print(f"{'':<18} {'ms':>11} {'µs':>10} {'ms':>10} {'(≥20)':>7} {'ms':>10} {'(≥5)':>7} "
           f"{'µs':>8} {'µs (≤1)':>9}")
-    single_calls = min(2000, n_states)
-    for name, batch, single, loop in cases:
+    for name, (batch, single, loop) in cases.items():
         t_batch = median_time(batch, args.repeats)
         t_loop = median_time(loop, max(1, args.repeats // 2))
-        t_single = median_time(lambda: [single(i) for i in range(single_calls)], args.repeats)
-        t_single /= single_calls
+        t_single = median_time(single, args.repeats) / SINGLE_CALLS
         per_state = t_batch / n_states
-        cxx = CXX_NS[name] * 1e-9 * n_states
+        if cxx is None:
+            cxx_cols = f"{'-':>10} {'-':>7}"
+        else:
+            t_cxx = cxx[0][ALGORITHM[name]] * 1e-9 * n_states
+            cxx_cols = f"{t_cxx * 1e3:>10.2f} {t_cxx / t_batch:>7.2f}"
         print(
             f"{name:<18} {t_batch * 1e3:>11.2f} {per_state * 1e6:>10.3f} {t_loop * 1e3:>10.1f} "
-            f"{t_loop / t_batch:>7.2f} {cxx * 1e3:>10.2f} {cxx / t_batch:>7.2f} "
+            f"{t_loop / t_batch:>7.2f} {cxx_cols} "
             f"{t_single * 1e6:>8.2f} {(t_single - per_state) * 1e6:>9.2f}"
         )
-    print(
-        "C++ est.: Pinocchio 4.1 per-call time of the 7R Panda (shared notes) × states; "
-        "ratios > 1 mean sdem is faster."
-    )
+    if cxx is None:
+        print(f"C++ loop: not measured: {why_not}")
+    else:
+        values = {name: batch() for name, (batch, _, _) in cases.items()}
+        print(
+            "C++ loop: Pinocchio's rnea/crba/aba over the same states in one C++ program "
+            f"(g++ -O3 -march=native, one thread); its results agree with sdem's to "
+            f"{agreement(values, cxx[1], perm):.1e} (relative)."
+        )
+    print("Ratios > 1 mean sdem is faster; '1 call' includes the Python loop around it.")
     return 0
 
 
