@@ -174,7 +174,7 @@ fn interp_batch(
     inputs: &[&[f64]],
     outputs: &mut [&mut [f64]],
 ) -> Result<()> {
-    let uneven = |n: usize| n % states.max(1) != 0 || (states == 0 && n != 0);
+    let uneven = |n: usize| !n.is_multiple_of(states.max(1)) || (states == 0 && n != 0);
     if inputs.iter().any(|a| uneven(a.len())) || outputs.iter().any(|a| uneven(a.len())) {
         return Err(Error::Interp(sdem_codegen::Error::Eval(format!(
             "the arrays do not hold {states} states each"
