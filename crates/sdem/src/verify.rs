@@ -5,7 +5,8 @@
 //! (the optimised program on an [`Engine`], the JIT or the IR interpreter: the
 //! arithmetic the generated code performs) and optionally as compiled generated
 //! C, and compared with the reference's value ([`expected`]); [`differences`]
-//! compares two evaluations of the same functions (the JIT and the interpreter). Errors are absolute and relative to
+//! compares two evaluations of the same functions (the JIT and the interpreter).
+//! Errors are absolute and relative to
 //! `max(1, |reference|∞)`; forward dynamics (fixed or floating base) is judged
 //! by its backward error
 //! `|M q̈ − (τ − c − g)|∞ / (1 + |τ − c − g|∞ + |M|∞ |q̈|∞)`, which does not
@@ -365,16 +366,8 @@ pub fn compare(
         for (k, kind) in generated.kinds.iter().enumerate() {
             let want = expected(oracle, generated, kind, st)?;
             let got = values(si, k)?;
-            if *kind == Kind::ForwardDynamics {
-                let m = oracle.mass_matrix(&st.q)?;
-                let b = DVector::from_column_slice(&st.tau) - oracle.bias(&st.q, &st.qd)?;
-                rows[k].record(si, &got, &want, Some((&m, &b)));
-            } else if *kind == Kind::Floating("floating_forward_dynamics") {
-                let (m, b) = floating_system(oracle, st)?;
-                rows[k].record(si, &got, &want, Some((&m, &b)));
-            } else {
-                rows[k].record(si, &got, &want, None);
-            }
+            let system = solved_system(oracle, kind, st)?;
+            rows[k].record(si, &got, &want, system.as_ref().map(|(m, b)| (m, b)));
         }
     }
     Ok(rows)
@@ -427,21 +420,53 @@ pub fn evaluate_in_process(
         .collect()
 }
 
-/// The largest difference of every function of `unit` between two evaluations
-/// (by state and function, as [`evaluate_in_process`] returns them): `got`
-/// against `want`, absolute and relative to `max(1, |want|∞)`.
-pub fn differences(unit: &Unit, got: &[Vec<Vec<f64>>], want: &[Vec<Vec<f64>>]) -> Vec<Row> {
+/// The system `M x = b` that forward dynamics (fixed or floating base) solves at
+/// `st`, by which its values are judged; `None` for every other kind.
+fn solved_system(
+    oracle: &mut Oracle,
+    kind: &Kind,
+    st: &State,
+) -> Result<Option<(DMatrix<f64>, DVector<f64>)>> {
+    Ok(match kind {
+        Kind::ForwardDynamics => {
+            let m = oracle.mass_matrix(&st.q)?;
+            let b = DVector::from_column_slice(&st.tau) - oracle.bias(&st.q, &st.qd)?;
+            Some((m, b))
+        }
+        Kind::Floating("floating_forward_dynamics") => Some(floating_system(oracle, st)?),
+        _ => None,
+    })
+}
+
+/// The largest differences between two evaluations `got` and `want` of `unit`'s
+/// functions at `states` (by state, then function, as [`evaluate_in_process`]
+/// returns them), absolute and relative to `max(1, |want|∞)`.
+/// Forward dynamics is judged as the reference judges it, by the residual
+/// `|M (got − want)|∞ / (1 + |M want|∞ + |M|∞ |got|∞)`: rounding differences
+/// in a solve grow with the mass matrix's condition number, its residual does not.
+pub fn differences(
+    oracle: &mut Oracle,
+    generated: &Generated,
+    unit: &Unit,
+    states: &[State],
+    got: &[Vec<Vec<f64>>],
+    want: &[Vec<Vec<f64>>],
+) -> Result<Vec<Row>> {
     let mut rows: Vec<Row> = unit
         .functions
         .iter()
         .map(|f| Row::new(f.program.name.clone()))
         .collect();
-    for (si, (g, w)) in got.iter().zip(want).enumerate() {
-        for (row, (g, w)) in rows.iter_mut().zip(g.iter().zip(w)) {
-            row.record(si, g, w, None);
+    for (si, (st, (g, w))) in states.iter().zip(got.iter().zip(want)).enumerate() {
+        for (k, kind) in generated.kinds.iter().enumerate() {
+            let system = solved_system(oracle, kind, st)?.map(|(m, _)| {
+                let b = &m * DVector::from_column_slice(&w[k]);
+                (m, b)
+            });
+            rows[k].record(si, &g[k], &w[k], system.as_ref().map(|(m, b)| (m, b)));
         }
     }
-    rows
+    Ok(rows)
 }
 
 /// Compiles the generated C source `dir/PREFIX.c` (the files `sdem build` wrote for

@@ -68,7 +68,8 @@ pub struct Args {
 }
 
 /// Largest relative difference accepted between the JIT and the interpreter
-/// (they differ by the rounding of fused multiply-adds and the inline `sin`/`cos`).
+/// (they differ by the rounding of fused multiply-adds and the inline `sin`/`cos`;
+/// forward dynamics by its residual, see `sdem::verify::differences`).
 const JIT_TOL: f64 = 1e-12;
 
 /// Runs `sdem verify`.
@@ -140,7 +141,7 @@ fn verify(args: &Args) -> Result<bool, Failure> {
         sections.push((
             "JIT against the interpreter".to_string(),
             JIT_TOL,
-            differences(&unit, jit, &interp),
+            differences(&mut oracle, &generated, &unit, &states, jit, &interp)?,
         ));
     }
     if let Some(dir) = &args.generated {
