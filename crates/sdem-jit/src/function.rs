@@ -272,104 +272,16 @@ pub(crate) fn compile<T: Real>(
         })?;
         emit::check(p, &plan)?;
     }
-    let mut builder = JITBuilder::with_isa(native.isa.clone(), default_libcall_names());
-    for (name, address) in trig::symbols() {
-        builder.symbol(name, address);
-    }
-    let mut module = JITModule::new(builder);
-    let ty = match T::PRECISION {
-        Precision::F64 => cranelift_codegen::ir::types::F64,
-        Precision::F32 => cranelift_codegen::ir::types::F32,
-    };
-    let call_conv = native.isa.default_call_conv();
-    let mut unary = Signature::new(call_conv);
-    unary.params.push(AbiParam::new(ty));
-    unary.returns.push(AbiParam::new(ty));
-    let (sin, cos) = match T::PRECISION {
-        Precision::F64 => (trig::SIN_F64, trig::COS_F64),
-        Precision::F32 => (trig::SIN_F32, trig::COS_F32),
-    };
-    let declare = |module: &mut JITModule, name: &str| {
-        module
-            .declare_function(name, Linkage::Import, &unary)
-            .map_err(|e| codegen(name, &e))
-    };
-    let (sin, cos) = (declare(&mut module, sin)?, declare(&mut module, cos)?);
-    let mut entry = Signature::new(call_conv);
-    entry.params.push(AbiParam::new(plan.pointer));
-    entry.params.push(AbiParam::new(plan.pointer));
-    // Each function's skeleton (signature, the maths imports), made in order.
-    let mut ids: Vec<FuncId> = Vec::with_capacity(programs.len());
-    let mut jobs = Vec::with_capacity(programs.len());
-    for (k, p) in programs.iter().enumerate() {
-        let id = module
-            .declare_anonymous_function(&entry)
-            .map_err(|e| codegen(&p.name, &e))?;
-        let mut func = cranelift_codegen::ir::Function::with_name_signature(
-            UserFuncName::user(0, id.as_u32()),
-            entry.clone(),
-        );
-        let libm = Libm {
-            sin: module.declare_func_in_func(sin, &mut func),
-            cos: module.declare_func_in_func(cos, &mut func),
-        };
-        ids.push(id);
-        jobs.push((k, id, func, libm));
-    }
-    // The largest programs first, dealt round-robin, so the threads' loads are even.
-    jobs.sort_by_key(|job| std::cmp::Reverse(programs[job.0].exprs.len()));
-    let threads = compile_threads(options.threads, programs);
-    let mut shares: Vec<Vec<_>> = (0..threads).map(|_| Vec::new()).collect();
-    for (j, job) in jobs.into_iter().enumerate() {
-        shares[j % threads].push(job);
-    }
-    let run = |share: Vec<(usize, FuncId, cranelift_codegen::ir::Function, Libm)>| {
-        let mut fctx = FunctionBuilderContext::new();
-        let mut ctx = cranelift_codegen::Context::new();
-        share
-            .into_iter()
-            .map(|(k, id, func, libm)| {
-                ctx.clear();
-                ctx.func = func;
-                let t = Instant::now();
-                let pool = emit::translate(&mut ctx.func, &mut fctx, programs[k], &plan, &libm);
-                let translated = t.elapsed();
-                let m = machine(&mut ctx, &*native.isa, id, &programs[k].name, pool);
-                (k, m, translated, t.elapsed() - translated)
-            })
-            .collect::<Vec<_>>()
-    };
-    let mut shares = shares.into_iter();
-    let first = shares.next().unwrap_or_default();
+    let (mut module, jobs) = skeletons(native, programs, &plan)?;
+    let ids: Vec<FuncId> = jobs.iter().map(|job| job.id).collect();
     let prepared = start.elapsed();
-    let done: Vec<(usize, Result<Machine>, Duration, Duration)> = std::thread::scope(|scope| {
-        let others: Vec<_> = shares
-            .map(|share| scope.spawn(move || run(share)))
-            .collect();
-        let mut done = run(first);
-        for other in others {
-            done.extend(other.join().expect("compiling a function does not panic"));
-        }
-        done
-    });
+    let threads = compile_threads(options.threads, programs);
+    let (machines, translate, codegen_time) = machines(jobs, threads, programs, &plan, native);
     let linking = Instant::now();
-    let mut timings = Timings {
-        prepare: prepared,
-        translate: Duration::ZERO,
-        codegen: Duration::ZERO,
-        link: Duration::ZERO,
-        total: Duration::ZERO,
-    };
-    let mut machines: Vec<Option<Result<Machine>>> = (0..programs.len()).map(|_| None).collect();
-    for (k, m, translate, codegen) in done {
-        machines[k] = Some(m);
-        timings.translate += translate;
-        timings.codegen += codegen;
-    }
     let mut pools = Vec::with_capacity(programs.len());
     let mut sizes = Vec::with_capacity(programs.len());
     for ((p, &id), machine) in programs.iter().zip(&ids).zip(machines) {
-        let machine = machine.expect("every program was compiled")?;
+        let machine = machine?;
         pools.push(machine.pool);
         sizes.push(machine.bytes.len());
         module
@@ -392,7 +304,7 @@ pub(crate) fn compile<T: Real>(
         module: Some(module),
         _pools: pools,
     });
-    timings.link = linking.elapsed();
+    let link = linking.elapsed();
     let functions = programs
         .iter()
         .zip(entries)
@@ -408,8 +320,137 @@ pub(crate) fn compile<T: Real>(
             marker: PhantomData,
         })
         .collect();
-    timings.total = start.elapsed();
+    let timings = Timings {
+        prepare: prepared,
+        translate,
+        codegen: codegen_time,
+        link,
+        total: start.elapsed(),
+    };
     Ok((functions, timings))
+}
+
+/// One function to compile: its program's index, its id in the module, its
+/// skeleton and the maths imports it calls.
+struct Job {
+    program: usize,
+    id: FuncId,
+    func: cranelift_codegen::ir::Function,
+    libm: Libm,
+}
+
+/// The module with the maths routines and one anonymous function a program
+/// declared in it, and each function's skeleton (signature, imports), in order.
+fn skeletons(
+    native: &isa::Native,
+    programs: &[&Program],
+    plan: &Plan,
+) -> Result<(JITModule, Vec<Job>)> {
+    let mut builder = JITBuilder::with_isa(native.isa.clone(), default_libcall_names());
+    for (name, address) in trig::symbols() {
+        builder.symbol(name, address);
+    }
+    let mut module = JITModule::new(builder);
+    let ty = match plan.precision {
+        Precision::F64 => cranelift_codegen::ir::types::F64,
+        Precision::F32 => cranelift_codegen::ir::types::F32,
+    };
+    let call_conv = native.isa.default_call_conv();
+    let mut unary = Signature::new(call_conv);
+    unary.params.push(AbiParam::new(ty));
+    unary.returns.push(AbiParam::new(ty));
+    let (sin, cos) = match plan.precision {
+        Precision::F64 => (trig::SIN_F64, trig::COS_F64),
+        Precision::F32 => (trig::SIN_F32, trig::COS_F32),
+    };
+    let declare = |module: &mut JITModule, name: &str| {
+        module
+            .declare_function(name, Linkage::Import, &unary)
+            .map_err(|e| codegen(name, &e))
+    };
+    let (sin, cos) = (declare(&mut module, sin)?, declare(&mut module, cos)?);
+    let mut entry = Signature::new(call_conv);
+    entry.params.push(AbiParam::new(plan.pointer));
+    entry.params.push(AbiParam::new(plan.pointer));
+    let mut jobs = Vec::with_capacity(programs.len());
+    for (k, p) in programs.iter().enumerate() {
+        let id = module
+            .declare_anonymous_function(&entry)
+            .map_err(|e| codegen(&p.name, &e))?;
+        let mut func = cranelift_codegen::ir::Function::with_name_signature(
+            UserFuncName::user(0, id.as_u32()),
+            entry.clone(),
+        );
+        let libm = Libm {
+            sin: module.declare_func_in_func(sin, &mut func),
+            cos: module.declare_func_in_func(cos, &mut func),
+        };
+        jobs.push(Job {
+            program: k,
+            id,
+            func,
+            libm,
+        });
+    }
+    Ok((module, jobs))
+}
+
+/// Each job's machine code, in the programs' order, made on `threads` threads
+/// (the largest programs first, dealt round-robin so that the loads are even),
+/// with the time spent translating and generating code, summed over threads.
+fn machines(
+    mut jobs: Vec<Job>,
+    threads: usize,
+    programs: &[&Program],
+    plan: &Plan,
+    native: &isa::Native,
+) -> (Vec<Result<Machine>>, Duration, Duration) {
+    jobs.sort_by_key(|job| std::cmp::Reverse(programs[job.program].exprs.len()));
+    let mut shares: Vec<Vec<Job>> = (0..threads).map(|_| Vec::new()).collect();
+    for (j, job) in jobs.into_iter().enumerate() {
+        shares[j % threads].push(job);
+    }
+    let run = |share: Vec<Job>| {
+        let mut fctx = FunctionBuilderContext::new();
+        let mut ctx = cranelift_codegen::Context::new();
+        share
+            .into_iter()
+            .map(|job| {
+                let k = job.program;
+                ctx.clear();
+                ctx.func = job.func;
+                let t = Instant::now();
+                let pool = emit::translate(&mut ctx.func, &mut fctx, programs[k], plan, &job.libm);
+                let translated = t.elapsed();
+                let m = machine(&mut ctx, &*native.isa, job.id, &programs[k].name, pool);
+                (k, m, translated, t.elapsed() - translated)
+            })
+            .collect::<Vec<_>>()
+    };
+    let mut shares = shares.into_iter();
+    let first = shares.next().unwrap_or_default();
+    let done: Vec<(usize, Result<Machine>, Duration, Duration)> = std::thread::scope(|scope| {
+        let others: Vec<_> = shares
+            .map(|share| scope.spawn(move || run(share)))
+            .collect();
+        let mut done = run(first);
+        for other in others {
+            done.extend(other.join().expect("compiling a function does not panic"));
+        }
+        done
+    });
+    let (mut translate, mut codegen) = (Duration::ZERO, Duration::ZERO);
+    let mut machines: Vec<Option<Result<Machine>>> = (0..programs.len()).map(|_| None).collect();
+    for (k, m, t, c) in done {
+        machines[k] = Some(m);
+        translate += t;
+        codegen += c;
+    }
+    let machines = machines
+        .into_iter()
+        .map(|m| m.expect("every program was compiled"))
+        .collect();
+    (machines, translate, codegen)
 }
 
 fn codegen(name: &str, e: &dyn std::fmt::Display) -> Error {
