@@ -304,8 +304,9 @@ fn regressor_failure(cancel: &AtomicBool, job: &mut Option<RegressorJob<'_>>) ->
     }
 }
 
-/// Sets its flag when dropped unless disarmed: a derivation that returns early
-/// with an error stops the regressor beside it instead of waiting for it.
+/// Sets its flag when dropped: a derivation that returns early with an error
+/// stops the regressor beside it instead of waiting for it (on success the
+/// regressor has been joined by then).
 struct CancelOnDrop<'a>(&'a AtomicBool);
 
 impl Drop for CancelOnDrop<'_> {

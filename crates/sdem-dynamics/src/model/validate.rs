@@ -274,15 +274,21 @@ impl<'d> Validator<'d> {
             self.push(
                 Diagnostic::error("the robot's name is empty")
                     .at(d.name.span.clone(), "empty name")
-                    .help("give the robot a name, e.g. `name = \"my_robot\"`"),
+                    .help(
+                        "give the robot a name: `name = \"my_robot\"` in robot.toml, \
+                         `<robot name=\"my_robot\">` in URDF",
+                    ),
             );
         }
         self.need_finite(&d.gravity.value, &d.gravity.span, "`gravity`");
         if d.links.is_empty() && complete {
             self.push(
                 Diagnostic::error("the robot has no links")
-                    .at(Some(0..0), "no [[link]] table in this file")
-                    .help("add a `[[link]]` table with a `name` for every body"),
+                    .at(Some(0..0), "no link in this file")
+                    .help(
+                        "add a link with a name for every body: a `[[link]]` table in \
+                         robot.toml, a `<link name=\"…\">` element in URDF",
+                    ),
             );
         }
     }
