@@ -20,7 +20,9 @@
 //! Once a program verifies, the evaluator and every backend succeed on it or
 //! return an error; they never panic.
 
+use std::collections::hash_map::Entry;
 use std::collections::{HashMap, HashSet};
+use std::hash::{BuildHasherDefault, Hasher};
 
 use super::{Expr, Program};
 
@@ -89,7 +91,8 @@ pub enum VerifyError {
 
 /// Checks every invariant listed in the module documentation.
 pub fn verify(program: &Program) -> Result<(), VerifyError> {
-    let mut seen: HashMap<ExprKey, usize> = HashMap::new();
+    let mut seen: HashMap<ExprKey, usize, BuildHasherDefault<KeyHasher>> =
+        HashMap::with_capacity_and_hasher(program.exprs.len(), Default::default());
     for (h, e) in program.exprs.iter() {
         let k = h.index();
         for op in e.operands() {
@@ -116,10 +119,17 @@ pub fn verify(program: &Program) -> Result<(), VerifyError> {
             }
             _ => {}
         }
-        if let Some(&first) = seen.get(&ExprKey::of(e)) {
-            return Err(VerifyError::Duplicate { expr: k, first });
+        match seen.entry(ExprKey::of(e)) {
+            Entry::Occupied(first) => {
+                return Err(VerifyError::Duplicate {
+                    expr: k,
+                    first: *first.get(),
+                })
+            }
+            Entry::Vacant(slot) => {
+                slot.insert(k);
+            }
         }
-        seen.insert(ExprKey::of(e), k);
     }
     let mut names = HashSet::new();
     for name in program
@@ -173,5 +183,31 @@ impl ExprKey {
             Expr::Div(a, b) => ExprKey(9, i(a), i(b)),
             Expr::Sign(x) => ExprKey(10, i(x), 0),
         }
+    }
+}
+
+/// A multiplicative hash of the integers of an [`ExprKey`]: the default
+/// SipHash made verification of a large program cost more than its
+/// translation to native code; the keys are not chosen by an adversary.
+#[derive(Default)]
+struct KeyHasher(u64);
+
+impl Hasher for KeyHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.write_u64(u64::from(b));
+        }
+    }
+
+    fn write_u8(&mut self, v: u8) {
+        self.write_u64(u64::from(v));
+    }
+
+    fn write_u64(&mut self, v: u64) {
+        self.0 = (self.0.rotate_left(5) ^ v).wrapping_mul(0x517c_c1b7_2722_0a95);
     }
 }
