@@ -7,21 +7,26 @@
 //! live expressions in arena order, each once, in registers (spilled by the
 //! register allocator as needed), and stores every output element right after its
 //! value is computed, as the generated C does. The `sin` and `cos` of the angles
-//! that are inputs are computed first, two angles at a time ([`trig::batch`]),
-//! as the C helper computes all of them at the top of its function.
+//! that are inputs are computed first, as the C helper computes all of them at
+//! the top of its function: in `f64` with inline trig, by one call of the
+//! process's shared routine ([`crate::sincos`]), which writes them to the
+//! function's stack area.
 //!
-//! Constants and inputs are read from memory at each use, right before the
-//! instruction that uses them, so the x86-64 lowering folds a read used once into
-//! its user as a memory operand, as a C compiler does: each distinct constant of
-//! a function sits once in its [`Pool`], and neither constants nor inputs hold a
-//! register across the body (rebuilt in registers they cost two instructions per
-//! use, kept in registers they are spilled and reloaded around the long
-//! straight-line bodies anyway).
+//! Constants, inputs and those sines and cosines are read from memory at each
+//! use, right before the instruction that uses them, so the x86-64 lowering
+//! folds a read used once into its user as a memory operand, as a C compiler
+//! does: each distinct constant of a function sits once in its [`Pool`], and
+//! none of them holds a register across the body (rebuilt in registers they
+//! cost two instructions per use, kept in registers they are spilled and
+//! reloaded around the long straight-line bodies anyway, and their long live
+//! ranges cost the register allocator most of its time).
 
 use cranelift_codegen::ir::condcodes::{FloatCC, IntCC};
 use std::collections::HashMap;
 
-use cranelift_codegen::ir::{types, Function, InstBuilder, MemFlagsData, Type, Value};
+use cranelift_codegen::ir::{
+    types, Function, InstBuilder, MemFlagsData, StackSlotData, StackSlotKind, Type, Value,
+};
 use cranelift_codegen::isa::TargetFrontendConfig;
 use cranelift_frontend::{FunctionBuilder, FunctionBuilderContext};
 use sdem_codegen::backend::c::writer::{Fma, Fusion};
@@ -152,6 +157,33 @@ impl Constants {
             })
             .collect();
         (pool, offsets)
+    }
+
+    /// The pool of `values` in `precision` and its reader, the pool's address
+    /// defined in the builder's current block.
+    pub(crate) fn new(
+        b: &mut FunctionBuilder,
+        values: impl IntoIterator<Item = f64>,
+        precision: Precision,
+        pointer: Type,
+    ) -> (Pool, Constants) {
+        let (pool, offsets) = Constants::pool(values, precision);
+        let base = b.ins().iconst(pointer, pool.as_ptr() as i64);
+        let constants = Constants {
+            base,
+            offsets,
+            precision,
+        };
+        (pool, constants)
+    }
+
+    /// [`Constants::new`] in `f64`.
+    pub(crate) fn in_function(
+        b: &mut FunctionBuilder,
+        values: impl IntoIterator<Item = f64>,
+        pointer: Type,
+    ) -> (Pool, Constants) {
+        Constants::new(b, values, Precision::F64, pointer)
     }
 
     /// The constant `c`, read from the pool where it is used.
@@ -321,13 +353,9 @@ pub(crate) fn translate(
     plan: &Plan,
     libm: &Libm,
 ) -> Pool {
-    let ty = plan.ty();
-    let size = plan.size() as i64;
-    let n = program.exprs.len();
     let inline_trig = plan.precision == Precision::F64 && plan.trig == Trig::Inline;
     let scan = Scan::of(program, inline_trig);
     let fusion = plan.fma.then(|| Fusion::of(program, &scan.live));
-    let (pool, offsets) = Constants::pool(scan.constants.iter().copied(), plan.precision);
 
     let mut b = FunctionBuilder::new(func, context);
     let entry = b.create_block();
@@ -337,69 +365,47 @@ pub(crate) fn translate(
     let exit = b.create_block();
     b.switch_to_block(entry);
     let (arrays, states) = (b.block_params(entry)[0], b.block_params(entry)[1]);
-    let constants = Constants {
-        base: b.ins().iconst(plan.pointer, pool.as_ptr() as i64),
-        offsets,
-        precision: plan.precision,
-    };
+    let (pool, constants) = Constants::new(
+        &mut b,
+        scan.constants.iter().copied(),
+        plan.precision,
+        plan.pointer,
+    );
+    // The stack area: the batched angles (their count rounded up to even),
+    // then their sines and cosines.
+    let even = scan.batched.len().next_multiple_of(2);
+    let words = 3 * even;
+    let stack = (words > 0).then(|| {
+        let bytes = (words * plan.size()) as u32;
+        let slot =
+            b.create_sized_stack_slot(StackSlotData::new(StackSlotKind::ExplicitSlot, bytes, 3));
+        b.ins().stack_addr(plan.pointer, slot, 0)
+    });
     let zero = b.ins().iconst(plan.pointer, 0);
     b.ins().brif(states, body, &[zero.into()], exit, &[]);
 
     b.switch_to_block(body);
     let state = b.block_params(body)[0];
-    // The start of state `state` in array `k` of `len` elements.
-    let base = |b: &mut FunctionBuilder, k: usize, len: usize| {
-        let p = b
-            .ins()
-            .load(plan.pointer, trusted(), arrays, (k * 8) as i32);
-        let offset = b.ins().imul_imm_s(state, len as i64 * size);
-        b.ins().iadd(p, offset)
+    let arrays = Arrays::of(&mut b, program, plan, &scan, arrays, state);
+    let memory = Memory {
+        plan,
+        constants: &constants,
+        arrays: &arrays,
+        stack,
+        angle: angle_words(program, &scan.batched, even),
     };
-    let inputs: Vec<Option<Value>> = program
-        .inputs
-        .iter()
-        .enumerate()
-        .map(|(k, a)| scan.used[k].then(|| base(&mut b, k, a.len)))
-        .collect();
-    let outputs: Vec<Option<Value>> = program
-        .outputs
-        .iter()
-        .enumerate()
-        .map(|(j, o)| (!o.is_empty()).then(|| base(&mut b, program.inputs.len() + j, o.len())))
-        .collect();
-    let store = |b: &mut FunctionBuilder, v: Value, at: &[(usize, usize)]| {
-        for &(j, i) in at {
-            let p = outputs[j].expect("a non-empty output has a base");
-            b.ins().store(trusted(), v, p, (i as i64 * size) as i32);
-        }
-    };
-    // An input element, read where it is used.
-    let input = |b: &mut FunctionBuilder, array: u32, index: u32| {
-        let p = inputs[array as usize].expect("a read array has a base");
-        b.ins().load(
-            ty,
-            trusted().with_readonly(),
-            p,
-            (i64::from(index) * size) as i32,
-        )
-    };
-
-    let mut vals: Vec<Option<Value>> = vec![None; n];
-    // sin and cos of an angle, by the angle's handle (inline f64 trig).
-    let mut angles: Vec<Option<(Value, Value)>> = vec![None; n];
     if !scan.batched.is_empty() {
-        let xs: Vec<Value> = scan
-            .batched
-            .iter()
-            .map(|&x| match program.exprs[x] {
-                Expr::Input { array, index } => input(&mut b, array, index),
-                _ => unreachable!("batched angles are inputs"),
-            })
-            .collect();
-        let sc = trig::batch(&mut b, plan.fma, &constants, libm, &xs);
-        for (x, sc) in scan.batched.iter().zip(sc) {
-            angles[x.index()] = Some(sc);
+        // The shared routine computes them from the stack words `0..n` into
+        // `even..`.
+        for (k, &x) in scan.batched.iter().enumerate() {
+            let v = memory.read(&mut b, program, x);
+            memory.store_word(&mut b, v, k);
         }
+        let area = memory.stack.expect("a stack area for the angles");
+        let into = b.ins().iadd_imm_s(area, (even * plan.size()) as i64);
+        let n = b.ins().iconst(plan.pointer, scan.batched.len() as i64);
+        let routine = libm.sincos.expect("the sin/cos routine is declared");
+        b.ins().call(routine, &[area, n, into]);
     }
     let emitter = Emitter {
         plan,
@@ -407,30 +413,33 @@ pub(crate) fn translate(
         libm,
         inline_trig,
     };
+    let mut vals: Vec<Option<Value>> = vec![None; program.exprs.len()];
+    // sin and cos of an angle that is not an input, by the angle's handle.
+    let mut angles: Vec<Option<(Value, Value)>> = vec![None; program.exprs.len()];
     for (h, e) in program.exprs.iter() {
         let i = h.index();
         if !scan.live[i] {
             continue;
         }
-        let v = match *e {
-            Expr::Const(_) | Expr::Input { .. } if scan.stores[i].is_empty() => continue,
-            Expr::Const(c) => constants.get(&mut b, c),
-            Expr::Input { array, index } => input(&mut b, array, index),
-            _ if fusion.as_ref().is_some_and(|f| f.absorbed[i]) => continue,
-            _ => {
-                let fma = fusion.as_ref().and_then(|f| f.fma[i]);
-                let v = emitter.operation(&mut b, *e, fma, &mut angles, &mut |b, x| match program
-                    .exprs[x]
-                {
-                    Expr::Const(c) => constants.get(b, c),
-                    Expr::Input { array, index } => input(b, array, index),
-                    _ => vals[x.index()].expect("operands precede their users"),
-                });
-                vals[i] = Some(v);
-                v
+        let v = if memory.holds(program, h) {
+            if scan.stores[i].is_empty() {
+                continue;
             }
+            memory.read(&mut b, program, h)
+        } else if fusion.as_ref().is_some_and(|f| f.absorbed[i]) {
+            continue;
+        } else {
+            let fma = fusion.as_ref().and_then(|f| f.fma[i]);
+            let v = emitter.operation(&mut b, *e, fma, &mut angles, &mut |b, x| match memory
+                .holds(program, x)
+            {
+                true => memory.read(b, program, x),
+                false => vals[x.index()].expect("operands precede their users"),
+            });
+            vals[i] = Some(v);
+            v
         };
-        store(&mut b, v, &scan.stores[i]);
+        arrays.store(&mut b, v, &scan.stores[i]);
     }
     let next = b.ins().iadd_imm_s(state, 1);
     let more = b.ins().icmp(IntCC::UnsignedLessThan, next, states);
@@ -441,6 +450,136 @@ pub(crate) fn translate(
     b.seal_all_blocks();
     b.finalize(plan.frontend);
     pool
+}
+
+/// For each expression, the stack word of its value where it is the `sin` or
+/// `cos` of a batched angle (the `k`th: sine at `from + 2k`, cosine at
+/// `from + 2k + 1`).
+fn angle_words(program: &Program, batched: &[Handle<Expr>], from: usize) -> Vec<Option<usize>> {
+    let mut at = vec![None; program.exprs.len()];
+    for (k, x) in batched.iter().enumerate() {
+        at[x.index()] = Some(k);
+    }
+    program
+        .exprs
+        .iter()
+        .map(|(_, e)| match *e {
+            Expr::Sin(x) => at[x.index()].map(|k| from + 2 * k),
+            Expr::Cos(x) => at[x.index()].map(|k| from + 2 * k + 1),
+            _ => None,
+        })
+        .collect()
+}
+
+/// The start of the current state in each array the body reads or writes.
+struct Arrays {
+    inputs: Vec<Option<Value>>,
+    outputs: Vec<Option<Value>>,
+    /// The element size in bytes.
+    size: i64,
+    ty: Type,
+}
+
+impl Arrays {
+    fn of(
+        b: &mut FunctionBuilder,
+        program: &Program,
+        plan: &Plan,
+        scan: &Scan,
+        arrays: Value,
+        state: Value,
+    ) -> Arrays {
+        let size = plan.size() as i64;
+        // The start of state `state` in array `k` of `len` elements.
+        let mut base = |k: usize, len: usize| {
+            let p = b
+                .ins()
+                .load(plan.pointer, trusted(), arrays, (k * 8) as i32);
+            let offset = b.ins().imul_imm_s(state, len as i64 * size);
+            b.ins().iadd(p, offset)
+        };
+        let inputs = program
+            .inputs
+            .iter()
+            .enumerate()
+            .map(|(k, a)| scan.used[k].then(|| base(k, a.len)))
+            .collect();
+        let outputs = program
+            .outputs
+            .iter()
+            .enumerate()
+            .map(|(j, o)| (!o.is_empty()).then(|| base(program.inputs.len() + j, o.len())))
+            .collect();
+        Arrays {
+            inputs,
+            outputs,
+            size,
+            ty: plan.ty(),
+        }
+    }
+
+    /// Stores `v` at each of the output elements `at` (output array, element).
+    fn store(&self, b: &mut FunctionBuilder, v: Value, at: &[(usize, usize)]) {
+        for &(j, i) in at {
+            let p = self.outputs[j].expect("a non-empty output has a base");
+            b.ins()
+                .store(trusted(), v, p, (i as i64 * self.size) as i32);
+        }
+    }
+
+    /// An input element, read where it is used.
+    fn input(&self, b: &mut FunctionBuilder, array: u32, index: u32) -> Value {
+        let p = self.inputs[array as usize].expect("a read array has a base");
+        b.ins().load(
+            self.ty,
+            trusted().with_readonly(),
+            p,
+            (i64::from(index) * self.size) as i32,
+        )
+    }
+}
+
+/// The values the body reads from memory at each use instead of keeping them
+/// in registers: constants (the pool), inputs, and the sines and cosines of
+/// the batched angles (which the shared routine writes to the stack).
+struct Memory<'a> {
+    plan: &'a Plan,
+    constants: &'a Constants,
+    arrays: &'a Arrays,
+    /// The stack area's address.
+    stack: Option<Value>,
+    /// By expression, the word of a batched angle's sine or cosine.
+    angle: Vec<Option<usize>>,
+}
+
+impl Memory<'_> {
+    /// Whether `h` is read from memory at every use (it is never computed in
+    /// the loop body): a constant, an input, a batched angle's sine or cosine.
+    fn holds(&self, program: &Program, h: Handle<Expr>) -> bool {
+        matches!(program.exprs[h], Expr::Const(_) | Expr::Input { .. })
+            || self.angle[h.index()].is_some()
+    }
+
+    /// Reads `h`, which [`Memory::holds`].
+    fn read(&self, b: &mut FunctionBuilder, program: &Program, h: Handle<Expr>) -> Value {
+        match program.exprs[h] {
+            Expr::Const(c) => self.constants.get(b, c),
+            Expr::Input { array, index } => self.arrays.input(b, array, index),
+            _ => {
+                let word = self.angle[h.index()].expect("only values kept in memory are read");
+                let base = self.stack.expect("a stack area for the words");
+                let offset = (word * self.plan.size()) as i32;
+                b.ins().load(self.plan.ty(), trusted(), base, offset)
+            }
+        }
+    }
+
+    /// Stores `v` in the stack word `word`.
+    fn store_word(&self, b: &mut FunctionBuilder, v: Value, word: usize) {
+        let base = self.stack.expect("a stack area for the words");
+        let offset = (word * self.plan.size()) as i32;
+        b.ins().store(trusted(), v, base, offset);
+    }
 }
 
 /// `±x·y ± z` for a fused sum or difference, as one multiply-add.

@@ -15,7 +15,7 @@ use sdem_codegen::Program;
 
 use crate::emit::{self, Plan, Pool};
 use crate::trig::{self, Libm};
-use crate::{isa, Error, Options, Precision, Real, Result, Timings};
+use crate::{isa, sincos, Error, Options, Precision, Real, Result, Timings};
 
 /// The entry point: the caller's array pointers (inputs, then outputs) and the
 /// number of states.
@@ -350,6 +350,10 @@ fn skeletons(
     for (name, address) in trig::symbols() {
         builder.symbol(name, address);
     }
+    let shared_trig = plan.precision == Precision::F64 && plan.trig == crate::Trig::Inline;
+    if shared_trig {
+        builder.symbol(sincos::symbol(plan.fma), sincos::address(plan.fma)?);
+    }
     let mut module = JITModule::new(builder);
     let ty = match plan.precision {
         Precision::F64 => cranelift_codegen::ir::types::F64,
@@ -369,6 +373,18 @@ fn skeletons(
             .map_err(|e| codegen(name, &e))
     };
     let (sin, cos) = (declare(&mut module, sin)?, declare(&mut module, cos)?);
+    let routine = match shared_trig {
+        true => Some(
+            module
+                .declare_function(
+                    sincos::symbol(plan.fma),
+                    Linkage::Import,
+                    &sincos::signature(native),
+                )
+                .map_err(|e| codegen("the sin/cos routine", &e))?,
+        ),
+        false => None,
+    };
     let mut entry = Signature::new(call_conv);
     entry.params.push(AbiParam::new(plan.pointer));
     entry.params.push(AbiParam::new(plan.pointer));
@@ -384,6 +400,7 @@ fn skeletons(
         let libm = Libm {
             sin: module.declare_func_in_func(sin, &mut func),
             cos: module.declare_func_in_func(cos, &mut func),
+            sincos: routine.map(|r| module.declare_func_in_func(r, &mut func)),
         };
         jobs.push(Job {
             program: k,
@@ -396,8 +413,9 @@ fn skeletons(
 }
 
 /// Each job's machine code, in the programs' order, made on `threads` threads
-/// (the largest programs first, dealt round-robin so that the loads are even),
-/// with the time spent translating and generating code, summed over threads.
+/// (the largest programs first, each to the thread with the least work so
+/// far), with the time spent translating and generating code, summed over
+/// threads.
 fn machines(
     mut jobs: Vec<Job>,
     threads: usize,
@@ -407,8 +425,11 @@ fn machines(
 ) -> (Vec<Result<Machine>>, Duration, Duration) {
     jobs.sort_by_key(|job| std::cmp::Reverse(programs[job.program].exprs.len()));
     let mut shares: Vec<Vec<Job>> = (0..threads).map(|_| Vec::new()).collect();
-    for (j, job) in jobs.into_iter().enumerate() {
-        shares[j % threads].push(job);
+    let mut work = vec![0usize; threads];
+    for job in jobs {
+        let t = (0..threads).min_by_key(|&t| work[t]).unwrap_or(0);
+        work[t] += programs[job.program].exprs.len();
+        shares[t].push(job);
     }
     let run = |share: Vec<Job>| {
         let mut fctx = FunctionBuilderContext::new();

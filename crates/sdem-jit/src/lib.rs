@@ -64,6 +64,7 @@
 mod emit;
 mod function;
 mod isa;
+mod sincos;
 mod trig;
 
 use sdem_codegen::Program;

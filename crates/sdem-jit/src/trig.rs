@@ -7,10 +7,12 @@
 //! reduction by `k = round(x·2/π)` with π/2 in three parts, the Taylor
 //! polynomials of `sin` and `cos` by Estrin's scheme, and the quadrant chosen by
 //! bit operations. Angles with `|x| > LIMIT`, NaN and ±∞ branch to the maths
-//! library. [`batch`] computes the angles that are a function's inputs in the
-//! two lanes of `f64` vectors, lane for lane the same operations (so the same
-//! values), with one branch to the maths library for them all. Otherwise (`f32`, [`crate::Trig::Libm`]) every `sin` and `cos` is a
-//! call of the maths library, which [`Libm`] names.
+//! library. [`batch`] computes angles in the two lanes of `f64` vectors, lane
+//! for lane the same operations (so the same values), with one branch to the
+//! maths library for them all; the shared routine ([`crate::sincos`]) runs it
+//! on the angles that are a function's inputs. Otherwise (`f32`,
+//! [`crate::Trig::Libm`]) every `sin` and `cos` is a call of the maths library,
+//! which [`Libm`] names.
 //!
 //! One deviation from the helper's text, exact: the helper reads `k` from the
 //! low bits of `y = x·2/π + ROUND`; here `k = y − ROUND`, the same integer
@@ -31,6 +33,9 @@ pub(crate) struct Libm {
     pub sin: FuncRef,
     /// `cos`.
     pub cos: FuncRef,
+    /// The shared batched routine ([`crate::sincos`]), in `f64` functions with
+    /// inline trig.
+    pub sincos: Option<FuncRef>,
 }
 
 extern "C" fn sin_f64(x: f64) -> f64 {
