@@ -11,7 +11,7 @@ use sdem_codegen::OptLevel;
 use sdem_dynamics::{model, Robot};
 use sdem_num::fixtures::SplitMix64;
 use sdem_num::simulate::{simulate, Method, Settings, Torque};
-use sdem_num::{DynamicsModel, OracleModel};
+use sdem_num::{DynamicsModel, ForwardDynamics, OracleModel};
 
 const TOL: f64 = 1e-9;
 
@@ -70,6 +70,7 @@ fn agree(a: &mut dyn DynamicsModel, b: &mut dyn DynamicsModel, tol: f64, what: &
     for _ in 0..50 {
         let q = rng.vector(n, -3.0, 3.0);
         let qd = rng.vector(n, -2.0, 2.0);
+        let tau = rng.vector(n, -5.0, 5.0);
         let mut pair = |f: &mut dyn FnMut(&mut dyn DynamicsModel, &mut [f64]), len, which| {
             let (mut x, mut y) = (vec![0.0; len], vec![0.0; len]);
             f(a, &mut x);
@@ -92,6 +93,79 @@ fn agree(a: &mut dyn DynamicsModel, b: &mut dyn DynamicsModel, tol: f64, what: &
             "Φ_q",
         );
         pair(&mut |d, o| d.constraint_gamma(&q, &qd, o).unwrap(), m, "γ");
+        if m == 0 {
+            accelerations_agree(a, b, [&q, &qd, &tau], tol, what);
+        }
+    }
+}
+
+/// The forward dynamics of `a` and `b` at `(q, q̇, τ)`, judged by the residual
+/// in `b`'s mass matrix `D`, as `sdem verify` judges it: rounding differences
+/// in a solve grow with the condition number of `D` (the human's reaches 1e-11
+/// relative in q̈), the residual stays at the rounding of the terms:
+/// |D (q̈_a − q̈_b)|∞ ≤ tol (1 + |D q̈_b|∞ + |D|∞ |q̈_a|∞).
+fn accelerations_agree(
+    a: &mut dyn DynamicsModel,
+    b: &mut dyn DynamicsModel,
+    [q, qd, tau]: [&[f64]; 3],
+    tol: f64,
+    what: &str,
+) {
+    let n = b.dof();
+    let mut forward = ForwardDynamics::new(n);
+    let (mut x, mut y, mut d) = (vec![0.0; n], vec![0.0; n], vec![0.0; n * n]);
+    forward.acceleration(a, q, qd, tau, &mut x).unwrap();
+    forward.acceleration(b, q, qd, tau, &mut y).unwrap();
+    b.mass_matrix(q, &mut d).unwrap();
+    let max = |v: &mut dyn Iterator<Item = f64>| v.fold(0.0f64, |m, x| m.max(x.abs()));
+    let row = |i: usize, v: &[f64]| (0..n).map(|j| d[i * n + j] * v[j]).sum::<f64>();
+    let diff: Vec<f64> = x.iter().zip(&y).map(|(x, y)| x - y).collect();
+    let residual = max(&mut (0..n).map(|i| row(i, &diff)));
+    let scale = 1.0
+        + max(&mut (0..n).map(|i| row(i, &y)))
+        + max(&mut (0..n).map(|i| d[i * n..(i + 1) * n].iter().map(|v| v.abs()).sum()))
+            * max(&mut x.iter().copied());
+    assert!(
+        residual <= tol * scale,
+        "{what}: q̈ residual {residual:e} against scale {scale:e}"
+    );
+}
+
+/// A tree's model evaluates q̈ with its one forward-dynamics program, which
+/// agrees with solving its own mass matrix against its bias; a closed chain's
+/// (or a singular tree's) has none and leaves the solve to the caller.
+#[test]
+fn a_tree_model_has_forward_dynamics_in_one_program() {
+    for (name, robot) in examples() {
+        let mut model = CompiledModel::new(&robot, OptLevel::O2).unwrap();
+        let n = model.dof();
+        let mut rng = SplitMix64::new(5);
+        let (q, qd, tau) = (
+            rng.vector(n, -3.0, 3.0),
+            rng.vector(n, -2.0, 2.0),
+            rng.vector(n, -5.0, 5.0),
+        );
+        let mut direct = vec![0.0; n];
+        let has = model.forward_dynamics(&q, &qd, &tau, &mut direct).unwrap();
+        let regular = sdem_codegen::api::driver::massless_coordinates(&robot).is_empty();
+        assert_eq!(has, robot.loops.is_empty() && regular, "{name}");
+        if !has {
+            continue;
+        }
+        let (mut d, mut bias) = (vec![0.0; n * n], vec![0.0; n]);
+        model.mass_matrix(&q, &mut d).unwrap();
+        model.bias(&q, &qd, &mut bias).unwrap();
+        // D q̈ + bias = τ, the residual relative to the terms' size.
+        for i in 0..n {
+            let row: f64 = (0..n).map(|j| d[i * n + j] * direct[j]).sum();
+            let size = 1.0 + tau[i].abs() + bias[i].abs() + row.abs();
+            assert!(
+                (row + bias[i] - tau[i]).abs() <= 1e-10 * size,
+                "{name}: row {i}: {} vs {}",
+                row + bias[i],
+                tau[i]
+            );
+        }
     }
 }
 

@@ -39,7 +39,9 @@ impl ForwardDynamics {
         }
     }
 
-    /// `q̈ = D(q)⁻¹ (τ − h(q, q̇) − g(q))` into `qdd`.
+    /// `q̈ = D(q)⁻¹ (τ − h(q, q̇) − g(q))` into `qdd`: the model's own
+    /// [`forward_dynamics`](DynamicsModel::forward_dynamics) where it has one and its
+    /// result is finite, otherwise a Cholesky solve with its mass matrix and bias.
     ///
     /// Fails with [`SolverError::SingularMassMatrix`](crate::SolverError::SingularMassMatrix),
     /// naming the joints involved, when `D` is singular (joints that move only massless
@@ -57,6 +59,9 @@ impl ForwardDynamics {
         check_len("qd", qd, n)?;
         check_len("tau", tau, n)?;
         check_len("qdd", qdd, n)?;
+        if model.forward_dynamics(q, qd, tau, qdd)? && qdd.iter().all(|a| a.is_finite()) {
+            return Ok(());
+        }
         model.mass_matrix(q, &mut self.d)?;
         model.bias(q, qd, &mut self.bias)?;
         for (i, r) in self.rhs.iter_mut().enumerate() {

@@ -49,6 +49,19 @@ pub trait DynamicsModel {
     fn constraint_jacobian(&mut self, q: &[f64], out: &mut [f64]) -> SolverResult<()>;
     /// The acceleration term `γ = −(Φ_q q̇)_q q̇`.
     fn constraint_gamma(&mut self, q: &[f64], qd: &[f64], out: &mut [f64]) -> SolverResult<()>;
+    /// A tree's forward dynamics `q̈ = D⁻¹ (τ − h − g)` in one evaluation, for models
+    /// that have a program for it: `Ok(true)` when `qdd` was written, `Ok(false)` (the
+    /// default) when the model has none, and [`ForwardDynamics`](crate::ForwardDynamics)
+    /// then solves with the mass matrix and the bias.
+    fn forward_dynamics(
+        &mut self,
+        _q: &[f64],
+        _qd: &[f64],
+        _tau: &[f64],
+        _qdd: &mut [f64],
+    ) -> SolverResult<bool> {
+        Ok(false)
+    }
 }
 
 /// The numeric reference ([`Oracle`]) as a [`DynamicsModel`].

@@ -21,6 +21,7 @@
 //! assert!((d[0] - pendulum.mass_matrix()).abs() < 1e-12);
 //! ```
 
+use sdem_codegen::api::driver::massless_coordinates;
 use sdem_codegen::api::{generate, Options};
 use sdem_codegen::OptLevel;
 use sdem_dynamics::Robot;
@@ -41,6 +42,8 @@ pub struct CompiledModel {
     loops: Option<LoopPrograms>,
     /// Joint friction `τ_f(q̇)`, part of the bias, for robots that model it.
     friction: Option<Executable>,
+    /// Forward dynamics `q̈(q, q̇, τ)` of a tree with a regular mass matrix.
+    forward: Option<Executable>,
     /// Scratch: the mass matrix for the kinetic energy, the gravity terms for the bias.
     d: Vec<f64>,
     g: Vec<f64>,
@@ -54,8 +57,8 @@ struct LoopPrograms {
 }
 
 impl CompiledModel {
-    /// Derives `robot` (mass matrix, Coriolis and gravity terms, potential energy and
-    /// loop closures), optimises each function at `level` and compiles it with the
+    /// Derives `robot` (mass matrix, Coriolis and gravity terms, potential energy,
+    /// loop closures, and a tree's forward dynamics), optimises each function at `level` and compiles it with the
     /// JIT: [`CompiledModel::with_options`] with the defaults (rigid-body dynamics).
     pub fn new(robot: &Robot, level: OptLevel) -> SolverResult<CompiledModel> {
         CompiledModel::with_options(
@@ -70,8 +73,9 @@ impl CompiledModel {
     /// The model's functions made by [`sdem_codegen::generate`] with `options`
     /// (its function selection is replaced by the model's): `mass_matrix`,
     /// `coriolis`, `gravity`, `potential_energy`, the loop functions of a closed
-    /// chain, and `friction` when `options.friction` puts it into the bias; run by
-    /// the default [`Engine`] (the JIT).
+    /// chain, `friction` when `options.friction` puts it into the bias, and
+    /// `forward_dynamics` for a tree whose mass matrix is regular (joints that move
+    /// only massless links leave it out); run by the default [`Engine`] (the JIT).
     pub fn with_options(robot: &Robot, options: &Options) -> SolverResult<CompiledModel> {
         CompiledModel::with_engine(robot, options, Engine::default())
     }
@@ -84,12 +88,18 @@ impl CompiledModel {
     ) -> SolverResult<CompiledModel> {
         let closed = !robot.loops.is_empty();
         let friction = options.friction && !robot.friction_joints().is_empty();
+        // A tree whose mass matrix is regular gets its forward dynamics as one
+        // program, the simulation's one call per stage.
+        let forward = !closed && massless_coordinates(robot).is_empty();
         let mut names = vec!["mass_matrix", "coriolis", "gravity", "potential_energy"];
         if closed {
             names.extend(["loop_residual", "loop_jacobian", "loop_gamma"]);
         }
         if friction {
             names.push("friction");
+        }
+        if forward {
+            names.push("forward_dynamics");
         }
         let options = Options {
             functions: names.iter().map(|n| n.to_string()).collect(),
@@ -103,23 +113,24 @@ impl CompiledModel {
             .and_then(|f| f.program.outputs.first())
             .map_or(0, |o| o.values.len());
         let programs: Vec<_> = unit.functions.iter().map(|f| &f.program).collect();
-        let mut evaluators = engine.compile(&programs).map_err(model_error)?.into_iter();
-        let mut next = || {
-            evaluators
-                .next()
-                .ok_or_else(|| SolverError::Model("the code generator left out a function".into()))
+        let mut compiled: Vec<(String, Executable)> = programs
+            .iter()
+            .map(|p| p.name.clone())
+            .zip(engine.compile(&programs).map_err(model_error)?)
+            .collect();
+        let mut take = |name: &str| {
+            compiled
+                .iter()
+                .position(|(n, _)| n == name)
+                .map(|i| compiled.swap_remove(i).1)
+                .ok_or_else(|| SolverError::Model(format!("the code generator left out `{name}`")))
         };
-        let (mass_matrix, coriolis, gravity, potential) = (next()?, next()?, next()?, next()?);
         let loops = match closed {
             true => Some(LoopPrograms {
-                residual: next()?,
-                jacobian: next()?,
-                gamma: next()?,
+                residual: take("loop_residual")?,
+                jacobian: take("loop_jacobian")?,
+                gamma: take("loop_gamma")?,
             }),
-            false => None,
-        };
-        let friction = match friction {
-            true => Some(next()?),
             false => None,
         };
         let dof = unit.joints.len();
@@ -127,12 +138,13 @@ impl CompiledModel {
             names: unit.joints.iter().map(|j| j.name.clone()).collect(),
             dof,
             equations,
-            mass_matrix,
-            coriolis,
-            gravity,
-            potential,
+            mass_matrix: take("mass_matrix")?,
+            coriolis: take("coriolis")?,
+            gravity: take("gravity")?,
+            potential: take("potential_energy")?,
             loops,
-            friction,
+            friction: friction.then(|| take("friction")).transpose()?,
+            forward: forward.then(|| take("forward_dynamics")).transpose()?,
             d: vec![0.0; dof * dof],
             g: vec![0.0; dof],
         })
@@ -230,5 +242,18 @@ impl DynamicsModel for CompiledModel {
 
     fn constraint_gamma(&mut self, q: &[f64], qd: &[f64], out: &mut [f64]) -> SolverResult<()> {
         self.run_loop(|l| &mut l.gamma, &[q, qd], out)
+    }
+
+    fn forward_dynamics(
+        &mut self,
+        q: &[f64],
+        qd: &[f64],
+        tau: &[f64],
+        qdd: &mut [f64],
+    ) -> SolverResult<bool> {
+        match self.forward.as_mut() {
+            Some(f) => run(f, &[q, qd, tau], qdd).map(|()| true),
+            None => Ok(false),
+        }
     }
 }
