@@ -6,8 +6,9 @@
 //! one call per state, and as one batch call over the ring (per state). Then the
 //! JIT's compile time: the 7-joint arm's functions of `sdem build` (every default
 //! function) and of the compiled simulation model (mass matrix, Coriolis,
-//! gravity, potential energy), the fastest of five compilations and the first
-//! (which also sets up Cranelift's target).
+//! gravity, potential energy, forward dynamics), the fastest of twenty
+//! compilations and the first (which also sets up Cranelift's target and
+//! compiles the shared sin/cos routine).
 //!
 //! Run: `cargo bench -p sdem-tests --bench jit_speed`; `-- --compile` for the
 //! compile times alone (quick).
@@ -82,13 +83,17 @@ fn time_jit(f: &[Function<f64>], s: &States) -> Vec<(f64, f64)> {
     single.into_iter().zip(batch).collect()
 }
 
-/// Fastest of five compilations of `unit` (with where its time went) and the
+/// Compilations of each unit: the fastest is the figure least disturbed by
+/// other work on a shared machine.
+const COMPILATIONS: usize = 20;
+
+/// Fastest of [`COMPILATIONS`] compilations of `unit` (with where its time went) and the
 /// first, in ms.
 fn compile_times(unit: &Unit, first: bool) -> (Timings, Option<f64>) {
     let programs: Vec<_> = unit.functions.iter().map(|f| &f.program).collect();
     let mut best: Option<Timings> = None;
     let mut cold = None;
-    for r in 0..5 {
+    for r in 0..COMPILATIONS {
         let (f, t) =
             compile_timed::<f64>(&programs, &Options::default()).expect("the JIT compiles");
         std::hint::black_box(f);
@@ -99,7 +104,7 @@ fn compile_times(unit: &Unit, first: bool) -> (Timings, Option<f64>) {
             best = Some(t);
         }
     }
-    (best.expect("five compilations"), cold)
+    (best.expect("at least one compilation"), cold)
 }
 
 fn main() {
@@ -111,7 +116,13 @@ fn main() {
     let (everything, _) = generate(&arm7, &GenerateOptions::default()).expect("generating");
     let (simulation, _) = generate(
         &arm7,
-        &GenerateOptions::functions(["mass_matrix", "coriolis", "gravity", "potential_energy"]),
+        &GenerateOptions::functions([
+            "mass_matrix",
+            "coriolis",
+            "gravity",
+            "potential_energy",
+            "forward_dynamics",
+        ]),
     )
     .expect("generating");
     let compile_only = std::env::args().any(|a| a == "--compile");
