@@ -11,6 +11,7 @@ use numpy::ndarray::{ArrayView2, ArrayViewD, Axis, Ix1, Ix2, IxDyn};
 use numpy::{PyArrayDyn, PyUntypedArray, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyFloat;
+use smallvec::SmallVec;
 
 use crate::error::{Error, Result};
 
@@ -149,14 +150,14 @@ pub enum Layout {
 /// A fresh C-ordered array for `count` results of `layout` (one entry for a single
 /// scalar, which [`finish`] turns into a float).
 pub fn output<'py>(py: Python<'py>, layout: &Layout, count: Count) -> Bound<'py, PyArrayDyn<f64>> {
-    let mut shape: Vec<usize> = match count {
-        Count::Single => Vec::new(),
-        Count::Batch(n) => vec![n],
-    };
+    let mut shape: SmallVec<[usize; 4]> = SmallVec::new();
+    if let Count::Batch(n) = count {
+        shape.push(n);
+    }
     match layout {
         Layout::Scalar if count == Count::Single => shape.push(1),
         Layout::Scalar => {}
-        Layout::Array(s) => shape.extend(s),
+        Layout::Array(s) => shape.extend_from_slice(s),
     }
     PyArrayDyn::zeros(py, IxDyn(&shape), false)
 }

@@ -9,7 +9,7 @@
 use std::collections::BTreeMap;
 use std::sync::Arc;
 
-use numpy::{PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
+use numpy::{PyArray1, PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyAttributeError, PyRuntimeError, PyTypeError};
 use pyo3::prelude::*;
 use pyo3::types::{PyTuple, PyType};
@@ -43,6 +43,9 @@ impl FunctionData {
         py: Python<'py>,
         args: &[&Bound<'py, PyAny>],
     ) -> PyResult<Bound<'py, PyAny>> {
+        if let Some(result) = self.call_one_contiguous(py, args) {
+            return result;
+        }
         if args.len() != self.inputs.len() {
             let names: Vec<&str> = self.inputs.iter().map(|(n, _)| n.as_str()).collect();
             return Err(PyTypeError::new_err(format!(
@@ -122,6 +125,47 @@ impl FunctionData {
             .map(|(r, (_, layout))| arrays::finish(r, layout, count))
             .collect::<PyResult<SmallVec<[_; INLINE]>>>()?;
         Ok(PyTuple::new(py, values)?.into_any())
+    }
+}
+
+impl FunctionData {
+    /// The common single-state call, with fewer checks and no intermediate
+    /// collections: every argument a contiguous 1-D float64 array of its input's
+    /// length, and one output. `None` for any other call, which [`Self::call`]
+    /// then checks and evaluates in full (and whose errors it reports).
+    fn call_one_contiguous<'py>(
+        &self,
+        py: Python<'py>,
+        args: &[&Bound<'py, PyAny>],
+    ) -> Option<PyResult<Bound<'py, PyAny>>> {
+        if args.len() != self.inputs.len() || args.len() > INLINE || self.outputs.len() != 1 {
+            return None;
+        }
+        let mut arrays: [Option<Bound<'py, PyArray1<f64>>>; INLINE] = Default::default();
+        for ((slot, arg), (_, len)) in arrays.iter_mut().zip(args).zip(&self.inputs) {
+            let array = arg.cast::<PyArray1<f64>>().ok()?;
+            if array.len() != *len || !array.is_contiguous() {
+                return None;
+            }
+            *slot = Some(array.clone());
+        }
+        let (_, layout) = &self.outputs[0];
+        let result = arrays::output(py, layout, Count::Single);
+        // SAFETY: the GIL is held throughout, so no Python code writes the inputs,
+        // which are contiguous (checked above); the result was just made here and
+        // is not yet shared.
+        let outcome = unsafe {
+            let mut inputs: [&[f64]; INLINE] = [&[]; INLINE];
+            for (input, array) in inputs.iter_mut().zip(arrays.iter().flatten()) {
+                *input = array.as_slice().ok()?;
+            }
+            let out = result.as_slice_mut().ok()?;
+            self.engine.eval(&inputs[..args.len()], &mut [out])
+        };
+        Some(match outcome {
+            Ok(()) => arrays::finish(result, layout, Count::Single),
+            Err(e) => Err(e.into()),
+        })
     }
 }
 
