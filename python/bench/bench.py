@@ -13,7 +13,8 @@ matrix and forward dynamics, over N states (default 10,000):
   benchmark's robot. Without a compiler or the Eigen headers the column says why;
 - the single-state call: sdem called on one state (arrays made beforehand, a
   different state each call), per call, and its overhead over the batch's time
-  per state.
+  per state; and, for scale, `np.add` of two of those arrays in the same loop
+  (a NumPy call that makes one small array, as sdem's does).
 
 The goals (issue "A Python package"): batch ≥ 20× the Python loop, ≥ 5× the C++
 cost, single-state overhead ≤ 1 µs. Usage: bench.py [--states N] [--engine E]
@@ -164,6 +165,12 @@ def main():
             f"(g++ -O3 -march=native, one thread); its results agree with sdem's to "
             f"{agreement(values, cxx[1], perm):.1e} (relative)."
         )
+    # For scale on a shared machine: a NumPy call on one state's arrays, in the same loop.
+    t_numpy = median_time(lambda: [np.add(a, b) for a, b, _, _ in rows], args.repeats)
+    print(
+        f"For scale, in the same loop: np.add of two of the states' arrays "
+        f"{t_numpy / SINGLE_CALLS * 1e6:.2f} µs per call."
+    )
     print("Ratios > 1 mean sdem is faster; '1 call' includes the Python loop around it.")
     return 0
 

@@ -147,10 +147,9 @@ pub enum Layout {
     Scalar,
 }
 
-/// A fresh C-ordered array for `count` results of `layout` (one entry for a single
-/// scalar, which [`finish`] turns into a float).
-pub fn output<'py>(py: Python<'py>, layout: &Layout, count: Count) -> Bound<'py, PyArrayDyn<f64>> {
-    let mut shape: SmallVec<[usize; 4]> = SmallVec::new();
+/// The shape of `count` results of `layout` (one entry for a single scalar).
+fn shape(layout: &Layout, count: Count) -> SmallVec<[usize; 4]> {
+    let mut shape = SmallVec::new();
     if let Count::Batch(n) = count {
         shape.push(n);
     }
@@ -159,7 +158,29 @@ pub fn output<'py>(py: Python<'py>, layout: &Layout, count: Count) -> Bound<'py,
         Layout::Scalar => {}
         Layout::Array(s) => shape.extend_from_slice(s),
     }
-    PyArrayDyn::zeros(py, IxDyn(&shape), false)
+    shape
+}
+
+/// A fresh C-ordered array of zeros for `count` results of `layout` (one entry
+/// for a single scalar, which [`finish`] turns into a float).
+pub fn output<'py>(py: Python<'py>, layout: &Layout, count: Count) -> Bound<'py, PyArrayDyn<f64>> {
+    PyArrayDyn::zeros(py, IxDyn(&shape(layout, count)), false)
+}
+
+/// [`output`] without the zeros, for an evaluation that writes every element.
+///
+/// # Safety
+///
+/// Every element must be written before the array is read or reaches Python
+/// (an engine's evaluation writes every output element, or fails, and the
+/// array is then dropped unread).
+pub unsafe fn output_unfilled<'py>(
+    py: Python<'py>,
+    layout: &Layout,
+    count: Count,
+) -> Bound<'py, PyArrayDyn<f64>> {
+    // SAFETY: the caller writes every element before anything reads one.
+    unsafe { PyArrayDyn::new(py, IxDyn(&shape(layout, count)), false) }
 }
 
 /// The Python result for an array made by [`output`].

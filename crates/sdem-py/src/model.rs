@@ -150,7 +150,9 @@ impl FunctionData {
             *slot = Some(array.clone());
         }
         let (_, layout) = &self.outputs[0];
-        let result = arrays::output(py, layout, Count::Single);
+        // SAFETY: the evaluation below writes every element of the result or
+        // fails, and the result is then dropped unread.
+        let result = unsafe { arrays::output_unfilled(py, layout, Count::Single) };
         // SAFETY: the GIL is held throughout, so no Python code writes the inputs,
         // which are contiguous (checked above); the result was just made here and
         // is not yet shared.
@@ -236,6 +238,43 @@ pub struct Model {
     /// By name; a B-tree, whose lookup by a short name costs less than hashing it on
     /// every call.
     functions: BTreeMap<String, Arc<FunctionData>>,
+    /// The functions of the named methods, by their place in [`NAMED`]: a method
+    /// call reaches its function without a lookup.
+    named: [Option<Arc<FunctionData>>; NAMED.len()],
+}
+
+/// The functions with a method of their own on [`Model`], in the order of the
+/// `model_methods!` invocation.
+const NAMED: [&str; 9] = [
+    "inverse_dynamics",
+    "mass_matrix",
+    "coriolis",
+    "gravity",
+    "forward_dynamics",
+    "regressor",
+    "potential_energy",
+    "inverse_dynamics_derivatives",
+    "forward_dynamics_derivatives",
+];
+
+/// The place of `name` in [`NAMED`], at compile time (a name missing from it
+/// fails the build).
+const fn named_index(name: &str) -> usize {
+    let mut i = 0;
+    while i < NAMED.len() {
+        let (a, b) = (NAMED[i].as_bytes(), name.as_bytes());
+        if a.len() == b.len() {
+            let mut k = 0;
+            while k < a.len() && a[k] == b[k] {
+                k += 1;
+            }
+            if k == a.len() {
+                return i;
+            }
+        }
+        i += 1;
+    }
+    panic!("a named method without its entry in NAMED")
 }
 
 impl Model {
@@ -286,6 +325,7 @@ impl Model {
                 .map(|j| j.name.clone())
                 .collect(),
             engine: resolved.name(),
+            named: NAMED.map(|name| functions.get(name).cloned()),
             order,
             functions,
         })
@@ -324,7 +364,11 @@ macro_rules! model_methods {
                     py: Python<'py>,
                     $($arg: &Bound<'py, PyAny>),+
                 ) -> PyResult<Bound<'py, PyAny>> {
-                    self.call(py, stringify!($name), &[$($arg),+])
+                    const AT: usize = named_index(stringify!($name));
+                    match &self.named[AT] {
+                        Some(f) => f.call(py, &[$($arg),+]),
+                        None => self.call(py, stringify!($name), &[$($arg),+]),
+                    }
                 }
             )+
             $($rest)*
