@@ -33,6 +33,7 @@ use sdem_codegen::backend::c::writer::{Fma, Fusion};
 use sdem_codegen::ir::{Expr, Handle};
 use sdem_codegen::Program;
 
+use crate::sincos;
 use crate::trig::{self, Libm};
 use crate::{Error, Precision, Result, Trig};
 
@@ -118,6 +119,9 @@ pub(crate) struct Constants {
     /// Offset in bytes by the constant's bits in the function's precision.
     offsets: HashMap<u64, i32>,
     precision: Precision,
+    /// Where the pool also holds each `f64` constant in both lanes of a
+    /// vector: the address of that part, by the constant's bits.
+    pairs: Option<(Value, HashMap<u64, i32>)>,
 }
 
 /// The bits of `c` in `precision` (an `f32` in the low half).
@@ -173,17 +177,47 @@ impl Constants {
             base,
             offsets,
             precision,
+            pairs: None,
         };
         (pool, constants)
     }
 
-    /// [`Constants::new`] in `f64`.
-    pub(crate) fn in_function(
+    /// [`Constants::new`] in `f64`, each constant also in both lanes of an
+    /// `f64x2` ([`Constants::pair`]), in a second pool.
+    pub(crate) fn with_pairs(
         b: &mut FunctionBuilder,
-        values: impl IntoIterator<Item = f64>,
+        values: &[f64],
         pointer: Type,
-    ) -> (Pool, Constants) {
-        Constants::new(b, values, Precision::F64, pointer)
+    ) -> ([Pool; 2], Constants) {
+        let (pool, mut constants) =
+            Constants::new(b, values.iter().copied(), Precision::F64, pointer);
+        let (scalars, _) = Constants::pool(values.iter().copied(), Precision::F64);
+        let pairs: Pool = scalars.iter().flat_map(|&w| [w, w]).collect();
+        let offsets = constants
+            .offsets
+            .iter()
+            .map(|(&k, &o)| (k, 2 * o))
+            .collect();
+        let base = b.ins().iconst(pointer, pairs.as_ptr() as i64);
+        constants.pairs = Some((base, offsets));
+        ([pool, pairs], constants)
+    }
+
+    /// The `f64` constant `c` in both lanes of an `f64x2`: read from the pool
+    /// of pairs where there is one, otherwise the scalar splatted.
+    pub(crate) fn pair(&self, b: &mut FunctionBuilder, c: f64) -> Value {
+        let read = self.pairs.as_ref().and_then(|(base, offsets)| {
+            let &offset = offsets.get(&c.to_bits())?;
+            let flags = MemFlagsData::new().with_notrap().with_readonly();
+            Some(b.ins().load(types::F64X2, flags, *base, offset))
+        });
+        match read {
+            Some(v) => v,
+            None => {
+                let v = self.get(b, c);
+                b.ins().splat(types::F64X2, v)
+            }
+        }
     }
 
     /// The constant `c`, read from the pool where it is used.
@@ -395,11 +429,15 @@ pub(crate) fn translate(
         angle: angle_words(program, &scan.batched, even),
     };
     if !scan.batched.is_empty() {
-        // The shared routine computes them from the stack words `0..n` into
-        // `even..`.
+        // The shared routine computes them from the stack words `0..even` (an
+        // odd count padded with zero) into `even..`.
         for (k, &x) in scan.batched.iter().enumerate() {
             let v = memory.read(&mut b, program, x);
             memory.store_word(&mut b, v, k);
+        }
+        if scan.batched.len() < even {
+            let pad = b.ins().f64const(0.0);
+            memory.store_word(&mut b, pad, scan.batched.len());
         }
         let area = memory.stack.expect("a stack area for the angles");
         let into = b.ins().iadd_imm_s(area, (even * plan.size()) as i64);
@@ -453,8 +491,8 @@ pub(crate) fn translate(
 }
 
 /// For each expression, the stack word of its value where it is the `sin` or
-/// `cos` of a batched angle (the `k`th: sine at `from + 2k`, cosine at
-/// `from + 2k + 1`).
+/// `cos` of a batched angle (the `k`th at `from` + the routine's
+/// [`sincos::sine_word`] or [`sincos::cosine_word`] of `k`).
 fn angle_words(program: &Program, batched: &[Handle<Expr>], from: usize) -> Vec<Option<usize>> {
     let mut at = vec![None; program.exprs.len()];
     for (k, x) in batched.iter().enumerate() {
@@ -464,8 +502,8 @@ fn angle_words(program: &Program, batched: &[Handle<Expr>], from: usize) -> Vec<
         .exprs
         .iter()
         .map(|(_, e)| match *e {
-            Expr::Sin(x) => at[x.index()].map(|k| from + 2 * k),
-            Expr::Cos(x) => at[x.index()].map(|k| from + 2 * k + 1),
+            Expr::Sin(x) => at[x.index()].map(|k| from + sincos::sine_word(k)),
+            Expr::Cos(x) => at[x.index()].map(|k| from + sincos::cosine_word(k)),
             _ => None,
         })
         .collect()

@@ -202,6 +202,26 @@ impl<T: Real> Function<T> {
     }
 
     fn check(&self, states: usize, inputs: &[&[T]], outputs: &mut [&mut [T]]) -> Result<()> {
+        let fits = |got: usize, len: usize| Some(got) == len.checked_mul(states);
+        if inputs.len() == self.inputs.len()
+            && outputs.len() == self.outputs.len()
+            && inputs
+                .iter()
+                .zip(&self.inputs)
+                .all(|(a, &len)| fits(a.len(), len))
+            && outputs
+                .iter()
+                .zip(&self.outputs)
+                .all(|(a, &len)| fits(a.len(), len))
+        {
+            return Ok(());
+        }
+        self.mismatch(states, inputs, outputs)
+    }
+
+    /// The error of a call whose arrays [`Function::check`] refused.
+    #[cold]
+    fn mismatch(&self, states: usize, inputs: &[&[T]], outputs: &mut [&mut [T]]) -> Result<()> {
         let error = |message: String| Error::Arrays {
             name: self.name.clone(),
             message,

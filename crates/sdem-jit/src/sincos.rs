@@ -3,11 +3,12 @@
 //! fused and unfused multiply-adds) instead of into every function, where it
 //! cost each compilation more than a millisecond of register allocation.
 //!
-//! `fn(x: *const f64, n: usize, out: *mut f64)`: for each of the `n` angles,
-//! `out[2k] = sin x[k]` and `out[2k + 1] = cos x[k]`, two angles at a time
-//! by [`trig::batch`] (so the values are those of the generated C's helper);
-//! an odd count computes its last angle in both lanes, so `out` has room for
-//! `2·(n rounded up to even)` values.
+//! `fn(x: *const f64, n: usize, out: *mut f64)`: the angles two at a time by
+//! [`trig::pair`] (so the values are those of the generated C's helper), the
+//! pair `p` (angles `2p`, `2p + 1`) written as `out[4p..4p + 2]` = their sines
+//! and `out[4p + 2..4p + 4]` = their cosines ([`sine_word`], [`cosine_word`]).
+//! `x` holds `n` rounded up to even angles (an odd count is padded with any
+//! finite value) and `out` twice as many values.
 
 use std::sync::OnceLock;
 
@@ -38,6 +39,16 @@ pub(crate) fn signature(native: &isa::Native) -> Signature {
         s.params.push(AbiParam::new(pointer));
     }
     s
+}
+
+/// Where the routine writes the sine of angle `k`.
+pub(crate) fn sine_word(k: usize) -> usize {
+    4 * (k / 2) + k % 2
+}
+
+/// Where the routine writes the cosine of angle `k`.
+pub(crate) fn cosine_word(k: usize) -> usize {
+    sine_word(k) + 2
 }
 
 /// The address of the routine for `fma`, compiled on first use.
@@ -87,7 +98,7 @@ fn build(fma: bool) -> Result<usize> {
         cos: module.declare_func_in_func(cos, &mut ctx.func),
         sincos: None,
     };
-    let pool = body(&mut ctx.func, fma, native, &libm);
+    let pools = body(&mut ctx.func, fma, native, &libm);
     ctx.compile(&*native.isa, &mut ControlPlane::default())
         .map_err(|e| codegen(&e.inner))?;
     module
@@ -97,7 +108,9 @@ fn build(fma: bool) -> Result<usize> {
     let address = module.get_finalized_function(id) as usize;
     // The routine is the process's: its code and constants stay.
     std::mem::forget(module);
-    Box::leak(pool);
+    for pool in pools {
+        Box::leak(pool);
+    }
     Ok(address)
 }
 
@@ -107,7 +120,7 @@ fn body(
     fma: bool,
     native: &isa::Native,
     libm: &Libm,
-) -> crate::emit::Pool {
+) -> [crate::emit::Pool; 2] {
     let pointer = native.isa.pointer_type();
     let mut context = FunctionBuilderContext::new();
     let mut b = FunctionBuilder::new(func, &mut context);
@@ -118,29 +131,22 @@ fn body(
     let exit = b.create_block();
     b.switch_to_block(entry);
     let [x, n, out] = [0, 1, 2].map(|k| b.block_params(entry)[k]);
-    let (pool, constants) = Constants::in_function(&mut b, trig::CONSTANTS, pointer);
+    let (pools, constants) = Constants::with_pairs(&mut b, &trig::CONSTANTS, pointer);
     let zero = b.ins().iconst(pointer, 0);
     b.ins().brif(n, pair, &[zero.into()], exit, &[]);
 
+    // Pair `i / 2`: angles i and i + 1.
     b.switch_to_block(pair);
     let i = b.block_params(pair)[0];
-    let flags = MemFlagsData::trusted();
-    let last = b.ins().iadd_imm_s(n, -1);
-    let next = b.ins().iadd_imm_s(i, 1);
-    let second = b.ins().umin(next, last);
-    let angle = |b: &mut FunctionBuilder, k| {
-        let offset = b.ins().imul_imm_s(k, 8);
-        let p = b.ins().iadd(x, offset);
-        b.ins().load(types::F64, flags, p, 0)
-    };
-    let xs = [angle(&mut b, i), angle(&mut b, second)];
-    let sc = trig::batch(&mut b, fma, &constants, libm, &xs);
+    let flags = MemFlagsData::new().with_notrap();
+    let offset = b.ins().imul_imm_s(i, 8);
+    let from = b.ins().iadd(x, offset);
+    let angles = b.ins().load(types::F64X2, flags, from, 0);
+    let (s, c) = trig::pair(&mut b, fma, &constants, libm, angles);
     let offset = b.ins().imul_imm_s(i, 16);
-    let p = b.ins().iadd(out, offset);
-    for (k, (s, c)) in sc.into_iter().enumerate() {
-        b.ins().store(flags, s, p, 16 * k as i32);
-        b.ins().store(flags, c, p, 16 * k as i32 + 8);
-    }
+    let to = b.ins().iadd(out, offset);
+    b.ins().store(flags, s, to, 0);
+    b.ins().store(flags, c, to, 16);
     let i2 = b.ins().iadd_imm_s(i, 2);
     let more = b.ins().icmp(IntCC::UnsignedLessThan, i2, n);
     b.ins().brif(more, pair, &[i2.into()], exit, &[]);
@@ -149,5 +155,5 @@ fn body(
     b.ins().return_(&[]);
     b.seal_all_blocks();
     b.finalize(native.isa.frontend_config());
-    pool
+    pools
 }

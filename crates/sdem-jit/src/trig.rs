@@ -7,10 +7,10 @@
 //! reduction by `k = round(x·2/π)` with π/2 in three parts, the Taylor
 //! polynomials of `sin` and `cos` by Estrin's scheme, and the quadrant chosen by
 //! bit operations. Angles with `|x| > LIMIT`, NaN and ±∞ branch to the maths
-//! library. [`batch`] computes angles in the two lanes of `f64` vectors, lane
+//! library. [`pair`] computes two angles in the lanes of an `f64` vector, lane
 //! for lane the same operations (so the same values), with one branch to the
-//! maths library for them all; the shared routine ([`crate::sincos`]) runs it
-//! on the angles that are a function's inputs. Otherwise (`f32`,
+//! maths library for both; the shared routine ([`crate::sincos`]) runs it on
+//! the angles that are a function's inputs. Otherwise (`f32`,
 //! [`crate::Trig::Libm`]) every `sin` and `cos` is a call of the maths library,
 //! which [`Libm`] names.
 //!
@@ -19,9 +19,7 @@
 //! (`y` is `ROUND + k` exactly for `|k| < 2³⁰`) without leaving the float unit.
 
 use cranelift_codegen::ir::condcodes::FloatCC;
-use cranelift_codegen::ir::{
-    types, BlockArg, Endianness, FuncRef, InstBuilder, MemFlagsData, Type, Value,
-};
+use cranelift_codegen::ir::{types, Endianness, FuncRef, InstBuilder, MemFlagsData, Type, Value};
 use cranelift_frontend::FunctionBuilder;
 use sdem_codegen::backend::trig::{COS, LIMIT, PIO2_1, PIO2_2, PIO2_3, ROUND, SIN, TWO_OVER_PI};
 
@@ -140,66 +138,47 @@ pub(crate) fn sincos(
     (params[0], params[1])
 }
 
-/// Emits `(sin x, cos x)` for each of the `f64` angles `xs`, two at a time in
-/// the lanes of a vector (an odd one out fills both lanes): lane for lane the
-/// operations of [`sincos`], so the same values. One branch for them all goes
-/// to the maths library when any angle is beyond `LIMIT`, NaN or ±∞; there the
-/// library's values replace those of such angles. Leaves the builder in a new
-/// block after that branch.
-pub(crate) fn batch(
+/// Emits `(sin x, cos x)` for the two `f64` angles in the lanes of the `f64x2`
+/// `x`, as two `f64x2`: lane for lane the operations of [`sincos`], so the same
+/// values. A cold branch goes to the maths library when either angle is beyond
+/// `LIMIT`, NaN or ±∞; there the library's values replace those of such
+/// angles. Leaves the builder in a new block after that branch.
+pub(crate) fn pair(
     b: &mut FunctionBuilder,
     fma: bool,
     constants: &Constants,
     libm: &Libm,
-    xs: &[Value],
-) -> Vec<(Value, Value)> {
-    let mut inline = Vec::with_capacity(2 * xs.len());
-    let mut outside: Option<Value> = None;
-    for pair in xs.chunks(2) {
-        let v = b.ins().scalar_to_vector(types::F64X2, pair[0]);
-        let v = b.ins().insertlane(v, *pair.last().expect("a pair"), 1);
-        let (s, c) = kernel(b, fma, constants, Lanes::Two, v);
-        let ax = b.ins().fabs(v);
-        let limit = Lanes::Two.constant(b, constants, LIMIT);
-        let out = b.ins().fcmp(FloatCC::UnorderedOrGreaterThan, ax, limit);
-        outside = Some(match outside {
-            Some(o) => b.ins().bor(o, out),
-            None => out,
-        });
-        for lane in 0..pair.len() as u8 {
-            inline.push(b.ins().extractlane(s, lane));
-            inline.push(b.ins().extractlane(c, lane));
-        }
-    }
-    let Some(outside) = outside else {
-        return Vec::new();
-    };
+    x: Value,
+) -> (Value, Value) {
+    let (s, c) = kernel(b, fma, constants, Lanes::Two, x);
+    let ax = b.ins().fabs(x);
+    let limit = Lanes::Two.constant(b, constants, LIMIT);
+    let outside = b.ins().fcmp(FloatCC::UnorderedOrGreaterThan, ax, limit);
     let any = b.ins().vany_true(outside);
     let slow = b.create_block();
     let done = b.create_block();
-    for _ in &inline {
-        b.append_block_param(done, types::F64);
-    }
+    b.append_block_param(done, types::F64X2);
+    b.append_block_param(done, types::F64X2);
     b.set_cold_block(slow);
-    let args: Vec<BlockArg> = inline.iter().map(|&v| v.into()).collect();
-    b.ins().brif(any, slow, &[], done, &args);
+    b.ins().brif(any, slow, &[], done, &[s.into(), c.into()]);
     b.switch_to_block(slow);
     let limit = constants.get(b, LIMIT);
-    let mut fixed = Vec::with_capacity(inline.len());
-    for (&x, sc) in xs.iter().zip(inline.chunks(2)) {
-        let ax = b.ins().fabs(x);
-        let out = b.ins().fcmp(FloatCC::UnorderedOrGreaterThan, ax, limit);
-        let s = call(b, libm.sin, x);
-        let c = call(b, libm.cos, x);
-        fixed.push(b.ins().select(out, s, sc[0]).into());
-        fixed.push(b.ins().select(out, c, sc[1]).into());
+    let (mut fixed_s, mut fixed_c) = (s, c);
+    for lane in 0..2u8 {
+        let xl = b.ins().extractlane(x, lane);
+        let axl = b.ins().fabs(xl);
+        let out = b.ins().fcmp(FloatCC::UnorderedOrGreaterThan, axl, limit);
+        let (sl, cl) = (call(b, libm.sin, xl), call(b, libm.cos, xl));
+        let (si, ci) = (b.ins().extractlane(s, lane), b.ins().extractlane(c, lane));
+        let sl = b.ins().select(out, sl, si);
+        let cl = b.ins().select(out, cl, ci);
+        fixed_s = b.ins().insertlane(fixed_s, sl, lane);
+        fixed_c = b.ins().insertlane(fixed_c, cl, lane);
     }
-    b.ins().jump(done, &fixed);
+    b.ins().jump(done, &[fixed_s.into(), fixed_c.into()]);
     b.switch_to_block(done);
-    b.block_params(done)
-        .chunks(2)
-        .map(|sc| (sc[0], sc[1]))
-        .collect()
+    let params = b.block_params(done);
+    (params[0], params[1])
 }
 
 /// Scalars, or vectors of two `f64` lanes.
@@ -212,10 +191,9 @@ enum Lanes {
 impl Lanes {
     /// The float constant `c` in every lane.
     fn constant(self, b: &mut FunctionBuilder, constants: &Constants, c: f64) -> Value {
-        let v = constants.get(b, c);
         match self {
-            Lanes::One => v,
-            Lanes::Two => b.ins().splat(types::F64X2, v),
+            Lanes::One => constants.get(b, c),
+            Lanes::Two => constants.pair(b, c),
         }
     }
 
