@@ -217,11 +217,10 @@ impl DynamicsModel for CompiledModel {
 
     fn kinetic_energy(&mut self, q: &[f64], qd: &[f64]) -> SolverResult<f64> {
         run(&mut self.mass_matrix, &[q], &mut self.d)?;
-        let n = self.dof;
         let mut e = 0.0;
-        for i in 0..n {
-            let row: f64 = (0..n).map(|j| self.d[i * n + j] * qd[j]).sum();
-            e += qd[i] * row;
+        for (row, v) in self.d.chunks_exact(self.dof.max(1)).zip(qd) {
+            let dv: f64 = row.iter().zip(qd).map(|(d, w)| d * w).sum();
+            e += v * dv;
         }
         Ok(0.5 * e)
     }

@@ -40,26 +40,36 @@ impl FixedStep for Rk4 {
         h: f64,
     ) -> SolverResult<()> {
         // Stages of y' = (v, a(t, q, v)): k holds the velocity slopes, a the accelerations.
-        let (t, n) = (state.t, state.q.len());
+        // Iterators over equal lengths (no index checks), the same arithmetic as indexing.
+        let t = state.t;
         let nodes = [0.0, 0.5, 0.5, 1.0];
+        let Rk4 { q, v, k, a } = self;
         for (s, &c) in nodes.iter().enumerate() {
-            for i in 0..n {
-                if s == 0 {
-                    self.q[i] = state.q[i];
-                    self.v[i] = state.qd[i];
-                } else {
-                    self.q[i] = state.q[i] + c * h * self.k[s - 1][i];
-                    self.v[i] = state.qd[i] + c * h * self.a[s - 1][i];
+            if s == 0 {
+                q.copy_from_slice(&state.q);
+                v.copy_from_slice(&state.qd);
+            } else {
+                let slopes = k[s - 1].iter().zip(&a[s - 1]);
+                let starts = state.q.iter().zip(&state.qd);
+                for (((q, v), (q0, v0)), (k, a)) in
+                    q.iter_mut().zip(v.iter_mut()).zip(starts).zip(slopes)
+                {
+                    *q = q0 + c * h * k;
+                    *v = v0 + c * h * a;
                 }
             }
-            self.k[s].copy_from_slice(&self.v);
-            system.acceleration(t + c * h, &self.q, &self.v, &mut self.a[s])?;
+            k[s].copy_from_slice(v);
+            system.acceleration(t + c * h, q, v, &mut a[s])?;
         }
-        for i in 0..n {
-            state.q[i] +=
-                h / 6.0 * (self.k[0][i] + 2.0 * self.k[1][i] + 2.0 * self.k[2][i] + self.k[3][i]);
-            state.qd[i] +=
-                h / 6.0 * (self.a[0][i] + 2.0 * self.a[1][i] + 2.0 * self.a[2][i] + self.a[3][i]);
+        let [k0, k1, k2, k3] = &*k;
+        let [a0, a1, a2, a3] = &*a;
+        let slopes = k0.iter().zip(k1).zip(k2.iter().zip(k3));
+        for (x, ((k0, k1), (k2, k3))) in state.q.iter_mut().zip(slopes) {
+            *x += h / 6.0 * (k0 + 2.0 * k1 + 2.0 * k2 + k3);
+        }
+        let accelerations = a0.iter().zip(a1).zip(a2.iter().zip(a3));
+        for (x, ((a0, a1), (a2, a3))) in state.qd.iter_mut().zip(accelerations) {
+            *x += h / 6.0 * (a0 + 2.0 * a1 + 2.0 * a2 + a3);
         }
         state.t = t + h;
         Ok(())
