@@ -183,16 +183,18 @@ impl Constants {
     }
 
     /// [`Constants::new`] in `f64`, each constant also in both lanes of an
-    /// `f64x2` ([`Constants::pair`]), in a second pool.
+    /// `f64x2` ([`Constants::pair`]), in a second pool (16-byte aligned).
     pub(crate) fn with_pairs(
         b: &mut FunctionBuilder,
         values: &[f64],
         pointer: Type,
-    ) -> ([Pool; 2], Constants) {
+    ) -> (Pool, Box<[u128]>, Constants) {
         let (pool, mut constants) =
             Constants::new(b, values.iter().copied(), Precision::F64, pointer);
-        let (scalars, _) = Constants::pool(values.iter().copied(), Precision::F64);
-        let pairs: Pool = scalars.iter().flat_map(|&w| [w, w]).collect();
+        let pairs: Box<[u128]> = pool
+            .iter()
+            .map(|&w| u128::from(w) | (u128::from(w) << 64))
+            .collect();
         let offsets = constants
             .offsets
             .iter()
@@ -200,7 +202,7 @@ impl Constants {
             .collect();
         let base = b.ins().iconst(pointer, pairs.as_ptr() as i64);
         constants.pairs = Some((base, offsets));
-        ([pool, pairs], constants)
+        (pool, pairs, constants)
     }
 
     /// The `f64` constant `c` in both lanes of an `f64x2`: read from the pool
@@ -208,7 +210,7 @@ impl Constants {
     pub(crate) fn pair(&self, b: &mut FunctionBuilder, c: f64) -> Value {
         let read = self.pairs.as_ref().and_then(|(base, offsets)| {
             let &offset = offsets.get(&c.to_bits())?;
-            let flags = MemFlagsData::new().with_notrap().with_readonly();
+            let flags = trusted().with_readonly();
             Some(b.ins().load(types::F64X2, flags, *base, offset))
         });
         match read {
@@ -411,8 +413,9 @@ pub(crate) fn translate(
     let words = 3 * even;
     let stack = (words > 0).then(|| {
         let bytes = (words * plan.size()) as u32;
+        // 16-byte aligned: the routine reads and writes pairs as vectors.
         let slot =
-            b.create_sized_stack_slot(StackSlotData::new(StackSlotKind::ExplicitSlot, bytes, 3));
+            b.create_sized_stack_slot(StackSlotData::new(StackSlotKind::ExplicitSlot, bytes, 4));
         b.ins().stack_addr(plan.pointer, slot, 0)
     });
     let zero = b.ins().iconst(plan.pointer, 0);

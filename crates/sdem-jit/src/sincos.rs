@@ -8,7 +8,7 @@
 //! pair `p` (angles `2p`, `2p + 1`) written as `out[4p..4p + 2]` = their sines
 //! and `out[4p + 2..4p + 4]` = their cosines ([`sine_word`], [`cosine_word`]).
 //! `x` holds `n` rounded up to even angles (an odd count is padded with any
-//! finite value) and `out` twice as many values.
+//! finite value) and `out` twice as many values, both 16-byte aligned.
 
 use std::sync::OnceLock;
 
@@ -98,7 +98,7 @@ fn build(fma: bool) -> Result<usize> {
         cos: module.declare_func_in_func(cos, &mut ctx.func),
         sincos: None,
     };
-    let pools = body(&mut ctx.func, fma, native, &libm);
+    let (pool, pairs) = body(&mut ctx.func, fma, native, &libm);
     ctx.compile(&*native.isa, &mut ControlPlane::default())
         .map_err(|e| codegen(&e.inner))?;
     module
@@ -108,19 +108,19 @@ fn build(fma: bool) -> Result<usize> {
     let address = module.get_finalized_function(id) as usize;
     // The routine is the process's: its code and constants stay.
     std::mem::forget(module);
-    for pool in pools {
-        Box::leak(pool);
-    }
+    Box::leak(pool);
+    Box::leak(pairs);
     Ok(address)
 }
 
-/// The loop over pairs of angles; returns the constants it reads.
+/// The loop over pairs of angles; returns the constants it reads, as scalars
+/// and as pairs.
 fn body(
     func: &mut cranelift_codegen::ir::Function,
     fma: bool,
     native: &isa::Native,
     libm: &Libm,
-) -> [crate::emit::Pool; 2] {
+) -> (crate::emit::Pool, Box<[u128]>) {
     let pointer = native.isa.pointer_type();
     let mut context = FunctionBuilderContext::new();
     let mut b = FunctionBuilder::new(func, &mut context);
@@ -131,14 +131,14 @@ fn body(
     let exit = b.create_block();
     b.switch_to_block(entry);
     let [x, n, out] = [0, 1, 2].map(|k| b.block_params(entry)[k]);
-    let (pools, constants) = Constants::with_pairs(&mut b, &trig::CONSTANTS, pointer);
+    let (pool, pairs, constants) = Constants::with_pairs(&mut b, &trig::CONSTANTS, pointer);
     let zero = b.ins().iconst(pointer, 0);
     b.ins().brif(n, pair, &[zero.into()], exit, &[]);
 
-    // Pair `i / 2`: angles i and i + 1.
+    // Pair `i / 2`: angles i and i + 1, 16-byte aligned in the caller's area.
     b.switch_to_block(pair);
     let i = b.block_params(pair)[0];
-    let flags = MemFlagsData::new().with_notrap();
+    let flags = MemFlagsData::trusted();
     let offset = b.ins().imul_imm_s(i, 8);
     let from = b.ins().iadd(x, offset);
     let angles = b.ins().load(types::F64X2, flags, from, 0);
@@ -155,5 +155,5 @@ fn body(
     b.ins().return_(&[]);
     b.seal_all_blocks();
     b.finalize(native.isa.frontend_config());
-    pools
+    (pool, pairs)
 }
