@@ -2,7 +2,7 @@
 //! batches of states.
 
 use std::marker::PhantomData;
-use std::sync::{Arc, OnceLock};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use cranelift_codegen::control::ControlPlane;
@@ -13,6 +13,7 @@ use cranelift_jit::{JITBuilder, JITModule};
 use cranelift_module::{default_libcall_names, FuncId, Linkage, Module, ModuleReloc};
 use sdem_codegen::Program;
 
+use crate::batch::{parallelism, spread, Layout, Threads};
 use crate::emit::{self, Plan, Pool};
 use crate::trig::{self, Libm};
 use crate::{isa, sincos, Error, Options, Precision, Real, Result, Timings};
@@ -68,20 +69,6 @@ impl<T> std::fmt::Debug for Function<T> {
             .finish_non_exhaustive()
     }
 }
-
-/// How many threads a batch may use.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum Threads {
-    /// The machine's parallelism, for batches large enough to pay for threads
-    /// (about a million operations per thread).
-    #[default]
-    Auto,
-    /// At most this many (at least one).
-    Fixed(usize),
-}
-
-/// Operations a thread should get at least, so spawning it pays off.
-const OPS_PER_THREAD: usize = 1 << 20;
 
 /// Array pointers passed without allocating, up to this many arrays per call.
 const INLINE_ARRAYS: usize = 16;
@@ -146,8 +133,9 @@ impl<T: Real> Function<T> {
         Ok(())
     }
 
-    /// [`Function::eval_batch`] spread over threads, each taking a contiguous run
-    /// of states; the result does not depend on the number of threads.
+    /// [`Function::eval_batch`] spread over threads, which take chunks of
+    /// consecutive states in turn ([`crate::batch::spread`]); the result does not
+    /// depend on the number of threads.
     pub fn eval_batch_threads(
         &self,
         states: usize,
@@ -156,48 +144,16 @@ impl<T: Real> Function<T> {
         threads: Threads,
     ) -> Result<()> {
         self.check(states, inputs, outputs)?;
-        let threads = match threads {
-            Threads::Fixed(t) => t.max(1),
-            Threads::Auto => {
-                let work = states.saturating_mul(self.ops.max(1)) / OPS_PER_THREAD;
-                parallelism().min(work.max(1))
-            }
-        }
-        .min(states.max(1));
+        let threads = threads.for_batch(states, self.ops);
         if threads == 1 {
             return self.eval_batch(states, inputs, outputs);
         }
-        let per = states.div_ceil(threads);
-        let mut input_runs: Vec<Vec<&[T]>> = vec![Vec::with_capacity(inputs.len()); threads];
-        for (a, &len) in inputs.iter().zip(&self.inputs) {
-            for (run, chunk) in input_runs.iter_mut().zip(chunks(a, per * len, threads)) {
-                run.push(chunk);
-            }
-        }
-        let mut output_runs: Vec<Vec<&mut [T]>> = (0..threads)
-            .map(|_| Vec::with_capacity(outputs.len()))
-            .collect();
-        for (a, &len) in outputs.iter_mut().zip(&self.outputs) {
-            let mut rest: &mut [T] = a;
-            for run in output_runs.iter_mut() {
-                let take = (per * len).min(rest.len());
-                let (head, tail) = std::mem::take(&mut rest).split_at_mut(take);
-                run.push(head);
-                rest = tail;
-            }
-        }
-        std::thread::scope(|scope| {
-            let jobs: Vec<_> = input_runs
-                .iter()
-                .zip(output_runs.iter_mut())
-                .enumerate()
-                .map(|(t, (ins, outs))| {
-                    let count = per.min(states.saturating_sub(t * per));
-                    scope.spawn(move || self.eval_batch(count, ins, outs))
-                })
-                .collect();
-            jobs.into_iter()
-                .try_for_each(|j| j.join().expect("evaluation does not panic"))
+        let layout = Layout {
+            inputs: &self.inputs,
+            outputs: &self.outputs,
+        };
+        spread(states, threads, layout, inputs, outputs, |n, ins, outs| {
+            self.eval_batch(n, ins, outs)
         })
     }
 
@@ -250,14 +206,6 @@ impl<T: Real> Function<T> {
         }
         Ok(())
     }
-}
-
-/// `count` consecutive pieces of `a` of `size` elements (the last ones shorter or empty).
-fn chunks<T>(a: &[T], size: usize, count: usize) -> impl Iterator<Item = &[T]> {
-    (0..count).map(move |t| {
-        let start = (t * size).min(a.len());
-        &a[start..(start + size).min(a.len())]
-    })
 }
 
 /// One function's machine code, compiled on its own, to be placed in the module.
@@ -542,13 +490,6 @@ fn compile_threads(threads: Threads, programs: &[&Program]) -> usize {
         Threads::Auto => parallelism(),
     };
     wanted.min(programs.len()).max(1)
-}
-
-/// The machine's parallelism, asked once per process (asking costs tens of
-/// microseconds, more than a small batch).
-fn parallelism() -> usize {
-    static PARALLELISM: OnceLock<usize> = OnceLock::new();
-    *PARALLELISM.get_or_init(|| std::thread::available_parallelism().map_or(1, |p| p.get()))
 }
 
 /// Expressions below which compiling on one thread is quicker than starting more.

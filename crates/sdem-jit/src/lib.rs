@@ -61,6 +61,7 @@
 
 #![deny(missing_docs)]
 
+pub mod batch;
 mod emit;
 mod function;
 mod isa;
@@ -69,7 +70,8 @@ mod trig;
 
 use sdem_codegen::Program;
 
-pub use function::{Function, Threads};
+pub use batch::Threads;
+pub use function::Function;
 pub use sdem_codegen::backend::{Precision, Trig};
 
 /// What can go wrong compiling or calling a program.

@@ -9,8 +9,8 @@
 //! native code. Arrays are laid out as the generated C API lays them out (flat,
 //! row-major), one state per call or `count` states back to back (state `i` of an
 //! array of length `len` at `i · len`). A batch large enough to pay for threads is
-//! split into contiguous runs, one executable per thread; the result does not
-//! depend on the number of threads.
+//! spread over them in chunks ([`sdem::jit::batch::spread`]), one executable per
+//! thread; the result does not depend on the number of threads.
 
 use std::sync::Mutex;
 
@@ -18,6 +18,7 @@ use sdem::engine::Executable;
 use sdem_codegen::Program;
 
 pub use sdem::engine::Engine;
+use sdem::jit::batch::{spread, Layout};
 pub use sdem::jit::Threads;
 
 use crate::error::{Error, Result};
@@ -40,9 +41,6 @@ pub fn parse(name: &str) -> Result<Engine> {
         }),
     }
 }
-
-/// Operations a thread should get at least, so that starting it pays off.
-const OPS_PER_THREAD: usize = 1 << 20;
 
 /// One program, ready to be evaluated from several threads at once.
 #[derive(Debug)]
@@ -129,7 +127,7 @@ impl Shared {
     }
 
     /// Evaluates `count` states stored back to back, on as many threads as pay off
-    /// (at most the bound it was compiled with).
+    /// (at most the bound it was compiled with), each with an executable of its own.
     pub fn eval_batch(
         &self,
         count: usize,
@@ -137,64 +135,17 @@ impl Shared {
         outputs: &mut [&mut [f64]],
     ) -> Result<()> {
         self.check(count, inputs, outputs)?;
-        let threads = self.threads_for(count);
+        let threads = self.threads.for_batch(count, self.ops);
         if threads <= 1 {
             return Ok(self.with(|e| e.eval_batch(count, inputs, outputs))?);
         }
-        let per = count.div_ceil(threads);
-        let runs: Vec<(usize, Vec<&[f64]>)> = (0..threads)
-            .map(|t| {
-                let start = (t * per).min(count);
-                let n = per.min(count - start);
-                let ins = inputs
-                    .iter()
-                    .zip(&self.input_lens)
-                    .map(|(a, &len)| &a[start * len..(start + n) * len])
-                    .collect();
-                (n, ins)
-            })
-            .collect();
-        let mut rests: Vec<&mut [f64]> = outputs.iter_mut().map(|o| &mut **o).collect();
-        let mut out_runs: Vec<Vec<&mut [f64]>> = Vec::with_capacity(threads);
-        for (n, _) in &runs {
-            let run = rests
-                .iter_mut()
-                .zip(&self.output_lens)
-                .map(|(r, &len)| {
-                    let (head, tail) = std::mem::take(r).split_at_mut(n * len);
-                    *r = tail;
-                    head
-                })
-                .collect();
-            out_runs.push(run);
-        }
-        std::thread::scope(|scope| {
-            let jobs: Vec<_> = runs
-                .iter()
-                .zip(out_runs.iter_mut())
-                .map(|((n, ins), outs)| {
-                    scope.spawn(move || self.with(|e| e.eval_batch(*n, ins, outs)))
-                })
-                .collect();
-            jobs.into_iter().try_for_each(|job| match job.join() {
-                Ok(result) => Ok(result?),
-                Err(panic) => std::panic::resume_unwind(panic),
-            })
-        })
-    }
-
-    /// The threads a batch of `count` states runs on.
-    fn threads_for(&self, count: usize) -> usize {
-        let wanted = match self.threads {
-            Threads::Fixed(t) => t.max(1),
-            Threads::Auto => {
-                let work = count.saturating_mul(self.ops.max(1)) / OPS_PER_THREAD;
-                std::thread::available_parallelism()
-                    .map_or(1, |p| p.get())
-                    .min(work.max(1))
-            }
+        let layout = Layout {
+            inputs: &self.input_lens,
+            outputs: &self.output_lens,
         };
-        wanted.min(count.max(1))
+        spread(count, threads, layout, inputs, outputs, |n, ins, outs| {
+            Ok(self.with(|e| e.eval_batch(n, ins, outs))?)
+        })
     }
 
     /// Checks that each array holds `count` states of its program's length.
