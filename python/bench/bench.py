@@ -4,17 +4,24 @@
 For the 7-joint arm (examples/arm7.urdf) and each of inverse dynamics, the mass
 matrix and forward dynamics, over N states (default 10,000):
 
-- sdem batch: one call on (N, n) arrays (median of repeats);
+- sdem batch: one call on (N, n) arrays;
 - the Python loop: `pin.rnea` / `pin.crba` / `pin.aba` called N times from Python;
 - Pinocchio's C++ cost for the same N states: a loop over `pinocchio::rnea` /
   `crba` / `aba` in a C++ program that `pinocchio_cxx.py` writes and compiles
-  against the installed wheel's headers (median of repeats, timed in the program);
+  against the installed wheel's headers (timed in the program);
   its results are compared with sdem's, so the rebuilt model is checked to be the
   benchmark's robot. Without a compiler or the Eigen headers the column says why;
 - the single-state call: sdem called on one state (arrays made beforehand, a
-  different state each call), per call, and its overhead over the batch's time
-  per state; and, for scale, `np.add` of two of those arrays in the same loop
-  (a NumPy call that makes one small array, as sdem's does).
+  different state each call), per call, and its overhead over the time per state of
+  a batch on one thread (a single call runs on one); and, for scale, the same loop
+  with no call in it, and with `np.add` of two of those arrays (a NumPy call that
+  makes one small array, as sdem's does).
+
+Every figure is the fastest of R rounds (the one least disturbed by other work on a
+shared machine); each round times every column once, in turn, so the ratios compare
+runs made in the same minutes. Each timed run follows an untimed one of the same
+column, as in a loop of such runs, so that its data and its result's memory are warm
+(the C++ program keeps the fastest of 3 loops).
 
 The goals (issue "A Python package"): batch ≥ 20× the Python loop, ≥ 5× the C++
 cost, single-state overhead ≤ 1 µs. Usage: bench.py [--states N] [--engine E]
@@ -45,20 +52,18 @@ ALGORITHM = {"inverse_dynamics": "rnea", "mass_matrix": "crba", "forward_dynamic
 SINGLE_CALLS = 2000
 
 
-def median_time(f, repeats):
-    times = []
-    for _ in range(repeats):
-        t = time.perf_counter()
-        f()
-        times.append(time.perf_counter() - t)
-    return statistics.median(times)
+def timed(f):
+    """The wall time of one call of `f`, in seconds."""
+    t = time.perf_counter()
+    f()
+    return time.perf_counter() - t
 
 
-def cxx_baseline(pmodel, states, repeats):
-    """Pinocchio's C++ ns per call by algorithm and its results, or the reason why not."""
+def cxx_program(pmodel):
+    """The compiled C++ program for `pmodel`, or None and the reason why not."""
     try:
         exe, _ = pinocchio_cxx.build(pmodel, WORKDIR)
-        return pinocchio_cxx.run(exe, *states, repeats, WORKDIR), None
+        return exe, None
     except pinocchio_cxx.Unavailable as e:
         return None, str(e)
 
@@ -94,6 +99,9 @@ def main():
         functions=list(ALGORITHM), engine=args.engine, threads=args.threads
     )
     compile_s = time.perf_counter() - t
+    # A single call runs on one thread: its overhead is over the batch's time per
+    # state on one thread.
+    one = robot.compile(functions=list(ALGORITHM), engine=args.engine, threads=1)
 
     pmodel = pin.buildModelFromUrdf(path)
     pdata = pmodel.createData()
@@ -113,27 +121,58 @@ def main():
 
     cases = {
         "inverse_dynamics": (
-            lambda: model.inverse_dynamics(q, qd, qdd),
+            lambda m: m.inverse_dynamics(q, qd, qdd),
             lambda: [model.inverse_dynamics(a, b, c) for a, b, c, _ in rows],
             lambda: [pin.rnea(pmodel, pdata, pq[i], pqd[i], pqdd[i]) for i in range(n_states)],
         ),
         "mass_matrix": (
-            lambda: model.mass_matrix(q),
+            lambda m: m.mass_matrix(q),
             lambda: [model.mass_matrix(a) for a, _, _, _ in rows],
             lambda: [pin.crba(pmodel, pdata, pq[i]) for i in range(n_states)],
         ),
         "forward_dynamics": (
-            lambda: model.forward_dynamics(q, qd, tau),
+            lambda m: m.forward_dynamics(q, qd, tau),
             lambda: [model.forward_dynamics(a, b, t) for a, b, _, t in rows],
             lambda: [pin.aba(pmodel, pdata, pq[i], pqd[i], ptau[i]) for i in range(n_states)],
         ),
     }
 
-    cxx, why_not = cxx_baseline(pmodel, (pq, pqd, pqdd, ptau), args.repeats)
+    exe, why_not = cxx_program(pmodel)
+    cxx_ns, cxx_values = {}, None
+    best = {}
+
+    def keep(key, f, calls=1):
+        # An untimed run first, as in a loop of such runs: the data it walks is then
+        # in the caches, and the allocator hands a batch's result the pages the last
+        # one had, not fresh ones that the kernel must fault in (0.3-0.4 ms for the
+        # mass matrices).
+        f()
+        seconds = timed(f) / calls
+        best[key] = min(best.get(key, seconds), seconds)
+
+    for _ in range(args.repeats):
+        if exe is not None:
+            try:
+                ns, cxx_values = pinocchio_cxx.run(exe, pq, pqd, pqdd, ptau, 3, WORKDIR)
+            except pinocchio_cxx.Unavailable as e:
+                exe, why_not = None, str(e)
+            else:
+                for algorithm, t in ns.items():
+                    cxx_ns[algorithm] = min(cxx_ns.get(algorithm, t), t)
+        for name, (batch, single, loop) in cases.items():
+            keep((name, "batch"), lambda: batch(model))
+            keep((name, "one thread"), lambda: batch(one))
+            keep((name, "single"), single, SINGLE_CALLS)
+            keep((name, "loop"), loop)
+        keep("numpy", lambda: [np.add(a, b) for a, b, _, _ in rows], SINGLE_CALLS)
+        keep("empty", lambda: [None for _, _, _, _ in rows], SINGLE_CALLS)
+    cxx = None if exe is None else (cxx_ns, cxx_values)
+
     print(
         f"sdem {sdem.__version__}, engine {model.engine} (threads "
         f"{'auto' if args.threads is None else args.threads}), Pinocchio {pin.__version__}; "
-        f"{robot.name} ({n} joints), {n_states} states; compile {compile_s:.2f} s"
+        f"{robot.name} ({n} joints), {n_states} states; compile {compile_s:.2f} s; "
+        f"fastest of {args.repeats} rounds"
     )
     print(
         f"{'function':<18} {'sdem batch':>11} {'per state':>10} {'py loop':>10} {'ratio':>7} "
@@ -141,10 +180,10 @@ def main():
     )
     print(f"{'':<18} {'ms':>11} {'µs':>10} {'ms':>10} {'(≥20)':>7} {'ms':>10} {'(≥5)':>7} "
           f"{'µs':>8} {'µs (≤1)':>9}")
-    for name, (batch, single, loop) in cases.items():
-        t_batch = median_time(batch, args.repeats)
-        t_loop = median_time(loop, max(1, args.repeats // 2))
-        t_single = median_time(single, args.repeats) / SINGLE_CALLS
+    for name in cases:
+        t_batch, t_one, t_single, t_loop = (
+            best[name, k] for k in ("batch", "one thread", "single", "loop")
+        )
         per_state = t_batch / n_states
         if cxx is None:
             cxx_cols = f"{'-':>10} {'-':>7}"
@@ -154,22 +193,21 @@ def main():
         print(
             f"{name:<18} {t_batch * 1e3:>11.2f} {per_state * 1e6:>10.3f} {t_loop * 1e3:>10.1f} "
             f"{t_loop / t_batch:>7.2f} {cxx_cols} "
-            f"{t_single * 1e6:>8.2f} {(t_single - per_state) * 1e6:>9.2f}"
+            f"{t_single * 1e6:>8.2f} {(t_single - t_one / n_states) * 1e6:>9.2f}"
         )
     if cxx is None:
         print(f"C++ loop: not measured: {why_not}")
     else:
-        values = {name: batch() for name, (batch, _, _) in cases.items()}
+        values = {name: batch(model) for name, (batch, _, _) in cases.items()}
         print(
             "C++ loop: Pinocchio's rnea/crba/aba over the same states in one C++ program "
             f"(g++ -O3 -march=native, one thread); its results agree with sdem's to "
             f"{agreement(values, cxx[1], perm):.1e} (relative)."
         )
     # For scale on a shared machine: a NumPy call on one state's arrays, in the same loop.
-    t_numpy = median_time(lambda: [np.add(a, b) for a, b, _, _ in rows], args.repeats)
     print(
-        f"For scale, in the same loop: np.add of two of the states' arrays "
-        f"{t_numpy / SINGLE_CALLS * 1e6:.2f} µs per call."
+        f"For scale, the same loop: with no call {best['empty'] * 1e6:.2f} µs per row; "
+        f"with np.add of two of the row's arrays {best['numpy'] * 1e6:.2f} µs."
     )
     print("Ratios > 1 mean sdem is faster; '1 call' includes the Python loop around it.")
     return 0
