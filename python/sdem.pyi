@@ -8,6 +8,12 @@ result of per-state shape ``S`` comes back as ``S`` or ``(N, *S)``: ``(n,)`` /
 for poses, ``(6, n)`` for Jacobians. Names and layouts are those of
 docs/generated-api.md. Wrong shapes or dtypes raise ``ValueError`` naming the
 argument. Batches are evaluated with the GIL released.
+
+``out=``: every function also takes the array to write its result into (a tuple
+of arrays, in result order, for several results), as NumPy's functions do: a
+C-contiguous float64 array of the result's shape that shares no memory with an
+input. The call returns it. A loop that evaluates the same shapes again and again
+(a controller's) then allocates nothing.
 """
 
 from os import PathLike
@@ -128,7 +134,7 @@ class Function:
     def inputs(self) -> list[tuple[str, int]]: ...
     @property
     def outputs(self) -> list[tuple[str, list[int]]]: ...
-    def __call__(self, *arrays: ArrayLike) -> Any: ...
+    def __call__(self, *arrays: ArrayLike, out: Any = None) -> Any: ...
 
 class Model:
     """A robot's compiled functions. Functions named after a frame are attributes:
@@ -144,26 +150,34 @@ class Model:
     @property
     def engine(self) -> str:
         """``jit`` (native code compiled in process) or ``interp`` (the IR interpreter)."""
-    def inverse_dynamics(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> Array:
+    def inverse_dynamics(
+        self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, *, out: Optional[Array] = None
+    ) -> Array:
         """τ = M(q) q̈ + c(q, q̇) + g(q): ``(n,)`` or ``(N, n)``."""
-    def mass_matrix(self, q: ArrayLike) -> Array:
+    def mass_matrix(self, q: ArrayLike, *, out: Optional[Array] = None) -> Array:
         """M(q): ``(n, n)`` or ``(N, n, n)``."""
-    def coriolis(self, q: ArrayLike, qd: ArrayLike) -> Array:
+    def coriolis(self, q: ArrayLike, qd: ArrayLike, *, out: Optional[Array] = None) -> Array:
         """c(q, q̇), the Coriolis and centrifugal terms."""
-    def gravity(self, q: ArrayLike) -> Array:
+    def gravity(self, q: ArrayLike, *, out: Optional[Array] = None) -> Array:
         """g(q)."""
-    def forward_dynamics(self, q: ArrayLike, qd: ArrayLike, tau: ArrayLike) -> Array:
+    def forward_dynamics(
+        self, q: ArrayLike, qd: ArrayLike, tau: ArrayLike, *, out: Optional[Array] = None
+    ) -> Array:
         """q̈ = M(q)⁻¹ (τ − c − g)."""
-    def regressor(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> Array:
+    def regressor(
+        self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, *, out: Optional[Array] = None
+    ) -> Array:
         """Y with τ = Y π: ``(n, P)`` or ``(N, n, P)`` (π as in docs/generated-api.md)."""
-    def potential_energy(self, q: ArrayLike) -> Union[float, Array]:
+    def potential_energy(self, q: ArrayLike, *, out: Optional[Array] = None) -> Union[float, Array]:
         """V(q): a float, or ``(N,)``."""
     def inverse_dynamics_derivatives(
-        self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike
+        self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, *,
+        out: Optional[tuple[Array, Array, Array]] = None,
     ) -> tuple[Array, Array, Array]:
         """(τ, ∂τ/∂q, ∂τ/∂q̇); element ``[i, k]`` of a derivative is ∂τ_i/∂x_k."""
     def forward_dynamics_derivatives(
-        self, q: ArrayLike, qd: ArrayLike, tau: ArrayLike
+        self, q: ArrayLike, qd: ArrayLike, tau: ArrayLike, *,
+        out: Optional[tuple[Array, Array, Array, Array]] = None,
     ) -> tuple[Array, Array, Array, Array]:
         """(q̈, ∂q̈/∂q, ∂q̈/∂q̇, ∂q̈/∂τ)."""
     def function(self, name: str) -> Function: ...

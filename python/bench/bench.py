@@ -13,7 +13,8 @@ matrix and forward dynamics, over N states (default 10,000):
   benchmark's robot. Without a compiler or the Eigen headers the column says why;
 - the single-state call: sdem called on one state (arrays made beforehand, a
   different state each call), per call, and its overhead over the time per state of
-  a batch on one thread (a single call runs on one); and, for scale, the same loop
+  a batch on one thread (a single call runs on one), also with the result written
+  into an array made beforehand (`out=`, as a control loop would); and, for scale, the same loop
   with no call in it, and with `np.add` of two of those arrays (a NumPy call that
   makes one small array, as sdem's does).
 
@@ -122,17 +123,17 @@ def main():
     cases = {
         "inverse_dynamics": (
             lambda m: m.inverse_dynamics(q, qd, qdd),
-            lambda: [model.inverse_dynamics(a, b, c) for a, b, c, _ in rows],
+            lambda out=None: [model.inverse_dynamics(a, b, c, out=out) for a, b, c, _ in rows],
             lambda: [pin.rnea(pmodel, pdata, pq[i], pqd[i], pqdd[i]) for i in range(n_states)],
         ),
         "mass_matrix": (
             lambda m: m.mass_matrix(q),
-            lambda: [model.mass_matrix(a) for a, _, _, _ in rows],
+            lambda out=None: [model.mass_matrix(a, out=out) for a, _, _, _ in rows],
             lambda: [pin.crba(pmodel, pdata, pq[i]) for i in range(n_states)],
         ),
         "forward_dynamics": (
             lambda m: m.forward_dynamics(q, qd, tau),
-            lambda: [model.forward_dynamics(a, b, t) for a, b, _, t in rows],
+            lambda out=None: [model.forward_dynamics(a, b, t, out=out) for a, b, _, t in rows],
             lambda: [pin.aba(pmodel, pdata, pq[i], pqd[i], ptau[i]) for i in range(n_states)],
         ),
     }
@@ -163,6 +164,8 @@ def main():
             keep((name, "batch"), lambda: batch(model))
             keep((name, "one thread"), lambda: batch(one))
             keep((name, "single"), single, SINGLE_CALLS)
+            result = np.empty(batch(one).shape[1:])
+            keep((name, "single out"), lambda: single(result), SINGLE_CALLS)
             keep((name, "loop"), loop)
         keep("numpy", lambda: [np.add(a, b) for a, b, _, _ in rows], SINGLE_CALLS)
         keep("empty", lambda: [None for _, _, _, _ in rows], SINGLE_CALLS)
@@ -176,13 +179,13 @@ def main():
     )
     print(
         f"{'function':<18} {'sdem batch':>11} {'per state':>10} {'py loop':>10} {'ratio':>7} "
-        f"{'C++ loop':>10} {'ratio':>7} {'1 call':>8} {'overhead':>9}"
+        f"{'C++ loop':>10} {'ratio':>7} {'1 call':>8} {'overhead':>9} {'with out=':>9}"
     )
     print(f"{'':<18} {'ms':>11} {'µs':>10} {'ms':>10} {'(≥20)':>7} {'ms':>10} {'(≥5)':>7} "
-          f"{'µs':>8} {'µs (≤1)':>9}")
+          f"{'µs':>8} {'µs (≤1)':>9} {'µs (≤1)':>9}")
     for name in cases:
-        t_batch, t_one, t_single, t_loop = (
-            best[name, k] for k in ("batch", "one thread", "single", "loop")
+        t_batch, t_one, t_single, t_out, t_loop = (
+            best[name, k] for k in ("batch", "one thread", "single", "single out", "loop")
         )
         per_state = t_batch / n_states
         if cxx is None:
@@ -193,7 +196,8 @@ def main():
         print(
             f"{name:<18} {t_batch * 1e3:>11.2f} {per_state * 1e6:>10.3f} {t_loop * 1e3:>10.1f} "
             f"{t_loop / t_batch:>7.2f} {cxx_cols} "
-            f"{t_single * 1e6:>8.2f} {(t_single - t_one / n_states) * 1e6:>9.2f}"
+            f"{t_single * 1e6:>8.2f} {(t_single - t_one / n_states) * 1e6:>9.2f} "
+            f"{(t_out - t_one / n_states) * 1e6:>9.2f}"
         )
     if cxx is None:
         print(f"C++ loop: not measured: {why_not}")

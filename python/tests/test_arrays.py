@@ -95,3 +95,76 @@ def test_function_objects_describe_themselves(arm):
     assert f.outputs == [("M", [robot.dof, robot.dof])]
     assert "mass_matrix" in dir(model)
     assert model.engine in ("jit", "interp")
+
+
+def test_out_receives_the_results_and_is_returned(arm):
+    robot, model = arm
+    n = robot.dof
+    q, qd, qdd, _ = states(n, 300, seed=5)
+    tau = np.full(n, np.nan)
+    assert model.inverse_dynamics(q[0], qd[0], qdd[0], out=tau) is tau
+    close(tau, model.inverse_dynamics(q[0], qd[0], qdd[0]), 0, "one state into out")
+    m = np.full((300, n, n), np.nan)
+    assert model.mass_matrix(q, out=m) is m
+    close(m, model.mass_matrix(q), 0, "a batch into out")
+    # A view into a larger array, C-contiguous: written in place.
+    rows = np.zeros((400, n))
+    model.inverse_dynamics(q, qd, qdd, out=rows[100:])
+    close(rows[100:], model.inverse_dynamics(q, qd, qdd), 0, "a view")
+    assert not rows[:100].any()
+    fk = getattr(model, f"fk_{robot.frames[-1]}")
+    pose = np.empty((4, 4))
+    assert fk(q[1], out=pose) is pose
+    close(pose, fk(q[1]), 0, "fk into out")
+    energies = np.empty(300)
+    assert model.potential_energy(q, out=energies) is energies
+    close(energies, model.potential_energy(q), 0, "energies into out")
+
+
+def test_out_with_several_results_is_a_tuple():
+    robot = sdem.load(EXAMPLES / "arm7.urdf")
+    model = robot.compile(functions=["inverse_dynamics_derivatives"])
+    n = robot.dof
+    q, qd, qdd, _ = states(n, 20, seed=6)
+    want = model.inverse_dynamics_derivatives(q, qd, qdd)
+    out = (np.empty((20, n)), np.empty((20, n, n)), np.empty((20, n, n)))
+    assert model.inverse_dynamics_derivatives(q, qd, qdd, out=out) is out
+    for got, w in zip(out, want):
+        close(got, w, 0, "derivatives into out")
+    with pytest.raises(ValueError, match=r"out: inverse_dynamics_derivatives\(\) has 3 results: a tuple"):
+        model.inverse_dynamics_derivatives(q, qd, qdd, out=out[0])
+    with pytest.raises(ValueError, match=r"out: .* has 3 results, the tuple holds 2 arrays"):
+        model.inverse_dynamics_derivatives(q, qd, qdd, out=out[:2])
+
+
+def test_unfit_out_arrays_are_refused(arm):
+    robot, model = arm
+    n = robot.dof
+    q, qd, qdd, _ = states(n, 10, seed=7)
+    with pytest.raises(ValueError, match=r"out: `tau`: expected shape \(10, 7\), got \(10, 6\)"):
+        model.inverse_dynamics(q, qd, qdd, out=np.empty((10, n - 1)))
+    with pytest.raises(ValueError, match=r"out: `tau`: expected shape \(7,\), got \(10, 7\)"):
+        model.inverse_dynamics(q[0], qd[0], qdd[0], out=np.empty((10, n)))
+    with pytest.raises(ValueError, match=r"out: `tau`: expected a float64 array, got dtype float32"):
+        model.inverse_dynamics(q, qd, qdd, out=np.empty((10, n), dtype=np.float32))
+    with pytest.raises(ValueError, match=r"out: `tau`: expected a float64 array, got list"):
+        model.inverse_dynamics(q[0], qd[0], qdd[0], out=[0.0] * n)
+    with pytest.raises(ValueError, match=r"out: `M`: the array must be C-contiguous"):
+        model.mass_matrix(q, out=np.empty((10, n, n), order="F"))
+    frozen = np.empty((10, n))
+    frozen.flags.writeable = False
+    with pytest.raises(ValueError, match=r"out: cannot be written"):
+        model.inverse_dynamics(q, qd, qdd, out=frozen)
+    one = np.empty(n)
+    one.flags.writeable = False
+    with pytest.raises(ValueError, match=r"out: cannot be written"):
+        model.inverse_dynamics(q[0], qd[0], qdd[0], out=one)
+    with pytest.raises(ValueError, match=r"out: `V` of one state is a float"):
+        model.potential_energy(q[0], out=np.empty(1))
+    both = q.copy()
+    with pytest.raises(ValueError, match=r"out: `tau` shares memory with the input `q`"):
+        model.inverse_dynamics(both, qd, qdd, out=both)
+    with pytest.raises(ValueError, match=r"out: `tau` shares memory with the input `qdd`"):
+        model.inverse_dynamics(q[0], qd[0], both[0], out=both[0])
+    # Nothing was written by the refused calls.
+    close(both, q, 0, "an input refused as out is unchanged")

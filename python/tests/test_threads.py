@@ -40,3 +40,38 @@ def test_two_threads_evaluate_at_once(engine):
                 assert np.array_equal(tau, want[k][0]) and np.array_equal(m, want[k][1])
             else:
                 assert np.array_equal(tau, want[k][0][7]) and np.array_equal(m, want[k][1][7])
+
+
+def test_out_arrays_while_another_thread_writes_its_own():
+    """A batch writing its `out=` with the GIL released, beside single calls writing
+    theirs (which then take the checked path): each gets its own values."""
+    robot = sdem.load(EXAMPLES / "arm7.urdf")
+    model = robot.compile(functions=["mass_matrix"], threads=1)
+    q, _, _, _ = states(robot.dof, 20000, seed=13)
+    want = model.mass_matrix(q)
+    big = np.empty_like(want)
+    done = threading.Event()
+    errors = []
+
+    def batches():
+        for _ in range(20):
+            model.mass_matrix(q, out=big)
+        done.set()
+
+    def singles():
+        small = np.empty((robot.dof, robot.dof))
+        k = 0
+        while not done.is_set():
+            i = k % len(q)
+            model.mass_matrix(q[i], out=small)
+            if not np.array_equal(small, want[i]):
+                errors.append(i)
+            k += 1
+
+    threads = [threading.Thread(target=batches), threading.Thread(target=singles)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert not errors
+    assert np.array_equal(big, want)

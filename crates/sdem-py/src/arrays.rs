@@ -7,8 +7,8 @@
 //! C-ordered float64 arrays: an output of shape `S` becomes `S` or `(N, *S)`, a
 //! scalar output (the potential energy) a float or `(N,)`.
 
-use numpy::ndarray::{ArrayView2, ArrayViewD, Axis, Ix1, Ix2, IxDyn};
-use numpy::{PyArrayDyn, PyUntypedArray, PyUntypedArrayMethods};
+use numpy::ndarray::{ArrayView2, ArrayViewD, Axis, Dimension, Ix1, Ix2, IxDyn};
+use numpy::{PyArray, PyArrayDyn, PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyFloat;
 use smallvec::SmallVec;
@@ -116,7 +116,8 @@ fn states_text(c: Count) -> String {
     }
 }
 
-fn shape_text(shape: &[usize]) -> String {
+/// `shape` as Python writes it: `(7,)`, `(100, 7, 7)`.
+pub fn shape_text(shape: &[usize]) -> String {
     match shape {
         [one] => format!("({one},)"),
         _ => {
@@ -147,8 +148,10 @@ pub enum Layout {
     Scalar,
 }
 
-/// The shape of `count` results of `layout` (one entry for a single scalar).
-fn shape(layout: &Layout, count: Count) -> SmallVec<[usize; 4]> {
+/// The shape of `count` results of `layout`, as a result array has it: `(N, *S)`
+/// or `S`; a scalar's `(N,)`, or `(1,)` for one state (which [`finish`] turns into
+/// a float).
+pub fn result_shape(layout: &Layout, count: Count) -> SmallVec<[usize; 4]> {
     let mut shape = SmallVec::new();
     if let Count::Batch(n) = count {
         shape.push(n);
@@ -164,7 +167,7 @@ fn shape(layout: &Layout, count: Count) -> SmallVec<[usize; 4]> {
 /// A fresh C-ordered array of zeros for `count` results of `layout` (one entry
 /// for a single scalar, which [`finish`] turns into a float).
 pub fn output<'py>(py: Python<'py>, layout: &Layout, count: Count) -> Bound<'py, PyArrayDyn<f64>> {
-    PyArrayDyn::zeros(py, IxDyn(&shape(layout, count)), false)
+    PyArrayDyn::zeros(py, IxDyn(&result_shape(layout, count)), false)
 }
 
 /// [`output`] without the zeros, for an evaluation that writes every element.
@@ -180,7 +183,7 @@ pub unsafe fn output_unfilled<'py>(
     count: Count,
 ) -> Bound<'py, PyArrayDyn<f64>> {
     // SAFETY: the caller writes every element before anything reads one.
-    unsafe { PyArrayDyn::new(py, IxDyn(&shape(layout, count)), false) }
+    unsafe { PyArrayDyn::new(py, IxDyn(&result_shape(layout, count)), false) }
 }
 
 /// The Python result for an array made by [`output`].
@@ -194,4 +197,35 @@ pub fn finish<'py>(
         return Ok(PyFloat::new(array.py(), value).into_any());
     }
     Ok(array.into_any())
+}
+
+/// The bytes an array's elements may occupy: from its lowest to one past its
+/// highest element (every byte between them, whatever its strides).
+pub fn span<D: Dimension>(array: &Bound<'_, PyArray<f64, D>>) -> (usize, usize) {
+    let start = array.data() as usize;
+    if array.shape().contains(&0) {
+        return (start, start);
+    }
+    let (mut low, mut high) = (start, start);
+    for (&len, &stride) in array.shape().iter().zip(array.strides()) {
+        let reach = (len - 1) * stride.unsigned_abs();
+        if stride < 0 {
+            low -= reach;
+        } else {
+            high += reach;
+        }
+    }
+    (low, high + std::mem::size_of::<f64>())
+}
+
+/// Whether two [`span`]s share a byte.
+pub fn overlap(a: (usize, usize), b: (usize, usize)) -> bool {
+    a.0 < b.1 && b.0 < a.1
+}
+
+/// Whether NumPy lets `array` be written (its `WRITEABLE` flag).
+pub fn writeable<D: Dimension>(array: &Bound<'_, PyArray<f64, D>>) -> bool {
+    // SAFETY: a live array's fields are read with the GIL held.
+    let flags = unsafe { (*numpy::npyffi::_PyArray_GET_ITEM_DATA(array.as_array_ptr())).flags };
+    flags & numpy::npyffi::NPY_ARRAY_WRITEABLE != 0
 }

@@ -4,9 +4,13 @@
 //! the layout of its arrays. Named methods (`inverse_dynamics`, `mass_matrix`, …)
 //! and attribute lookup (`model.fk_tool`, `model.jacobian_tool`) reach them; a
 //! function with several outputs returns a tuple in output order. Batches are
-//! evaluated with the GIL released.
+//! evaluated with the GIL released. Every call takes `out=`: an array (a tuple
+//! of them for several outputs) to write the results into instead of new ones,
+//! as NumPy's functions do, for loops that evaluate the same shapes again and
+//! again; the call returns it.
 
 use std::collections::BTreeMap;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Arc;
 
 use numpy::{PyArray1, PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
@@ -42,8 +46,9 @@ impl FunctionData {
         &self,
         py: Python<'py>,
         args: &[&Bound<'py, PyAny>],
+        out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        if let Some(result) = self.call_one_contiguous(py, args) {
+        if let Some(result) = self.call_one_contiguous(py, args, out) {
             return result;
         }
         if args.len() != self.inputs.len() {
@@ -62,58 +67,75 @@ impl FunctionData {
             .map(|(a, (name, _))| arrays::extract(name, a))
             .collect::<Result<SmallVec<[_; INLINE]>>>()?;
         let count = arrays::count(&self.inputs, arrays.iter().map(|a| a.shape()))?;
-        let results: SmallVec<[Bound<'py, PyArrayDyn<f64>>; INLINE]> = self
-            .outputs
-            .iter()
-            .map(|(_, layout)| arrays::output(py, layout, count))
-            .collect();
-        // SAFETY: the result arrays were just made here and are not yet shared.
-        let mut outs = results
-            .iter()
-            .map(|r| unsafe { r.as_slice_mut() })
-            .collect::<std::result::Result<SmallVec<[&mut [f64]; INLINE]>, _>>()
-            .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+        let given = match out {
+            Some(out) => Some(self.given_outputs(out, count, &arrays)?),
+            None => None,
+        };
+        let results: SmallVec<[Bound<'py, PyArrayDyn<f64>>; INLINE]> = match &given {
+            Some(given) => given.clone(),
+            None => self
+                .outputs
+                .iter()
+                .map(|(_, layout)| arrays::output(py, layout, count))
+                .collect(),
+        };
+        let mut writing = match &given {
+            Some(given) => given
+                .iter()
+                .map(|r| r.try_readwrite())
+                .collect::<std::result::Result<SmallVec<[_; INLINE]>, _>>()
+                .map_err(|e| Error::Array {
+                    argument: "out".into(),
+                    message: format!("cannot be written: {e}"),
+                })?,
+            None => SmallVec::new(),
+        };
+        let outs: std::result::Result<SmallVec<[&mut [f64]; INLINE]>, _> = match given {
+            Some(_) => writing.iter_mut().map(|r| r.as_slice_mut()).collect(),
+            // SAFETY: the result arrays were just made here and are not yet shared.
+            None => results
+                .iter()
+                .map(|r| unsafe { r.as_slice_mut() })
+                .collect(),
+        };
+        let mut outs = outs.map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
         match count {
             Count::Single => {
-                // SAFETY: the GIL is held throughout, so no Python code writes the inputs.
-                let copied: SmallVec<[Option<Vec<f64>>; INLINE]> = arrays
+                let borrowed = self.read(&arrays)?;
+                let copied: SmallVec<[Option<Vec<f64>>; INLINE]> = borrowed
                     .iter()
-                    .map(|a| match unsafe { a.as_slice() } {
+                    .map(|a| match a.as_slice() {
                         Ok(_) => None,
-                        Err(_) => Some(unsafe { a.as_array() }.iter().copied().collect()),
+                        Err(_) => Some(a.as_array().iter().copied().collect()),
                     })
                     .collect();
-                let ins: SmallVec<[&[f64]; INLINE]> = arrays
+                let ins: SmallVec<[&[f64]; INLINE]> = borrowed
                     .iter()
                     .zip(&copied)
                     .map(|(a, c)| match c {
                         Some(v) => Ok(v.as_slice()),
-                        None => unsafe { a.as_slice() },
+                        None => a.as_slice(),
                     })
                     .collect::<std::result::Result<_, _>>()
                     .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
                 self.engine.eval(&ins, &mut outs)?;
             }
             Count::Batch(n) => {
-                let borrowed = arrays
-                    .iter()
-                    .zip(&self.inputs)
-                    .map(|(a, (name, _))| {
-                        a.try_readonly().map_err(|e| Error::Array {
-                            argument: name.clone(),
-                            message: format!("cannot be read: {e}"),
-                        })
-                    })
-                    .collect::<Result<SmallVec<[_; INLINE]>>>()?;
+                let borrowed = self.read(&arrays)?;
                 let views = borrowed
                     .iter()
                     .map(|a| arrays::rows(a.as_array()))
                     .collect::<Result<SmallVec<[_; INLINE]>>>()?;
                 let engine = &self.engine;
+                let _in_flight = InFlight::start(given.is_some());
                 py.detach(|| crate::batch::run(engine, n, &views, &mut outs))?;
             }
         }
         drop(outs);
+        drop(writing);
+        if let (Some(out), Some(_)) = (out, given) {
+            return Ok(out.clone());
+        }
         if results.len() == 1 {
             let (_, layout) = &self.outputs[0];
             let one = results.into_iter().next().expect("one result");
@@ -137,8 +159,12 @@ impl FunctionData {
         &self,
         py: Python<'py>,
         args: &[&Bound<'py, PyAny>],
+        out: Option<&Bound<'py, PyAny>>,
     ) -> Option<PyResult<Bound<'py, PyAny>>> {
         if args.len() != self.inputs.len() || args.len() > INLINE || self.outputs.len() != 1 {
+            return None;
+        }
+        if InFlight::writing() {
             return None;
         }
         let mut arrays: [Option<Bound<'py, PyArray1<f64>>>; INLINE] = Default::default();
@@ -150,24 +176,195 @@ impl FunctionData {
             *slot = Some(array.clone());
         }
         let (_, layout) = &self.outputs[0];
-        // SAFETY: the evaluation below writes every element of the result or
-        // fails, and the result is then dropped unread.
-        let result = unsafe { arrays::output_unfilled(py, layout, Count::Single) };
-        // SAFETY: the GIL is held throughout, so no Python code writes the inputs,
-        // which are contiguous (checked above); the result was just made here and
-        // is not yet shared.
+        let result = match out {
+            // SAFETY: the evaluation below writes every element of the result or
+            // fails, and the result is then dropped unread.
+            None => unsafe { arrays::output_unfilled(py, layout, Count::Single) },
+            Some(out) => {
+                let array = out.cast::<PyArrayDyn<f64>>().ok()?;
+                let shape = arrays::result_shape(layout, Count::Single);
+                let fits = *layout != Layout::Scalar
+                    && array.shape() == shape.as_slice()
+                    && array.is_c_contiguous()
+                    && arrays::writeable(array)
+                    && !InFlight::any();
+                let span = arrays::span(array);
+                if !fits
+                    || arrays
+                        .iter()
+                        .flatten()
+                        .any(|a| arrays::overlap(span, arrays::span(a)))
+                {
+                    return None;
+                }
+                array.clone()
+            }
+        };
+        // SAFETY: the GIL is held throughout and no batch that writes the
+        // caller's arrays runs (checked above), so nothing writes the inputs, which
+        // are contiguous (checked above); a fresh result was just made here and is
+        // not yet shared; a given one is writeable, shares no memory with an input,
+        // and no batch that could read or write it runs (checked above).
         let outcome = unsafe {
             let mut inputs: [&[f64]; INLINE] = [&[]; INLINE];
             for (input, array) in inputs.iter_mut().zip(arrays.iter().flatten()) {
                 *input = array.as_slice().ok()?;
             }
-            let out = result.as_slice_mut().ok()?;
-            self.engine.eval(&inputs[..args.len()], &mut [out])
+            let written = result.as_slice_mut().ok()?;
+            self.engine.eval(&inputs[..args.len()], &mut [written])
         };
-        Some(match outcome {
-            Ok(()) => arrays::finish(result, layout, Count::Single),
-            Err(e) => Err(e.into()),
+        Some(match (outcome, out) {
+            (Ok(()), None) => arrays::finish(result, layout, Count::Single),
+            (Ok(()), Some(out)) => Ok(out.clone()),
+            (Err(e), _) => Err(e.into()),
         })
+    }
+}
+
+/// Batches evaluating with the GIL released: every one reads the caller's input
+/// arrays, those given `out=` also write arrays of the caller's ([`WRITING`]).
+static BATCHES: AtomicUsize = AtomicUsize::new(0);
+
+/// The batches of [`BATCHES`] that write arrays of the caller's.
+static WRITING: AtomicUsize = AtomicUsize::new(0);
+
+/// One batch counted in [`BATCHES`] (and [`WRITING`]) while it lives, started with
+/// the GIL held. A single-state call holds the GIL throughout, so no batch starts
+/// during it: it reads its inputs without a borrow while no batch writes the
+/// caller's arrays, and writes an `out=` array without one while no batch runs.
+struct InFlight {
+    writes: bool,
+}
+
+impl InFlight {
+    fn start(writes: bool) -> InFlight {
+        BATCHES.fetch_add(1, Ordering::SeqCst);
+        if writes {
+            WRITING.fetch_add(1, Ordering::SeqCst);
+        }
+        InFlight { writes }
+    }
+
+    /// Whether a batch runs.
+    fn any() -> bool {
+        BATCHES.load(Ordering::SeqCst) > 0
+    }
+
+    /// Whether a batch that writes the caller's arrays runs.
+    fn writing() -> bool {
+        WRITING.load(Ordering::SeqCst) > 0
+    }
+}
+
+impl Drop for InFlight {
+    fn drop(&mut self) {
+        if self.writes {
+            WRITING.fetch_sub(1, Ordering::SeqCst);
+        }
+        BATCHES.fetch_sub(1, Ordering::SeqCst);
+    }
+}
+
+impl FunctionData {
+    /// The input arrays borrowed for reading (which fails while a batch writes one).
+    fn read<'py>(
+        &self,
+        arrays: &[Bound<'py, PyArrayDyn<f64>>],
+    ) -> Result<SmallVec<[numpy::PyReadonlyArrayDyn<'py, f64>; INLINE]>> {
+        arrays
+            .iter()
+            .zip(&self.inputs)
+            .map(|(a, (name, _))| {
+                a.try_readonly().map_err(|e| Error::Array {
+                    argument: name.clone(),
+                    message: format!("cannot be read: {e}"),
+                })
+            })
+            .collect()
+    }
+
+    /// The arrays of `out=` for `count` states, checked: one float64 array (a
+    /// tuple of them, in output order, for several outputs), each C-contiguous,
+    /// of its result's shape and apart from every input.
+    fn given_outputs<'py>(
+        &self,
+        out: &Bound<'py, PyAny>,
+        count: Count,
+        inputs: &[Bound<'py, PyArrayDyn<f64>>],
+    ) -> Result<SmallVec<[Bound<'py, PyArrayDyn<f64>>; INLINE]>> {
+        let fail = |message: String| Error::Array {
+            argument: "out".into(),
+            message,
+        };
+        let objects: SmallVec<[Bound<'py, PyAny>; INLINE]> = match self.outputs.len() {
+            1 => smallvec::smallvec![out.clone()],
+            n => {
+                let tuple = out.cast::<PyTuple>().map_err(|_| {
+                    fail(format!(
+                        "{}() has {n} results: a tuple of {n} arrays",
+                        self.name
+                    ))
+                })?;
+                if tuple.len() != n {
+                    return Err(fail(format!(
+                        "{}() has {n} results, the tuple holds {} arrays",
+                        self.name,
+                        tuple.len()
+                    )));
+                }
+                tuple.iter().collect()
+            }
+        };
+        objects
+            .iter()
+            .zip(&self.outputs)
+            .map(|(object, (name, layout))| {
+                if *layout == Layout::Scalar && count == Count::Single {
+                    return Err(fail(format!(
+                        "`{name}` of one state is a float, which cannot be written in place"
+                    )));
+                }
+                let array = object.cast::<PyArrayDyn<f64>>().map_err(|_| {
+                    fail(format!(
+                        "`{name}`: expected a float64 array, got {}",
+                        type_text(object)
+                    ))
+                })?;
+                let wanted = arrays::result_shape(layout, count);
+                if array.shape() != wanted.as_slice() {
+                    return Err(fail(format!(
+                        "`{name}`: expected shape {}, got {}",
+                        arrays::shape_text(&wanted),
+                        arrays::shape_text(array.shape())
+                    )));
+                }
+                if !array.is_c_contiguous() {
+                    return Err(fail(format!("`{name}`: the array must be C-contiguous")));
+                }
+                let span = arrays::span(array);
+                let overlaps = inputs
+                    .iter()
+                    .zip(&self.inputs)
+                    .find(|(input, _)| arrays::overlap(span, arrays::span(input)));
+                if let Some((_, (input, _))) = overlaps {
+                    return Err(fail(format!(
+                        "`{name}` shares memory with the input `{input}`"
+                    )));
+                }
+                Ok(array.clone())
+            })
+            .collect()
+    }
+}
+
+/// How an object that is not a float64 array reads in an error message.
+fn type_text(object: &Bound<'_, PyAny>) -> String {
+    match object.cast::<numpy::PyUntypedArray>() {
+        Ok(untyped) => format!("dtype {}", untyped.dtype()),
+        Err(_) => object
+            .get_type()
+            .name()
+            .map_or_else(|_| "another type".into(), |n| n.to_string()),
     }
 }
 
@@ -179,16 +376,18 @@ pub struct Function {
 
 #[pymethods]
 impl Function {
-    /// Evaluates the function: one array per input, shape `(L,)` or `(N, L)`.
-    #[pyo3(signature = (*args))]
+    /// Evaluates the function: one array per input, shape `(L,)` or `(N, L)`;
+    /// `out`: arrays to write the results into (see the module's docs).
+    #[pyo3(signature = (*args, out = None))]
     fn __call__<'py>(
         &self,
         py: Python<'py>,
         args: &Bound<'py, PyTuple>,
+        out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let args: SmallVec<[Bound<'py, PyAny>; INLINE]> = args.iter().collect();
         let refs: SmallVec<[&Bound<'py, PyAny>; INLINE]> = args.iter().collect();
-        self.data.call(py, &refs)
+        self.data.call(py, &refs, out)
     }
 
     /// The function's name (as in the generated code).
@@ -346,8 +545,9 @@ impl Model {
         py: Python<'py>,
         name: &str,
         args: &[&Bound<'py, PyAny>],
+        out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        self.get(name)?.call(py, args)
+        self.get(name)?.call(py, args, out)
     }
 }
 
@@ -359,15 +559,17 @@ macro_rules! model_methods {
         impl Model {
             $(
                 $(#[doc = $doc])*
+                #[pyo3(signature = ($($arg),+, *, out = None))]
                 fn $name<'py>(
                     &self,
                     py: Python<'py>,
-                    $($arg: &Bound<'py, PyAny>),+
+                    $($arg: &Bound<'py, PyAny>,)+
+                    out: Option<&Bound<'py, PyAny>>,
                 ) -> PyResult<Bound<'py, PyAny>> {
                     const AT: usize = named_index(stringify!($name));
                     match &self.named[AT] {
-                        Some(f) => f.call(py, &[$($arg),+]),
-                        None => self.call(py, stringify!($name), &[$($arg),+]),
+                        Some(f) => f.call(py, &[$($arg),+], out),
+                        None => self.call(py, stringify!($name), &[$($arg),+], out),
                     }
                 }
             )+
