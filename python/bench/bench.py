@@ -123,17 +123,20 @@ def main():
     cases = {
         "inverse_dynamics": (
             lambda m: m.inverse_dynamics(q, qd, qdd),
-            lambda out=None: [model.inverse_dynamics(a, b, c, out=out) for a, b, c, _ in rows],
+            lambda: [model.inverse_dynamics(a, b, c) for a, b, c, _ in rows],
+            lambda out: [model.inverse_dynamics(a, b, c, out=out) for a, b, c, _ in rows],
             lambda: [pin.rnea(pmodel, pdata, pq[i], pqd[i], pqdd[i]) for i in range(n_states)],
         ),
         "mass_matrix": (
             lambda m: m.mass_matrix(q),
-            lambda out=None: [model.mass_matrix(a, out=out) for a, _, _, _ in rows],
+            lambda: [model.mass_matrix(a) for a, _, _, _ in rows],
+            lambda out: [model.mass_matrix(a, out=out) for a, _, _, _ in rows],
             lambda: [pin.crba(pmodel, pdata, pq[i]) for i in range(n_states)],
         ),
         "forward_dynamics": (
             lambda m: m.forward_dynamics(q, qd, tau),
-            lambda out=None: [model.forward_dynamics(a, b, t, out=out) for a, b, _, t in rows],
+            lambda: [model.forward_dynamics(a, b, t) for a, b, _, t in rows],
+            lambda out: [model.forward_dynamics(a, b, t, out=out) for a, b, _, t in rows],
             lambda: [pin.aba(pmodel, pdata, pq[i], pqd[i], ptau[i]) for i in range(n_states)],
         ),
     }
@@ -160,12 +163,12 @@ def main():
             else:
                 for algorithm, t in ns.items():
                     cxx_ns[algorithm] = min(cxx_ns.get(algorithm, t), t)
-        for name, (batch, single, loop) in cases.items():
+        for name, (batch, single, single_out, loop) in cases.items():
             keep((name, "batch"), lambda: batch(model))
             keep((name, "one thread"), lambda: batch(one))
             keep((name, "single"), single, SINGLE_CALLS)
             result = np.empty(batch(one).shape[1:])
-            keep((name, "single out"), lambda: single(result), SINGLE_CALLS)
+            keep((name, "single out"), lambda: single_out(result), SINGLE_CALLS)
             keep((name, "loop"), loop)
         keep("numpy", lambda: [np.add(a, b) for a, b, _, _ in rows], SINGLE_CALLS)
         keep("empty", lambda: [None for _, _, _, _ in rows], SINGLE_CALLS)
@@ -202,7 +205,7 @@ def main():
     if cxx is None:
         print(f"C++ loop: not measured: {why_not}")
     else:
-        values = {name: batch(model) for name, (batch, _, _) in cases.items()}
+        values = {name: batch(model) for name, (batch, *_) in cases.items()}
         print(
             "C++ loop: Pinocchio's rnea/crba/aba over the same states in one C++ program "
             f"(g++ -O3 -march=native, one thread); its results agree with sdem's to "
