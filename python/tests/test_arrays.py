@@ -168,3 +168,17 @@ def test_unfit_out_arrays_are_refused(arm):
         model.inverse_dynamics(q[0], qd[0], both[0], out=both[0])
     # Nothing was written by the refused calls.
     close(both, q, 0, "an input refused as out is unchanged")
+
+
+def test_strided_batches_spread_over_threads_give_the_same_values():
+    robot = sdem.load(EXAMPLES / "arm7.urdf")
+    model = robot.compile(functions=["inverse_dynamics"], threads=3)
+    q, qd, qdd, _ = states(robot.dof, 5003, seed=8)
+    want = model.inverse_dynamics(q, qd, qdd)
+    fq = np.asfortranarray(q)
+    wide = np.zeros((5003, 2 * robot.dof))
+    wide[:, 1::2] = qd
+    close(model.inverse_dynamics(fq, wide[:, 1::2], qdd), want, 0, "strided, 3 threads")
+    out = np.empty_like(want)
+    model.inverse_dynamics(fq, qd, qdd[::-1][::-1], out=out)
+    close(out, want, 0, "strided into out")

@@ -68,8 +68,8 @@ pub struct Layout<'a> {
 
 /// Evaluates `states` states stored back to back (state `s` of an array at
 /// `s · len`, the lengths in `layout`) on `threads` threads, the caller's among
-/// them: `run(count, inputs, outputs)` evaluates one chunk of `count` states,
-/// given the chunk's part of each array. Returns the first error of a chunk; the
+/// them: `run(first, count, inputs, outputs)` evaluates the chunk of `count`
+/// states from state `first`, given the chunk's part of each array. Returns the first error of a chunk; the
 /// chunks no thread has started by then are left unevaluated.
 ///
 /// Every array must hold `states` states of its length (the callers check them
@@ -81,7 +81,7 @@ pub struct Layout<'a> {
 /// let x: Vec<f64> = (0..1000).map(f64::from).collect();
 /// let mut y = vec![0.0; 1000];
 /// let layout = Layout { inputs: &[1], outputs: &[1] };
-/// spread(1000, 4, layout, &[&x], &mut [&mut y], |n, ins, outs| {
+/// spread(1000, 4, layout, &[&x], &mut [&mut y], |_, n, ins, outs| {
 ///     for (o, i) in outs[0].iter_mut().zip(ins[0]) {
 ///         *o = 2.0 * i;
 ///     }
@@ -102,7 +102,7 @@ pub fn spread<T, E, F>(
 where
     T: Send + Sync,
     E: Send,
-    F: Fn(usize, &[&[T]], &mut [&mut [T]]) -> Result<(), E> + Sync,
+    F: Fn(usize, usize, &[&[T]], &mut [&mut [T]]) -> Result<(), E> + Sync,
 {
     let threads = threads.clamp(1, states.max(1));
     let chunk = states.div_ceil(threads * CHUNKS_PER_THREAD).max(1);
@@ -111,10 +111,16 @@ where
     let work = || -> Result<(), E> {
         while !failed.load(Ordering::Relaxed) {
             let next = queue.lock().map_or(None, |mut q| q.next());
-            let Some((count, ins, mut outs)) = next else {
+            let Some(Chunk {
+                first,
+                count,
+                inputs,
+                mut outputs,
+            }) = next
+            else {
                 break;
             };
-            if let Err(e) = run(count, &ins, &mut outs) {
+            if let Err(e) = run(first, count, &inputs, &mut outputs) {
                 failed.store(true, Ordering::Relaxed);
                 return Err(e);
             }
@@ -135,8 +141,15 @@ where
     })
 }
 
-/// One chunk: its state count and its part of each input and output array.
-type Chunk<'a, T> = (usize, Vec<&'a [T]>, Vec<&'a mut [T]>);
+/// One chunk of a batch: its states and its part of each array.
+struct Chunk<'a, T> {
+    /// The chunk's first state in the batch.
+    first: usize,
+    /// Its number of states.
+    count: usize,
+    inputs: Vec<&'a [T]>,
+    outputs: Vec<&'a mut [T]>,
+}
 
 /// The arrays cut into chunks of `chunk` states (the last one shorter).
 fn chunks<'a, T>(
@@ -170,7 +183,12 @@ fn chunks<'a, T>(
                 head
             })
             .collect();
-        all.push((count, these_ins, these_outs));
+        all.push(Chunk {
+            first: start,
+            count,
+            inputs: these_ins,
+            outputs: these_outs,
+        });
         start += count;
     }
     all
@@ -182,7 +200,13 @@ mod tests {
 
     /// Each state's outputs from its inputs: out0 = a + b (two elements per
     /// state), out1 = the state's sum of a (one element per state).
-    fn evaluate(n: usize, ins: &[&[f64]], outs: &mut [&mut [f64]]) -> Result<(), String> {
+    fn evaluate(
+        first: usize,
+        n: usize,
+        ins: &[&[f64]],
+        outs: &mut [&mut [f64]],
+    ) -> Result<(), String> {
+        assert_eq!(ins[0].first().copied(), (n > 0).then_some(first as f64));
         assert_eq!((ins[0].len(), ins[1].len()), (2 * n, 3 * n));
         for s in 0..n {
             let (a, b) = (&ins[0][2 * s..2 * s + 2], &ins[1][3 * s..3 * s + 3]);
@@ -237,7 +261,7 @@ mod tests {
             inputs: &[1],
             outputs: &[1],
         };
-        let result = spread(1000, 4, layout, &[&x], &mut [&mut y], |_, _, _| {
+        let result = spread(1000, 4, layout, &[&x], &mut [&mut y], |_, _, _, _| {
             *calls.lock().unwrap() += 1;
             Err("no")
         });

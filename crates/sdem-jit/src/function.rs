@@ -152,9 +152,14 @@ impl<T: Real> Function<T> {
             inputs: &self.inputs,
             outputs: &self.outputs,
         };
-        spread(states, threads, layout, inputs, outputs, |n, ins, outs| {
-            self.eval_batch(n, ins, outs)
-        })
+        spread(
+            states,
+            threads,
+            layout,
+            inputs,
+            outputs,
+            |_, n, ins, outs| self.eval_batch(n, ins, outs),
+        )
     }
 
     fn check(&self, states: usize, inputs: &[&[T]], outputs: &mut [&mut [T]]) -> Result<()> {

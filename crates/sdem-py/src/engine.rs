@@ -135,17 +135,37 @@ impl Shared {
         outputs: &mut [&mut [f64]],
     ) -> Result<()> {
         self.check(count, inputs, outputs)?;
-        let threads = self.threads.for_batch(count, self.ops);
+        let threads = self.threads_for(count);
         if threads <= 1 {
-            return Ok(self.with(|e| e.eval_batch(count, inputs, outputs))?);
+            return self.eval_on_this_thread(count, inputs, outputs);
         }
         let layout = Layout {
             inputs: &self.input_lens,
             outputs: &self.output_lens,
         };
-        spread(count, threads, layout, inputs, outputs, |n, ins, outs| {
-            Ok(self.with(|e| e.eval_batch(n, ins, outs))?)
-        })
+        spread(
+            count,
+            threads,
+            layout,
+            inputs,
+            outputs,
+            |_, n, ins, outs| self.eval_on_this_thread(n, ins, outs),
+        )
+    }
+
+    /// [`Shared::eval_batch`] on the calling thread alone.
+    pub fn eval_on_this_thread(
+        &self,
+        count: usize,
+        inputs: &[&[f64]],
+        outputs: &mut [&mut [f64]],
+    ) -> Result<()> {
+        Ok(self.with(|e| e.eval_batch(count, inputs, outputs))?)
+    }
+
+    /// The threads a batch of `count` states runs on.
+    pub fn threads_for(&self, count: usize) -> usize {
+        self.threads.for_batch(count, self.ops)
     }
 
     /// Checks that each array holds `count` states of its program's length.
