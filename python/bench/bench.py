@@ -118,7 +118,7 @@ def main():
     tau = model.inverse_dynamics(q, qd, qdd)
     inv = np.argsort(perm)
     pq, pqd, pqdd, ptau = (np.ascontiguousarray(a[:, inv]) for a in (q, qd, qdd, tau))
-    rows = [tuple(a[i].copy() for a in (q, qd, qdd, tau)) for i in range(SINGLE_CALLS)]
+    rows = [tuple(a[i % n_states].copy() for a in (q, qd, qdd, tau)) for i in range(SINGLE_CALLS)]
 
     cases = {
         "inverse_dynamics": (

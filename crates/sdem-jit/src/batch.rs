@@ -3,12 +3,13 @@
 //! A batch is cut into chunks of consecutive states, several per thread, and
 //! each thread takes the next chunk when it has finished one. A thread slowed by
 //! other work on the machine then takes fewer chunks instead of holding up the
-//! batch, as an equal split into one run per thread would. Every state is
-//! evaluated by the same code whichever thread takes it, so the result does not
-//! depend on the number of threads.
+//! batch, as an equal split into one run per thread would. The threads are the
+//! caller's and the process's batch workers, started once ([`crate::pool`]'s).
+//! Every state is evaluated by the same code whichever thread takes it, so the
+//! result does not depend on the number of threads.
 
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::{Mutex, OnceLock};
+use std::sync::{Mutex, OnceLock, PoisonError};
 
 /// Operations a thread should get at least, so starting it pays off.
 const OPS_PER_THREAD: usize = 1 << 20;
@@ -108,7 +109,8 @@ where
     let chunk = states.div_ceil(threads * CHUNKS_PER_THREAD).max(1);
     let queue = Mutex::new(chunks(states, chunk, layout, inputs, outputs).into_iter());
     let failed = AtomicBool::new(false);
-    let work = || -> Result<(), E> {
+    let error: Mutex<Option<E>> = Mutex::new(None);
+    let work = || {
         while !failed.load(Ordering::Relaxed) {
             let next = queue.lock().map_or(None, |mut q| q.next());
             let Some(Chunk {
@@ -122,23 +124,18 @@ where
             };
             if let Err(e) = run(first, count, &inputs, &mut outputs) {
                 failed.store(true, Ordering::Relaxed);
-                return Err(e);
+                if let Ok(mut slot) = error.lock() {
+                    slot.get_or_insert(e);
+                }
+                break;
             }
         }
-        Ok(())
     };
-    std::thread::scope(|scope| {
-        let helpers: Vec<_> = (1..threads).map(|_| scope.spawn(work)).collect();
-        let mine = work();
-        let theirs: Vec<Result<(), E>> = helpers
-            .into_iter()
-            .map(|h| {
-                h.join()
-                    .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
-            })
-            .collect();
-        theirs.into_iter().fold(mine, Result::and)
-    })
+    crate::pool::on_workers(threads - 1, &work);
+    match error.into_inner().unwrap_or_else(PoisonError::into_inner) {
+        Some(e) => Err(e),
+        None => Ok(()),
+    }
 }
 
 /// One chunk of a batch: its states and its part of each array.

@@ -65,6 +65,7 @@ pub mod batch;
 mod emit;
 mod function;
 mod isa;
+mod pool;
 mod sincos;
 mod trig;
 
