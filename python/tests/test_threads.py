@@ -1,7 +1,10 @@
 """Two threads evaluating at once (the GIL released in batches) get the values
 one thread gets."""
 
+import os
+import signal
 import threading
+import warnings
 
 import numpy as np
 import pytest
@@ -75,3 +78,28 @@ def test_out_arrays_while_another_thread_writes_its_own():
         t.join()
     assert not errors
     assert np.array_equal(big, want)
+
+
+@pytest.mark.skipif(not hasattr(os, "fork"), reason="no fork() here")
+def test_a_forked_child_evaluates_batches():
+    """The batch workers are threads of the parent: a child made by fork() has none
+    and evaluates its batches on its own thread."""
+    robot = sdem.load(EXAMPLES / "arm7.urdf")
+    model = robot.compile(functions=["mass_matrix"], threads=2)
+    q, _, _, _ = states(robot.dof, 3000, seed=14)
+    want = model.mass_matrix(q)  # starts the parent's workers
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)  # fork with threads
+        pid = os.fork()
+    if pid == 0:
+        ok = np.array_equal(model.mass_matrix(q), want)
+        os._exit(0 if ok else 1)
+    # A child that blocks is killed after 30 s, and the test fails.
+    previous = signal.signal(signal.SIGALRM, lambda *_: os.kill(pid, signal.SIGKILL))
+    signal.alarm(30)
+    try:
+        _, status = os.waitpid(pid, 0)
+    finally:
+        signal.alarm(0)
+        signal.signal(signal.SIGALRM, previous)
+    assert os.waitstatus_to_exitcode(status) == 0, "the forked child failed or blocked"

@@ -10,7 +10,8 @@
 //! is over it withdraws what no worker has taken yet and waits for the runs that
 //! started, so the closure (and what it borrows) outlives every run. Callers on
 //! several threads share the workers; each makes progress on its own closure
-//! whatever the workers do.
+//! whatever the workers do. A process forked from one with workers runs its
+//! batches on the calling thread alone.
 
 use std::any::Any;
 use std::collections::VecDeque;
@@ -25,6 +26,9 @@ struct Pool {
     /// Signals an entry in the queue.
     posted: Condvar,
     workers: usize,
+    /// The process that started the workers: a child made by `fork()` has none
+    /// of them, and its copy of the queue's lock may be held.
+    process: u32,
 }
 
 /// One run of a caller's closure, for one worker to take.
@@ -67,6 +71,7 @@ fn pool() -> &'static Pool {
             queue: Mutex::new(VecDeque::new()),
             posted: Condvar::new(),
             workers: parallelism().saturating_sub(1),
+            process: std::process::id(),
         }));
         for k in 0..pool.workers {
             // A worker that cannot be started never takes an entry; its callers
@@ -114,7 +119,7 @@ fn serve(pool: &'static Pool) {
 pub(crate) fn on_workers(helpers: usize, work: &(dyn Fn() + Sync)) {
     let pool = pool();
     let helpers = helpers.min(pool.workers);
-    if helpers == 0 {
+    if helpers == 0 || std::process::id() != pool.process {
         return work();
     }
     // SAFETY: only the lifetime changes; `Withdraw` below keeps the closure in use
