@@ -70,7 +70,8 @@ pub struct Layout<'a> {
 /// Evaluates `states` states stored back to back (state `s` of an array at
 /// `s · len`, the lengths in `layout`) on `threads` threads, the caller's among
 /// them: `run(first, count, inputs, outputs)` evaluates the chunk of `count`
-/// states from state `first`, given the chunk's part of each array. Returns the first error of a chunk; the
+/// states from state `first`, given the chunk's part of each array (on one
+/// thread, the whole batch in one chunk). Returns the first error of a chunk; the
 /// chunks no thread has started by then are left unevaluated.
 ///
 /// Every array must hold `states` states of its length (the callers check them
@@ -106,6 +107,9 @@ where
     F: Fn(usize, usize, &[&[T]], &mut [&mut [T]]) -> Result<(), E> + Sync,
 {
     let threads = threads.clamp(1, states.max(1));
+    if threads == 1 {
+        return run(0, states, inputs, outputs);
+    }
     let chunk = states.div_ceil(threads * CHUNKS_PER_THREAD).max(1);
     let queue = Mutex::new(chunks(states, chunk, layout, inputs, outputs).into_iter());
     let failed = AtomicBool::new(false);

@@ -145,9 +145,6 @@ impl<T: Real> Function<T> {
     ) -> Result<()> {
         self.check(states, inputs, outputs)?;
         let threads = threads.for_batch(states, self.ops);
-        if threads == 1 {
-            return self.eval_batch(states, inputs, outputs);
-        }
         let layout = Layout {
             inputs: &self.inputs,
             outputs: &self.outputs,

@@ -136,9 +136,6 @@ impl Shared {
     ) -> Result<()> {
         self.check(count, inputs, outputs)?;
         let threads = self.threads_for(count);
-        if threads <= 1 {
-            return self.eval_on_this_thread(count, inputs, outputs);
-        }
         let layout = Layout {
             inputs: &self.input_lens,
             outputs: &self.output_lens,

@@ -67,20 +67,17 @@ impl FunctionData {
             .map(|(a, (name, _))| arrays::extract(name, a))
             .collect::<Result<SmallVec<[_; INLINE]>>>()?;
         let count = arrays::count(&self.inputs, arrays.iter().map(|a| a.shape()))?;
-        let given = match out {
-            Some(out) => Some(self.given_outputs(out, count, &arrays)?),
-            None => None,
-        };
-        let results: SmallVec<[Bound<'py, PyArrayDyn<f64>>; INLINE]> = match &given {
-            Some(given) => given.clone(),
+        let results: SmallVec<[Bound<'py, PyArrayDyn<f64>>; INLINE]> = match out {
+            Some(out) => self.given_outputs(out, count, &arrays)?,
             None => self
                 .outputs
                 .iter()
                 .map(|(_, layout)| arrays::output(py, layout, count))
                 .collect(),
         };
-        let mut writing = match &given {
-            Some(given) => given
+        // Arrays of the caller's are borrowed for writing; fresh ones need no borrow.
+        let mut writing = match out {
+            Some(_) => results
                 .iter()
                 .map(|r| r.try_readwrite())
                 .collect::<std::result::Result<SmallVec<[_; INLINE]>, _>>()
@@ -90,7 +87,7 @@ impl FunctionData {
                 })?,
             None => SmallVec::new(),
         };
-        let outs: std::result::Result<SmallVec<[&mut [f64]; INLINE]>, _> = match given {
+        let outs: std::result::Result<SmallVec<[&mut [f64]; INLINE]>, _> = match out {
             Some(_) => writing.iter_mut().map(|r| r.as_slice_mut()).collect(),
             // SAFETY: the result arrays were just made here and are not yet shared.
             None => results
@@ -127,13 +124,13 @@ impl FunctionData {
                     .map(|a| arrays::rows(a.as_array()))
                     .collect::<Result<SmallVec<[_; INLINE]>>>()?;
                 let engine = &self.engine;
-                let _in_flight = InFlight::start(given.is_some());
+                let _in_flight = InFlight::start(out.is_some());
                 py.detach(|| crate::batch::run(engine, n, &views, &mut outs))?;
             }
         }
         drop(outs);
         drop(writing);
-        if let (Some(out), Some(_)) = (out, given) {
+        if let Some(out) = out {
             return Ok(out.clone());
         }
         if results.len() == 1 {
