@@ -3,12 +3,13 @@
 //! examples/puma560.toml and examples/arm7.urdf, over the ring of random states
 //! of the `codegen_speed` bench (whose C timing program, compiled with
 //! `cc -O3 -march=native`, and oracle timings this bench reuses). The JIT is timed
-//! one call per state, and as one batch call over the ring (per state). Then the
+//! one call per state, and as one batch call over the ring (per state), also with
+//! the code for two states at a time (`Options::pairs`). Then the
 //! JIT's compile time: the 7-joint arm's functions of `sdem build` (every default
 //! function) and of the compiled simulation model (mass matrix, Coriolis,
 //! gravity, potential energy, forward dynamics), the fastest of twenty
 //! compilations and the first (which also sets up Cranelift's target and
-//! compiles the shared sin/cos routine).
+//! compiles the shared sin/cos routine), and the default functions with pairs.
 //!
 //! Run: `cargo bench -p sdem-tests --bench jit_speed`; `-- --compile` for the
 //! compile times alone (quick).
@@ -26,10 +27,15 @@ use sdem_codegen::backend::{Trig, Unit};
 use sdem_codegen::passes::{OptLevel, Pipeline};
 use sdem_jit::{compile, compile_timed, Function, Options, Timings};
 
-/// The JIT's functions of `unit`.
-fn jit(unit: &Unit) -> Vec<Function<f64>> {
+/// The JIT's functions of `unit` (with their code for two states at a time
+/// where `pairs`).
+fn jit(unit: &Unit, pairs: bool) -> Vec<Function<f64>> {
     let programs: Vec<_> = unit.functions.iter().map(|f| &f.program).collect();
-    compile::<f64>(&programs, &Options::default()).expect("the JIT compiles")
+    let options = Options {
+        pairs,
+        ..Options::default()
+    };
+    compile::<f64>(&programs, &options).expect("the JIT compiles")
 }
 
 /// The three functions of [`FUNCTIONS`], ns per call: one call per state, and
@@ -89,13 +95,12 @@ const COMPILATIONS: usize = 20;
 
 /// Fastest of [`COMPILATIONS`] compilations of `unit` (with where its time went) and the
 /// first, in ms.
-fn compile_times(unit: &Unit, first: bool) -> (Timings, Option<f64>) {
+fn compile_times(unit: &Unit, first: bool, options: &Options) -> (Timings, Option<f64>) {
     let programs: Vec<_> = unit.functions.iter().map(|f| &f.program).collect();
     let mut best: Option<Timings> = None;
     let mut cold = None;
     for r in 0..COMPILATIONS {
-        let (f, t) =
-            compile_timed::<f64>(&programs, &Options::default()).expect("the JIT compiles");
+        let (f, t) = compile_timed::<f64>(&programs, options).expect("the JIT compiles");
         std::hint::black_box(f);
         if r == 0 && first {
             cold = Some(t.total.as_secs_f64() * 1e3);
@@ -127,9 +132,29 @@ fn main() {
     .expect("generating");
     let compile_only = std::env::args().any(|a| a == "--compile");
     let mut compile_rows = Vec::new();
-    for (what, unit, first) in [
-        ("every default function", &everything, true),
-        ("the simulation model's", &simulation, false),
+    let pairs = Options {
+        pairs: true,
+        ..Options::default()
+    };
+    for (what, unit, first, options) in [
+        (
+            "every default function",
+            &everything,
+            true,
+            Options::default(),
+        ),
+        (
+            "the simulation model's",
+            &simulation,
+            false,
+            Options::default(),
+        ),
+        (
+            "every default function, with pairs",
+            &everything,
+            false,
+            pairs,
+        ),
     ] {
         let ops: usize = unit
             .functions
@@ -139,7 +164,7 @@ fn main() {
                 c.mul + c.add + c.div + c.neg + c.trig + c.sqrt + c.sign
             })
             .sum();
-        let (best, cold) = compile_times(unit, first);
+        let (best, cold) = compile_times(unit, first, &options);
         let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3;
         compile_rows.push(format!(
             "| arm7, {what} | {} | {ops} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {} |",
@@ -163,6 +188,7 @@ fn main() {
             "function",
             "JIT ns",
             "JIT batch ns/state",
+            "pairs batch ns/state",
             "generated C ns",
             "oracle ns",
             "C / JIT",
@@ -189,12 +215,13 @@ fn main() {
                 },
             )
             .expect("compiling");
-        let functions = jit(&unit);
-        let j = time_jit(&functions, &s);
+        let j = time_jit(&jit(&unit, false), &s);
+        let paired = time_jit(&jit(&unit, true), &s);
         let oracle = time_oracle(&robot, &s);
-        for (((f, c), (one, batch)), (_, o)) in c.iter().zip(&j).zip(&oracle) {
+        let rows = c.iter().zip(&j).zip(&paired).zip(&oracle);
+        for ((((f, c), (one, batch)), (_, pairs)), (_, o)) in rows {
             println!(
-                "| {tag} | {f} | {one:.1} | {batch:.1} | {c:.1} | {o:.1} | {:.2} | {:.1}x |",
+                "| {tag} | {f} | {one:.1} | {batch:.1} | {pairs:.1} | {c:.1} | {o:.1} | {:.2} | {:.1}x |",
                 c / one,
                 o / one
             );

@@ -14,6 +14,8 @@
 //!   1e-4 backward, as the generated f32 C;
 //! - against the generated C, compiled by `cc`: bit for bit, for the JIT with or
 //!   without multiply-adds (whichever the C compiler's `FP_FAST_FMA` chose).
+//! - two states at a time (`Options::pairs`): a batch of them bit for bit the
+//!   states one by one.
 
 use std::path::Path;
 
@@ -217,5 +219,52 @@ fn the_jit_computes_what_the_generated_c_computes_bit_for_bit() {
             variants.iter().any(|v| equal(v)),
             "{file}: the generated C differs from the JIT"
         );
+    }
+}
+
+#[test]
+fn two_states_at_a_time_are_every_function_of_every_robot_bit_for_bit() {
+    for path in sdem_tests::description_paths() {
+        let c = case(&path);
+        // An odd count: the last state goes to the one-state code.
+        let states = random_states(c.robot.dof(), states_for(&c) + 1, 22);
+        let pairs = Options {
+            pairs: true,
+            ..Options::default()
+        };
+        let one = jit::<f64>(&c.unit, &Options::default());
+        for (k, (f, g)) in jit::<f64>(&c.unit, &pairs).iter().zip(&one).enumerate() {
+            let args: Vec<Vec<&[f64]>> = states
+                .iter()
+                .map(|st| inputs(&c.unit, k, st).unwrap())
+                .collect();
+            let batch_inputs: Vec<Vec<f64>> = (0..args[0].len())
+                .map(|a| args.iter().flat_map(|s| s[a].iter().copied()).collect())
+                .collect();
+            let ins: Vec<&[f64]> = batch_inputs.iter().map(Vec::as_slice).collect();
+            let mut outs: Vec<Vec<f64>> = f
+                .output_lens()
+                .iter()
+                .map(|&n| vec![f64::NAN; n * states.len()])
+                .collect();
+            let mut refs: Vec<&mut [f64]> = outs.iter_mut().map(Vec::as_mut_slice).collect();
+            f.eval_batch(states.len(), &ins, &mut refs).unwrap();
+            for (s, a) in args.iter().enumerate() {
+                let want = call(g, a);
+                let got: Vec<f64> = outs
+                    .iter()
+                    .zip(f.output_lens())
+                    .flat_map(|(o, &n)| o[s * n..(s + 1) * n].iter().copied())
+                    .collect();
+                assert!(
+                    got.iter()
+                        .zip(&want)
+                        .all(|(x, y)| x.to_bits() == y.to_bits()),
+                    "{} {} state {s}: {got:?} vs {want:?}",
+                    c.name,
+                    f.name()
+                );
+            }
+        }
     }
 }

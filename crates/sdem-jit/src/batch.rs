@@ -110,7 +110,11 @@ where
     if threads == 1 {
         return run(0, states, inputs, outputs);
     }
-    let chunk = states.div_ceil(threads * CHUNKS_PER_THREAD).max(1);
+    // Even: code for two states at a time then leaves no odd state in a chunk
+    // but the batch's last.
+    let chunk = states
+        .div_ceil(threads * CHUNKS_PER_THREAD)
+        .next_multiple_of(2);
     let queue = Mutex::new(chunks(states, chunk, layout, inputs, outputs).into_iter());
     let failed = AtomicBool::new(false);
     let error: Mutex<Option<E>> = Mutex::new(None);

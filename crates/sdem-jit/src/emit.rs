@@ -12,6 +12,13 @@
 //! process's shared routine ([`crate::sincos`]), which writes them to the
 //! function's stack area.
 //!
+//! A program is also translated for two states at a time ([`Lanes::Two`], `f64`
+//! with inline trig): the same loop over pairs of states, every value an `f64x2`
+//! whose lanes are the two states', so each lane's operations are the scalar
+//! code's and its values the same bit for bit. An input is read as its two
+//! states' elements, an output stored lane by lane, and the shared routine
+//! computes the sines and cosines of both states' angles in one call.
+//!
 //! Constants, inputs and those sines and cosines are read from memory at each
 //! use, right before the instruction that uses them, so the x86-64 lowering
 //! folds a read used once into its user as a memory operand, as a C compiler
@@ -25,7 +32,8 @@ use cranelift_codegen::ir::condcodes::{FloatCC, IntCC};
 use std::collections::HashMap;
 
 use cranelift_codegen::ir::{
-    types, Function, InstBuilder, MemFlagsData, StackSlotData, StackSlotKind, Type, Value,
+    types, Endianness, FuncRef, Function, InstBuilder, MemFlagsData, StackSlotData, StackSlotKind,
+    Type, Value,
 };
 use cranelift_codegen::isa::TargetFrontendConfig;
 use cranelift_frontend::{FunctionBuilder, FunctionBuilderContext};
@@ -34,6 +42,7 @@ use sdem_codegen::ir::{Expr, Handle};
 use sdem_codegen::Program;
 
 use crate::sincos;
+pub(crate) use crate::trig::Lanes;
 use crate::trig::{self, Libm};
 use crate::{Error, Precision, Result, Trig};
 
@@ -68,8 +77,8 @@ impl Plan {
 }
 
 /// Checks what verification does not: constants that overflow `f32`, arrays too
-/// long for the generated addressing.
-pub(crate) fn check(program: &Program, plan: &Plan) -> Result<()> {
+/// long for the generated addressing (of `lanes` states at a time).
+pub(crate) fn check(program: &Program, plan: &Plan, lanes: Lanes) -> Result<()> {
     if plan.precision == Precision::F32 {
         let live = program.live();
         for (h, e) in program.exprs.iter() {
@@ -90,7 +99,7 @@ pub(crate) fn check(program: &Program, plan: &Plan) -> Result<()> {
         .chain(program.outputs.iter().map(|o| (&o.name, o.len())));
     for (array, len) in arrays {
         if len
-            .checked_mul(plan.size())
+            .checked_mul(plan.size() * lanes.count())
             .is_none_or(|b| b > i32::MAX as usize)
         {
             return Err(Error::TooLong {
@@ -111,6 +120,10 @@ fn trusted() -> MemFlagsData {
 /// The distinct constants of one function, in the function's precision, in
 /// memory that lives as long as its code (8-byte aligned).
 pub(crate) type Pool = Box<[u64]>;
+
+/// The constants of a function of [`Lanes::Two`], each in both lanes of a
+/// vector (16-byte aligned); empty for [`Lanes::One`].
+pub(crate) type Pairs = Box<[u128]>;
 
 /// The constants a function reads, each at its offset in the [`Pool`].
 pub(crate) struct Constants {
@@ -203,6 +216,24 @@ impl Constants {
         let base = b.ins().iconst(pointer, pairs.as_ptr() as i64);
         constants.pairs = Some((base, offsets));
         (pool, pairs, constants)
+    }
+
+    /// The pools and reader of `values` for code of `lanes` ([`Constants::new`],
+    /// or [`Constants::with_pairs`] for two lanes).
+    fn for_lanes(
+        b: &mut FunctionBuilder,
+        values: &[f64],
+        plan: &Plan,
+        lanes: Lanes,
+    ) -> (Pool, Pairs, Constants) {
+        match lanes {
+            Lanes::One => {
+                let (pool, constants) =
+                    Constants::new(b, values.iter().copied(), plan.precision, plan.pointer);
+                (pool, Pairs::default(), constants)
+            }
+            Lanes::Two => Constants::with_pairs(b, values, plan.pointer),
+        }
     }
 
     /// The `f64` constant `c` in both lanes of an `f64x2`: read from the pool
@@ -312,6 +343,7 @@ struct Emitter<'a> {
     constants: &'a Constants,
     libm: &'a Libm,
     inline_trig: bool,
+    lanes: Lanes,
 }
 
 impl Emitter<'_> {
@@ -337,8 +369,9 @@ impl Emitter<'_> {
                     let f = if sine { self.libm.sin } else { self.libm.cos };
                     return trig::call(b, f, xv);
                 }
-                let (s, c) = *angles[x.index()].get_or_insert_with(|| {
-                    trig::sincos(b, self.plan.fma, self.constants, self.libm, xv)
+                let (s, c) = *angles[x.index()].get_or_insert_with(|| match self.lanes {
+                    Lanes::One => trig::sincos(b, self.plan.fma, self.constants, self.libm, xv),
+                    Lanes::Two => trig::pair(b, self.plan.fma, self.constants, self.libm, xv),
                 });
                 if sine {
                     s
@@ -352,12 +385,28 @@ impl Emitter<'_> {
             }
             Expr::Sign(x) => {
                 let x = op(b, x);
-                let zero = self.constants.get(b, 0.0);
+                let zero = self.lanes.constant(b, self.constants, 0.0);
                 let gt = b.ins().fcmp(FloatCC::GreaterThan, x, zero);
                 let lt = b.ins().fcmp(FloatCC::LessThan, x, zero);
-                let d = b.ins().isub(gt, lt);
-                let d = b.ins().sextend(types::I32, d);
-                b.ins().fcvt_from_sint(self.plan.ty(), d)
+                match self.lanes {
+                    Lanes::One => {
+                        let d = b.ins().isub(gt, lt);
+                        let d = b.ins().sextend(types::I32, d);
+                        b.ins().fcvt_from_sint(self.plan.ty(), d)
+                    }
+                    // Lane masks: 1 where greater, −1 where less, +0 otherwise
+                    // (zero and NaN), as the scalar conversion gives.
+                    Lanes::Two => {
+                        // Lane-type changes of vectors name the byte order.
+                        let flags = MemFlagsData::new().with_endianness(Endianness::Little);
+                        let gt = b.ins().bitcast(types::F64X2, flags, gt);
+                        let lt = b.ins().bitcast(types::F64X2, flags, lt);
+                        let one = self.constants.pair(b, 1.0);
+                        let minus_one = self.constants.pair(b, -1.0);
+                        let below = b.ins().bitselect(lt, minus_one, zero);
+                        b.ins().bitselect(gt, one, below)
+                    }
+                }
             }
             Expr::Neg(x) => {
                 let x = op(b, x);
@@ -380,16 +429,25 @@ impl Emitter<'_> {
 }
 
 /// Builds the body of `func` (whose signature is set) for `program`, which has
-/// passed verification and [`check`]; `libm` is declared in `func`. Returns the
-/// pool of constants the code reads, which must outlive it.
+/// passed verification and [`check`], `lanes` states at a time (two only in
+/// `f64` with inline trig); `libm` is declared in `func`. Returns the pools of
+/// constants the code reads, which must outlive it.
+///
+/// A function of [`Lanes::Two`] evaluates states in pairs while two are left,
+/// so an odd last state is left to the caller, and none of fewer than two.
 pub(crate) fn translate(
     func: &mut Function,
     context: &mut FunctionBuilderContext,
     program: &Program,
     plan: &Plan,
     libm: &Libm,
-) -> Pool {
+    lanes: Lanes,
+) -> (Pool, Pairs) {
     let inline_trig = plan.precision == Precision::F64 && plan.trig == Trig::Inline;
+    debug_assert!(
+        lanes == Lanes::One || inline_trig,
+        "two lanes need inline f64 trig"
+    );
     let scan = Scan::of(program, inline_trig);
     let fusion = plan.fma.then(|| Fusion::of(program, &scan.live));
 
@@ -401,16 +459,11 @@ pub(crate) fn translate(
     let exit = b.create_block();
     b.switch_to_block(entry);
     let (arrays, states) = (b.block_params(entry)[0], b.block_params(entry)[1]);
-    let (pool, constants) = Constants::new(
-        &mut b,
-        scan.constants.iter().copied(),
-        plan.precision,
-        plan.pointer,
-    );
-    // The stack area: the batched angles (their count rounded up to even),
-    // then their sines and cosines.
-    let even = scan.batched.len().next_multiple_of(2);
-    let words = 3 * even;
+    let (pool, pairs, constants) = Constants::for_lanes(&mut b, &scan.constants, plan, lanes);
+    // The stack area: the batched angles, each in as many words as lanes (their
+    // count rounded up to even), then their sines and cosines.
+    let words_of_angles = (lanes.count() * scan.batched.len()).next_multiple_of(2);
+    let words = 3 * words_of_angles;
     let stack = (words > 0).then(|| {
         let bytes = (words * plan.size()) as u32;
         // 16-byte aligned: the routine reads and writes pairs as vectors.
@@ -419,40 +472,39 @@ pub(crate) fn translate(
         b.ins().stack_addr(plan.pointer, slot, 0)
     });
     let zero = b.ins().iconst(plan.pointer, 0);
-    b.ins().brif(states, body, &[zero.into()], exit, &[]);
+    // The loop runs while `lanes` states are left from `state`: `state < limit`.
+    let (enough, limit) = match lanes {
+        Lanes::One => (states, states),
+        Lanes::Two => {
+            let two = b
+                .ins()
+                .icmp_imm_u(IntCC::UnsignedGreaterThanOrEqual, states, 2);
+            (two, b.ins().iadd_imm_s(states, -1))
+        }
+    };
+    b.ins().brif(enough, body, &[zero.into()], exit, &[]);
 
     b.switch_to_block(body);
     let state = b.block_params(body)[0];
-    let arrays = Arrays::of(&mut b, program, plan, &scan, arrays, state);
+    let arrays = Arrays::of(&mut b, program, plan, &scan, arrays, state, lanes);
     let memory = Memory {
         plan,
         constants: &constants,
         arrays: &arrays,
         stack,
-        angle: angle_words(program, &scan.batched, even),
+        angle: angle_words(program, &scan.batched, words_of_angles, lanes),
+        lanes,
     };
     if !scan.batched.is_empty() {
-        // The shared routine computes them from the stack words `0..even` (an
-        // odd count padded with zero) into `even..`.
-        for (k, &x) in scan.batched.iter().enumerate() {
-            let v = memory.read(&mut b, program, x);
-            memory.store_word(&mut b, v, k);
-        }
-        if scan.batched.len() < even {
-            let pad = b.ins().f64const(0.0);
-            memory.store_word(&mut b, pad, scan.batched.len());
-        }
-        let area = memory.stack.expect("a stack area for the angles");
-        let into = b.ins().iadd_imm_s(area, (even * plan.size()) as i64);
-        let n = b.ins().iconst(plan.pointer, scan.batched.len() as i64);
         let routine = libm.sincos.expect("the sin/cos routine is declared");
-        b.ins().call(routine, &[area, n, into]);
+        memory.sines_and_cosines(&mut b, program, &scan.batched, words_of_angles, routine);
     }
     let emitter = Emitter {
         plan,
         constants: &constants,
         libm,
         inline_trig,
+        lanes,
     };
     let mut vals: Vec<Option<Value>> = vec![None; program.exprs.len()];
     // sin and cos of an angle that is not an input, by the angle's handle.
@@ -482,31 +534,37 @@ pub(crate) fn translate(
         };
         arrays.store(&mut b, v, &scan.stores[i]);
     }
-    let next = b.ins().iadd_imm_s(state, 1);
-    let more = b.ins().icmp(IntCC::UnsignedLessThan, next, states);
+    let next = b.ins().iadd_imm_s(state, lanes.count() as i64);
+    let more = b.ins().icmp(IntCC::UnsignedLessThan, next, limit);
     b.ins().brif(more, body, &[next.into()], exit, &[]);
 
     b.switch_to_block(exit);
     b.ins().return_(&[]);
     b.seal_all_blocks();
     b.finalize(plan.frontend);
-    pool
+    (pool, pairs)
 }
 
 /// For each expression, the stack word of its value where it is the `sin` or
 /// `cos` of a batched angle (the `k`th at `from` + the routine's
-/// [`sincos::sine_word`] or [`sincos::cosine_word`] of `k`).
-fn angle_words(program: &Program, batched: &[Handle<Expr>], from: usize) -> Vec<Option<usize>> {
+/// [`sincos::sine_word`] or [`sincos::cosine_word`] of its first lane's word,
+/// `lanes · k`, where the other lane's value follows).
+fn angle_words(
+    program: &Program,
+    batched: &[Handle<Expr>],
+    from: usize,
+    lanes: Lanes,
+) -> Vec<Option<usize>> {
     let mut at = vec![None; program.exprs.len()];
     for (k, x) in batched.iter().enumerate() {
-        at[x.index()] = Some(k);
+        at[x.index()] = Some(lanes.count() * k);
     }
     program
         .exprs
         .iter()
         .map(|(_, e)| match *e {
-            Expr::Sin(x) => at[x.index()].map(|k| from + sincos::sine_word(k)),
-            Expr::Cos(x) => at[x.index()].map(|k| from + sincos::cosine_word(k)),
+            Expr::Sin(x) => at[x.index()].map(|w| from + sincos::sine_word(w)),
+            Expr::Cos(x) => at[x.index()].map(|w| from + sincos::cosine_word(w)),
             _ => None,
         })
         .collect()
@@ -514,11 +572,14 @@ fn angle_words(program: &Program, batched: &[Handle<Expr>], from: usize) -> Vec<
 
 /// The start of the current state in each array the body reads or writes.
 struct Arrays {
-    inputs: Vec<Option<Value>>,
-    outputs: Vec<Option<Value>>,
+    /// By input array: its start, and its length (the offset of the next state).
+    inputs: Vec<Option<(Value, i64)>>,
+    /// By output array, as `inputs`.
+    outputs: Vec<Option<(Value, i64)>>,
     /// The element size in bytes.
     size: i64,
     ty: Type,
+    lanes: Lanes,
 }
 
 impl Arrays {
@@ -529,6 +590,7 @@ impl Arrays {
         scan: &Scan,
         arrays: Value,
         state: Value,
+        lanes: Lanes,
     ) -> Arrays {
         let size = plan.size() as i64;
         // The start of state `state` in array `k` of `len` elements.
@@ -537,7 +599,7 @@ impl Arrays {
                 .ins()
                 .load(plan.pointer, trusted(), arrays, (k * 8) as i32);
             let offset = b.ins().imul_imm_s(state, len as i64 * size);
-            b.ins().iadd(p, offset)
+            (b.ins().iadd(p, offset), len as i64)
         };
         let inputs = program
             .inputs
@@ -556,27 +618,53 @@ impl Arrays {
             outputs,
             size,
             ty: plan.ty(),
+            lanes,
         }
     }
 
-    /// Stores `v` at each of the output elements `at` (output array, element).
+    /// The byte offset of element `index` of the state `lane` after the
+    /// current one, in an array of `len` elements.
+    fn offset(&self, len: i64, lane: u8, index: i64) -> i32 {
+        ((i64::from(lane) * len + index) * self.size) as i32
+    }
+
+    /// Stores `v` at each of the output elements `at` (output array, element),
+    /// each lane in its state's array.
     fn store(&self, b: &mut FunctionBuilder, v: Value, at: &[(usize, usize)]) {
         for &(j, i) in at {
-            let p = self.outputs[j].expect("a non-empty output has a base");
-            b.ins()
-                .store(trusted(), v, p, (i as i64 * self.size) as i32);
+            let (p, len) = self.outputs[j].expect("a non-empty output has a base");
+            match self.lanes {
+                Lanes::One => {
+                    b.ins()
+                        .store(trusted(), v, p, self.offset(len, 0, i as i64));
+                }
+                Lanes::Two => {
+                    for lane in 0..2u8 {
+                        let x = b.ins().extractlane(v, lane);
+                        b.ins()
+                            .store(trusted(), x, p, self.offset(len, lane, i as i64));
+                    }
+                }
+            }
         }
     }
 
-    /// An input element, read where it is used.
+    /// An input element, read where it is used: each lane from its state.
     fn input(&self, b: &mut FunctionBuilder, array: u32, index: u32) -> Value {
-        let p = self.inputs[array as usize].expect("a read array has a base");
-        b.ins().load(
-            self.ty,
-            trusted().with_readonly(),
-            p,
-            (i64::from(index) * self.size) as i32,
-        )
+        let (p, len) = self.inputs[array as usize].expect("a read array has a base");
+        let flags = trusted().with_readonly();
+        let lane = |b: &mut FunctionBuilder, lane: u8| {
+            let offset = self.offset(len, lane, i64::from(index));
+            b.ins().load(self.ty, flags, p, offset)
+        };
+        match self.lanes {
+            Lanes::One => lane(b, 0),
+            Lanes::Two => {
+                let (first, second) = (lane(b, 0), lane(b, 1));
+                let v = b.ins().scalar_to_vector(types::F64X2, first);
+                b.ins().insertlane(v, second, 1)
+            }
+        }
     }
 }
 
@@ -591,6 +679,7 @@ struct Memory<'a> {
     stack: Option<Value>,
     /// By expression, the word of a batched angle's sine or cosine.
     angle: Vec<Option<usize>>,
+    lanes: Lanes,
 }
 
 impl Memory<'_> {
@@ -604,18 +693,48 @@ impl Memory<'_> {
     /// Reads `h`, which [`Memory::holds`].
     fn read(&self, b: &mut FunctionBuilder, program: &Program, h: Handle<Expr>) -> Value {
         match program.exprs[h] {
-            Expr::Const(c) => self.constants.get(b, c),
+            Expr::Const(c) => self.lanes.constant(b, self.constants, c),
             Expr::Input { array, index } => self.arrays.input(b, array, index),
             _ => {
                 let word = self.angle[h.index()].expect("only values kept in memory are read");
                 let base = self.stack.expect("a stack area for the words");
                 let offset = (word * self.plan.size()) as i32;
-                b.ins().load(self.plan.ty(), trusted(), base, offset)
+                let ty = match self.lanes {
+                    Lanes::One => self.plan.ty(),
+                    Lanes::Two => types::F64X2,
+                };
+                b.ins().load(ty, trusted(), base, offset)
             }
         }
     }
 
-    /// Stores `v` in the stack word `word`.
+    /// Calls the shared `routine` on the `batched` angles, written to the stack
+    /// words `0..words` (each in as many words as lanes, an odd count padded
+    /// with zero), which leaves their sines and cosines in the words after them.
+    fn sines_and_cosines(
+        &self,
+        b: &mut FunctionBuilder,
+        program: &Program,
+        batched: &[Handle<Expr>],
+        words: usize,
+        routine: FuncRef,
+    ) {
+        for (k, &x) in batched.iter().enumerate() {
+            let v = self.read(b, program, x);
+            self.store_word(b, v, self.lanes.count() * k);
+        }
+        let angles = self.lanes.count() * batched.len();
+        if angles < words {
+            let pad = b.ins().f64const(0.0);
+            self.store_word(b, pad, angles);
+        }
+        let area = self.stack.expect("a stack area for the angles");
+        let into = b.ins().iadd_imm_s(area, (words * self.plan.size()) as i64);
+        let n = b.ins().iconst(self.plan.pointer, angles as i64);
+        b.ins().call(routine, &[area, n, into]);
+    }
+
+    /// Stores `v` in the stack word `word` (and the next, for a vector).
     fn store_word(&self, b: &mut FunctionBuilder, v: Value, word: usize) {
         let base = self.stack.expect("a stack area for the words");
         let offset = (word * self.plan.size()) as i32;

@@ -14,9 +14,9 @@ use cranelift_module::{default_libcall_names, FuncId, Linkage, Module, ModuleRel
 use sdem_codegen::Program;
 
 use crate::batch::{parallelism, spread, Layout, Threads};
-use crate::emit::{self, Plan, Pool};
+use crate::emit::{self, Lanes, Pairs, Plan, Pool};
 use crate::trig::{self, Libm};
-use crate::{isa, sincos, Error, Options, Precision, Real, Result, Timings};
+use crate::{isa, sincos, Error, Options, Precision, Real, Result, Timings, Trig};
 
 /// The entry point: the caller's array pointers (inputs, then outputs) and the
 /// number of states.
@@ -27,7 +27,7 @@ type Entry = unsafe extern "C" fn(*const *mut u8, usize);
 struct Code {
     module: Option<JITModule>,
     /// The constants the functions read.
-    _pools: Vec<emit::Pool>,
+    _pools: Vec<(Pool, Pairs)>,
 }
 
 // The module is only touched again to free it, when no function can run.
@@ -50,6 +50,9 @@ pub struct Function<T> {
     /// Keeps the code alive.
     _code: Arc<Code>,
     entry: Entry,
+    /// The code for two states at a time ([`Options::pairs`]), which evaluates
+    /// the pairs of a batch and leaves an odd last state to `entry`.
+    pairs: Option<Entry>,
     name: String,
     inputs: Vec<usize>,
     outputs: Vec<usize>,
@@ -89,8 +92,8 @@ impl<T: Real> Function<T> {
         &self.outputs
     }
 
-    /// The size of the function's machine code in bytes (its constants, read
-    /// from memory, not included).
+    /// The size of the function's machine code for one state at a time, in
+    /// bytes (its constants, read from memory, not included).
     pub fn code_size(&self) -> usize {
         self.code_size
     }
@@ -102,7 +105,9 @@ impl<T: Real> Function<T> {
     }
 
     /// Evaluates `states` states in one call: every array holds `states`
-    /// consecutive blocks of its length, state `s` at `s·len`.
+    /// consecutive blocks of its length, state `s` at `s·len`. Compiled with
+    /// [`Options::pairs`], it evaluates them two at a time, and an odd last state
+    /// by the one-state code; the results are the same bit for bit.
     pub fn eval_batch(
         &self,
         states: usize,
@@ -129,7 +134,20 @@ impl<T: Real> Function<T> {
         // SAFETY: the code reads `states · len` elements of each input array and
         // writes as many of each output array, whose lengths `check` verified; the
         // code lives as long as `self._code`.
-        unsafe { (self.entry)(pointers.as_ptr(), states) };
+        match self.pairs {
+            Some(pairs) if states >= 2 => unsafe {
+                pairs(pointers.as_ptr(), states);
+                if states % 2 == 1 {
+                    // The last state: each array from its state `states - 1`.
+                    let lens = self.inputs.iter().chain(&self.outputs);
+                    for (p, &len) in pointers.iter_mut().zip(lens) {
+                        *p = p.add((states - 1) * len * std::mem::size_of::<T>());
+                    }
+                    (self.entry)(pointers.as_ptr(), 1);
+                }
+            },
+            _ => unsafe { (self.entry)(pointers.as_ptr(), states) },
+        }
         Ok(())
     }
 
@@ -212,7 +230,7 @@ impl<T: Real> Function<T> {
 
 /// One function's machine code, compiled on its own, to be placed in the module.
 struct Machine {
-    pool: Pool,
+    pools: (Pool, Pairs),
     bytes: Vec<u8>,
     alignment: u64,
     relocs: Vec<ModuleReloc>,
@@ -235,41 +253,50 @@ pub(crate) fn compile<T: Real>(
         pointer: native.isa.pointer_type(),
         frontend: native.isa.frontend_config(),
     };
+    let pairs = options.pairs && plan.precision == Precision::F64 && plan.trig == Trig::Inline;
+    let widest = if pairs { Lanes::Two } else { Lanes::One };
     for p in programs {
         sdem_codegen::ir::verify::verify(p).map_err(|source| Error::Invalid {
             name: p.name.clone(),
             source,
         })?;
-        emit::check(p, &plan)?;
+        emit::check(p, &plan, widest)?;
     }
-    let (mut module, jobs) = skeletons(native, programs, &plan)?;
-    let ids: Vec<FuncId> = jobs.iter().map(|job| job.id).collect();
+    let (mut module, jobs) = skeletons(native, programs, &plan, pairs)?;
+    let ids: Vec<(usize, Lanes, FuncId)> = jobs
+        .iter()
+        .map(|job| (job.program, job.lanes, job.id))
+        .collect();
     let prepared = start.elapsed();
     let threads = compile_threads(options.threads, programs);
     let (machines, translate, codegen_time) = machines(jobs, threads, programs, &plan, native);
     let linking = Instant::now();
-    let mut pools = Vec::with_capacity(programs.len());
-    let mut sizes = Vec::with_capacity(programs.len());
-    for ((p, &id), machine) in programs.iter().zip(&ids).zip(machines) {
+    let mut pools = Vec::with_capacity(machines.len());
+    let mut sizes = vec![0; programs.len()];
+    for (&(k, lanes, id), machine) in ids.iter().zip(machines) {
         let machine = machine?;
-        pools.push(machine.pool);
-        sizes.push(machine.bytes.len());
+        pools.push(machine.pools);
+        if lanes == Lanes::One {
+            sizes[k] = machine.bytes.len();
+        }
         module
             .define_function_bytes(id, machine.alignment, &machine.bytes, &machine.relocs)
-            .map_err(|e| codegen(&p.name, &e))?;
+            .map_err(|e| codegen(&programs[k].name, &e))?;
     }
     module
         .finalize_definitions()
         .map_err(|e| codegen("the module", &e))?;
-    let entries: Vec<Entry> = ids
-        .iter()
-        .map(|&id| {
-            let address = module.get_finalized_function(id);
-            // SAFETY: the function was defined with the signature `Entry` describes
-            // (two pointer-sized integers, the platform's C calling convention).
-            unsafe { std::mem::transmute::<*const u8, Entry>(address) }
-        })
-        .collect();
+    let mut entries: Vec<(Option<Entry>, Option<Entry>)> = vec![(None, None); programs.len()];
+    for &(k, lanes, id) in &ids {
+        let address = module.get_finalized_function(id);
+        // SAFETY: the function was defined with the signature `Entry` describes
+        // (two pointer-sized integers, the platform's C calling convention).
+        let entry = unsafe { std::mem::transmute::<*const u8, Entry>(address) };
+        match lanes {
+            Lanes::One => entries[k].0 = Some(entry),
+            Lanes::Two => entries[k].1 = Some(entry),
+        }
+    }
     let code = Arc::new(Code {
         module: Some(module),
         _pools: pools,
@@ -279,9 +306,10 @@ pub(crate) fn compile<T: Real>(
         .iter()
         .zip(entries)
         .zip(sizes)
-        .map(|((p, entry), code_size)| Function {
+        .map(|((p, (entry, pairs)), code_size)| Function {
             _code: code.clone(),
-            entry,
+            entry: entry.expect("every program has its one-state code"),
+            pairs,
             name: p.name.clone(),
             inputs: p.inputs.iter().map(|a| a.len).collect(),
             outputs: p.outputs.iter().map(|o| o.len()).collect(),
@@ -300,21 +328,24 @@ pub(crate) fn compile<T: Real>(
     Ok((functions, timings))
 }
 
-/// One function to compile: its program's index, its id in the module, its
-/// skeleton and the maths imports it calls.
+/// One function to compile: its program's index, the states it evaluates at a
+/// time, its id in the module, its skeleton and the maths imports it calls.
 struct Job {
     program: usize,
+    lanes: Lanes,
     id: FuncId,
     func: cranelift_codegen::ir::Function,
     libm: Libm,
 }
 
 /// The module with the maths routines and one anonymous function a program
-/// declared in it, and each function's skeleton (signature, imports), in order.
+/// (two with `pairs`: one state at a time, then two) declared in it, and each
+/// function's skeleton (signature, imports), in order.
 fn skeletons(
     native: &isa::Native,
     programs: &[&Program],
     plan: &Plan,
+    pairs: bool,
 ) -> Result<(JITModule, Vec<Job>)> {
     let mut builder = JITBuilder::with_isa(native.isa.clone(), default_libcall_names());
     for (name, address) in trig::symbols() {
@@ -359,7 +390,15 @@ fn skeletons(
     entry.params.push(AbiParam::new(plan.pointer));
     entry.params.push(AbiParam::new(plan.pointer));
     let mut jobs = Vec::with_capacity(programs.len());
-    for (k, p) in programs.iter().enumerate() {
+    let widths: &[Lanes] = match pairs {
+        true => &[Lanes::One, Lanes::Two],
+        false => &[Lanes::One],
+    };
+    let each = programs
+        .iter()
+        .enumerate()
+        .flat_map(|(k, p)| widths.iter().map(move |&lanes| (k, p, lanes)));
+    for (k, p, lanes) in each {
         let id = module
             .declare_anonymous_function(&entry)
             .map_err(|e| codegen(&p.name, &e))?;
@@ -374,6 +413,7 @@ fn skeletons(
         };
         jobs.push(Job {
             program: k,
+            lanes,
             id,
             func,
             libm,
@@ -387,34 +427,37 @@ fn skeletons(
 /// far), with the time spent translating and generating code, summed over
 /// threads.
 fn machines(
-    mut jobs: Vec<Job>,
+    jobs: Vec<Job>,
     threads: usize,
     programs: &[&Program],
     plan: &Plan,
     native: &isa::Native,
 ) -> (Vec<Result<Machine>>, Duration, Duration) {
-    jobs.sort_by_key(|job| std::cmp::Reverse(programs[job.program].exprs.len()));
-    let mut shares: Vec<Vec<Job>> = (0..threads).map(|_| Vec::new()).collect();
+    let count = jobs.len();
+    let mut jobs: Vec<(usize, Job)> = jobs.into_iter().enumerate().collect();
+    jobs.sort_by_key(|(_, job)| std::cmp::Reverse(programs[job.program].exprs.len()));
+    let mut shares: Vec<Vec<(usize, Job)>> = (0..threads).map(|_| Vec::new()).collect();
     let mut work = vec![0usize; threads];
-    for job in jobs {
+    for (slot, job) in jobs {
         let t = (0..threads).min_by_key(|&t| work[t]).unwrap_or(0);
         work[t] += programs[job.program].exprs.len();
-        shares[t].push(job);
+        shares[t].push((slot, job));
     }
-    let run = |share: Vec<Job>| {
+    let run = |share: Vec<(usize, Job)>| {
         let mut fctx = FunctionBuilderContext::new();
         let mut ctx = cranelift_codegen::Context::new();
         share
             .into_iter()
-            .map(|job| {
-                let k = job.program;
+            .map(|(slot, job)| {
+                let p = programs[job.program];
                 ctx.clear();
                 ctx.func = job.func;
                 let t = Instant::now();
-                let pool = emit::translate(&mut ctx.func, &mut fctx, programs[k], plan, &job.libm);
+                let pools =
+                    emit::translate(&mut ctx.func, &mut fctx, p, plan, &job.libm, job.lanes);
                 let translated = t.elapsed();
-                let m = machine(&mut ctx, &*native.isa, job.id, &programs[k].name, pool);
-                (k, m, translated, t.elapsed() - translated)
+                let m = machine(&mut ctx, &*native.isa, job.id, &p.name, pools);
+                (slot, m, translated, t.elapsed() - translated)
             })
             .collect::<Vec<_>>()
     };
@@ -431,9 +474,9 @@ fn machines(
         done
     });
     let (mut translate, mut codegen) = (Duration::ZERO, Duration::ZERO);
-    let mut machines: Vec<Option<Result<Machine>>> = (0..programs.len()).map(|_| None).collect();
-    for (k, m, t, c) in done {
-        machines[k] = Some(m);
+    let mut machines: Vec<Option<Result<Machine>>> = (0..count).map(|_| None).collect();
+    for (slot, m, t, c) in done {
+        machines[slot] = Some(m);
         translate += t;
         codegen += c;
     }
@@ -458,7 +501,7 @@ fn machine(
     isa: &dyn TargetIsa,
     id: FuncId,
     name: &str,
-    pool: Pool,
+    pools: (Pool, Pairs),
 ) -> Result<Machine> {
     let alignment = ctx
         .compile(isa, &mut ControlPlane::default())
@@ -475,7 +518,7 @@ fn machine(
         .collect();
     let alignment = u64::from(alignment);
     Ok(Machine {
-        pool,
+        pools,
         bytes,
         alignment,
         relocs,

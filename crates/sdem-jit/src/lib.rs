@@ -140,6 +140,12 @@ pub struct Options {
     /// on its own ([`Threads::Auto`]: the machine's parallelism, for programs
     /// large enough). The code is the same for any number.
     pub threads: Threads,
+    /// Also compile each `f64` program with inline trig for two states at a
+    /// time, every value an `f64x2` whose lanes are the two states' (the same
+    /// operations lane for lane, so the same results bit for bit), which
+    /// batches of two or more states then use: about 1.4× their throughput for
+    /// about twice the compile time. Ignored for `f32` and [`Trig::Libm`].
+    pub pairs: bool,
 }
 
 impl Default for Options {
@@ -148,6 +154,7 @@ impl Default for Options {
             trig: Trig::Inline,
             fma: true,
             threads: Threads::Auto,
+            pairs: false,
         }
     }
 }

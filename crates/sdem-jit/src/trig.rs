@@ -182,15 +182,25 @@ pub(crate) fn pair(
 }
 
 /// Scalars, or vectors of two `f64` lanes.
-#[derive(Clone, Copy, PartialEq)]
-enum Lanes {
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Lanes {
+    /// One value per register.
     One,
+    /// Two `f64` values per register, in the lanes of an `f64x2`.
     Two,
 }
 
 impl Lanes {
+    /// The values per register.
+    pub(crate) fn count(self) -> usize {
+        match self {
+            Lanes::One => 1,
+            Lanes::Two => 2,
+        }
+    }
+
     /// The float constant `c` in every lane.
-    fn constant(self, b: &mut FunctionBuilder, constants: &Constants, c: f64) -> Value {
+    pub(crate) fn constant(self, b: &mut FunctionBuilder, constants: &Constants, c: f64) -> Value {
         match self {
             Lanes::One => constants.get(b, c),
             Lanes::Two => constants.pair(b, c),
@@ -215,7 +225,7 @@ impl Lanes {
     }
 
     /// The float type.
-    fn float_type(self) -> Type {
+    pub(crate) fn float_type(self) -> Type {
         match self {
             Lanes::One => types::F64,
             Lanes::Two => types::F64X2,

@@ -10,7 +10,8 @@
 //!   reference, the helper without multiply-adds);
 //! - with multiply-adds (the default), within the rounding that fusing adds on
 //!   programs whose values stay moderate;
-//! - a batch of states equals the states one by one, on one thread or several.
+//! - a batch of states equals the states one by one, on one thread or several,
+//!   and two states at a time (`Options::pairs`) too, bit for bit.
 
 use proptest::prelude::*;
 use sdem_codegen::backend::trig::sincos;
@@ -180,6 +181,29 @@ fn run_jit(f: &Function<f64>, x: &[f64], y: &[f64]) -> Vec<f64> {
     m.iter().chain(&v).copied().collect()
 }
 
+/// The first output of a batch of `states` states of `f` (on `threads` threads)
+/// that differs from its state evaluated alone, described.
+fn batch_differs(
+    f: &Function<f64>,
+    states: usize,
+    x: &[f64],
+    y: &[f64],
+    threads: usize,
+) -> Option<String> {
+    let (mut m, mut v) = (vec![0.0; 4 * states], vec![0.0; 3 * states]);
+    let outputs: &mut [&mut [f64]] = &mut [&mut m, &mut v];
+    f.eval_batch_threads(states, &[x, y], outputs, Threads::Fixed(threads))
+        .expect("arrays fit");
+    (0..states).find_map(|s| {
+        let one = run_jit(f, &x[3 * s..3 * s + 3], &y[2 * s..2 * s + 2]);
+        let batch = m[4 * s..4 * s + 4].iter().chain(&v[3 * s..3 * s + 3]);
+        one.iter()
+            .zip(batch)
+            .find(|(a, b)| !same(**a, **b))
+            .map(|(a, b)| format!("state {s} of {states}: {a:e} alone, {b:e} in the batch"))
+    })
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(256))]
 
@@ -281,15 +305,27 @@ proptest! {
         };
         let x: Vec<f64> = (0..3 * states).map(|_| next()).collect();
         let y: Vec<f64> = (0..2 * states).map(|_| next()).collect();
-        let (mut m, mut v) = (vec![0.0; 4 * states], vec![0.0; 3 * states]);
-        f.eval_batch_threads(states, &[&x, &y], &mut [&mut m, &mut v], Threads::Fixed(threads)).unwrap();
-        for s in 0..states {
-            let one = run_jit(&f, &x[3 * s..3 * s + 3], &y[2 * s..2 * s + 2]);
-            let batch: Vec<f64> = m[4 * s..4 * s + 4].iter().chain(&v[3 * s..3 * s + 3]).copied().collect();
-            for (a, b) in one.iter().zip(&batch) {
-                prop_assert!(same(*a, *b), "state {s}: {a:e} vs {b:e}");
-            }
-        }
+        let differs = batch_differs(&f, states, &x, &y, threads);
+        prop_assert!(differs.is_none(), "{}", differs.unwrap_or_default());
+    }
+
+    #[test]
+    fn two_states_at_a_time_are_the_states_one_by_one_bit_for_bit(
+        ops in prop::collection::vec(op(), 1..40),
+        states in 0usize..12,
+        fma in any::<bool>(),
+        threads in 1usize..4,
+        x in prop::collection::vec(input(), 3 * 12),
+        y in prop::collection::vec(input(), 2 * 12),
+    ) {
+        // NaN, ±0, 1e300 (the maths library's lane) and 1e6 among the inputs;
+        // odd counts leave a last state to the one-state code.
+        let p = program(&ops);
+        let options = Options { fma, pairs: true, ..Options::default() };
+        let f = compile::<f64>(&[&p], &options).expect("a verified program compiles").remove(0);
+        let (x, y) = (&x[..3 * states], &y[..2 * states]);
+        let differs = batch_differs(&f, states, x, y, threads);
+        prop_assert!(differs.is_none(), "{}", differs.unwrap_or_default());
     }
 
     #[test]
