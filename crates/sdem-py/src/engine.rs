@@ -65,7 +65,7 @@ impl Shared {
         programs: &[&Program],
         threads: Threads,
     ) -> Result<Vec<Shared>> {
-        let executables = engine.compile(programs)?;
+        let executables = engine.compile_for_batches(programs)?;
         Ok(programs
             .iter()
             .zip(executables)

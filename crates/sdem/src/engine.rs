@@ -60,14 +60,32 @@ impl Engine {
     /// compiles them together into one block of native code; where the JIT is
     /// unsupported on this machine it returns interpreters instead.
     pub fn compile(self, programs: &[&Program]) -> Result<Vec<Executable>> {
+        self.compile_with(programs, &sdem_jit::Options::default())
+    }
+
+    /// [`Engine::compile`] for callers that evaluate batches: the JIT also
+    /// compiles its code for two states at a time ([`sdem_jit::Options::pairs`]),
+    /// which [`Executable::eval_batch`] then uses, for about twice the compile
+    /// time. The results are the same bit for bit.
+    pub fn compile_for_batches(self, programs: &[&Program]) -> Result<Vec<Executable>> {
+        let options = sdem_jit::Options {
+            pairs: true,
+            ..sdem_jit::Options::default()
+        };
+        self.compile_with(programs, &options)
+    }
+
+    fn compile_with(
+        self,
+        programs: &[&Program],
+        options: &sdem_jit::Options,
+    ) -> Result<Vec<Executable>> {
         let inners: Vec<Inner> = match self {
-            Engine::Jit => {
-                match sdem_jit::compile::<f64>(programs, &sdem_jit::Options::default()) {
-                    Ok(functions) => functions.into_iter().map(Inner::Jit).collect(),
-                    Err(sdem_jit::Error::Unsupported(_)) => interpreters(programs)?,
-                    Err(e) => return Err(Error::Jit(e)),
-                }
-            }
+            Engine::Jit => match sdem_jit::compile::<f64>(programs, options) {
+                Ok(functions) => functions.into_iter().map(Inner::Jit).collect(),
+                Err(sdem_jit::Error::Unsupported(_)) => interpreters(programs)?,
+                Err(e) => return Err(Error::Jit(e)),
+            },
             Engine::Interp => interpreters(programs)?,
         };
         Ok(programs
@@ -300,8 +318,10 @@ mod tests {
     fn batches_match_single_states_on_both_engines() {
         let p = program();
         let xs = [0.3, 2.0, -1.5, 0.25, 0.0, 4.0];
-        for engine in [Engine::Jit, Engine::Interp] {
-            let mut f = engine.compile(&[&p]).unwrap().remove(0);
+        let both = [Engine::Jit, Engine::Interp].map(|e| {
+            [e.compile(&[&p]), e.compile_for_batches(&[&p])].map(|f| (e, f.unwrap().remove(0)))
+        });
+        for (engine, mut f) in both.into_iter().flatten() {
             let mut batch = [0.0; 9];
             f.eval_batch(3, &[&xs], &mut [&mut batch]).unwrap();
             for s in 0..3 {
