@@ -314,18 +314,36 @@ proptest! {
         ops in prop::collection::vec(op(), 1..40),
         states in 0usize..12,
         fma in any::<bool>(),
+        libm in any::<bool>(),
         threads in 1usize..4,
         x in prop::collection::vec(input(), 3 * 12),
         y in prop::collection::vec(input(), 2 * 12),
     ) {
         // NaN, ±0, 1e300 (the maths library's lane) and 1e6 among the inputs;
-        // odd counts leave a last state to the one-state code.
+        // odd counts leave a last state to the one-state code. With the maths
+        // library's trig, and in f32, there is no such code: batches as before.
         let p = program(&ops);
-        let options = Options { fma, pairs: true, ..Options::default() };
+        let trig = if libm { Trig::Libm } else { Trig::Inline };
+        let options = Options { fma, trig, pairs: true, ..Options::default() };
         let f = compile::<f64>(&[&p], &options).expect("a verified program compiles").remove(0);
         let (x, y) = (&x[..3 * states], &y[..2 * states]);
         let differs = batch_differs(&f, states, x, y, threads);
         prop_assert!(differs.is_none(), "{}", differs.unwrap_or_default());
+
+        let f32_ = compile::<f32>(&[&p], &options).expect("a verified program compiles").remove(0);
+        let (x32, y32): (Vec<f32>, Vec<f32>) =
+            (x.iter().map(|&v| v as f32).collect(), y.iter().map(|&v| v as f32).collect());
+        let (mut m, mut v) = (vec![0f32; 4 * states], vec![0f32; 3 * states]);
+        f32_.eval_batch(states, &[&x32, &y32], &mut [&mut m, &mut v]).expect("arrays fit");
+        for s in 0..states {
+            let (mut m1, mut v1) = ([0f32; 4], [0f32; 3]);
+            let ins: [&[f32]; 2] = [&x32[3 * s..3 * s + 3], &y32[2 * s..2 * s + 2]];
+            f32_.eval(&ins, &mut [&mut m1, &mut v1]).expect("arrays fit");
+            let batch = m[4 * s..4 * s + 4].iter().chain(&v[3 * s..3 * s + 3]);
+            for (a, b) in m1.iter().chain(&v1).zip(batch) {
+                prop_assert!(same(*a as f64, *b as f64), "f32 state {s}: {a:e} vs {b:e}");
+            }
+        }
     }
 
     #[test]
