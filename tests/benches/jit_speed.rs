@@ -38,13 +38,12 @@ fn jit(unit: &Unit, pairs: bool) -> Vec<Function<f64>> {
     compile::<f64>(&programs, &options).expect("the JIT compiles")
 }
 
-/// The three functions of [`FUNCTIONS`], ns per call: one call per state, and
-/// one batch over the ring.
-fn time_jit(f: &[Function<f64>], s: &States) -> Vec<(f64, f64)> {
+/// The three functions of [`FUNCTIONS`], ns per call, one call per state.
+fn time_single(f: &[Function<f64>], s: &States) -> [f64; 3] {
     let n = s.n;
     let mut out = vec![0.0; n * n];
     let at = |k: usize| k * n..(k + 1) * n;
-    let single = [
+    [
         time_rust(|k| {
             f[0].eval(
                 &[&s.q[at(k)], &s.qd[at(k)], &s.qdd[at(k)]],
@@ -66,9 +65,14 @@ fn time_jit(f: &[Function<f64>], s: &States) -> Vec<(f64, f64)> {
             .expect("forward dynamics");
             out[0]
         }),
-    ];
+    ]
+}
+
+/// The three functions of [`FUNCTIONS`], ns per state, in one batch over the ring.
+fn time_batch(f: &[Function<f64>], s: &States) -> [f64; 3] {
+    let n = s.n;
     let mut ring = vec![0.0; STATES * n * n];
-    let batch = [
+    [
         (0, vec![&s.q[..], &s.qd[..], &s.qdd[..]], n),
         (1, vec![&s.q[..]], n * n),
         (2, vec![&s.q[..], &s.qd[..], &s.tau[..]], n),
@@ -85,8 +89,7 @@ fn time_jit(f: &[Function<f64>], s: &States) -> Vec<(f64, f64)> {
             k += 1;
             out[0]
         })
-    });
-    single.into_iter().zip(batch).collect()
+    })
 }
 
 /// Compilations of each unit: the fastest is the figure least disturbed by
@@ -215,11 +218,12 @@ fn main() {
                 },
             )
             .expect("compiling");
-        let j = time_jit(&jit(&unit, false), &s);
-        let paired = time_jit(&jit(&unit, true), &s);
+        let functions = jit(&unit, false);
+        let (single, batch) = (time_single(&functions, &s), time_batch(&functions, &s));
+        let paired = time_batch(&jit(&unit, true), &s);
         let oracle = time_oracle(&robot, &s);
-        let rows = c.iter().zip(&j).zip(&paired).zip(&oracle);
-        for ((((f, c), (one, batch)), (_, pairs)), (_, o)) in rows {
+        let rows = c.iter().zip(single).zip(batch).zip(paired).zip(&oracle);
+        for (((((f, c), one), batch), pairs), (_, o)) in rows {
             println!(
                 "| {tag} | {f} | {one:.1} | {batch:.1} | {pairs:.1} | {c:.1} | {o:.1} | {:.2} | {:.1}x |",
                 c / one,

@@ -143,7 +143,7 @@ pub struct Options {
     /// Also compile each `f64` program with inline trig for two states at a
     /// time, every value an `f64x2` whose lanes are the two states' (the same
     /// operations lane for lane, so the same results bit for bit), which
-    /// batches of two or more states then use: 1.6–1.9× their throughput on the
+    /// batches of two or more states then use: 1.6–2.0× their throughput on the
     /// example arms, for about twice the compile time. Ignored for `f32` and
     /// [`Trig::Libm`].
     pub pairs: bool,

@@ -225,7 +225,7 @@ impl Lanes {
     }
 
     /// The float type.
-    pub(crate) fn float_type(self) -> Type {
+    fn float_type(self) -> Type {
         match self {
             Lanes::One => types::F64,
             Lanes::Two => types::F64X2,
